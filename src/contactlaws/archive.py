@@ -1,0 +1,177 @@
+"""Result archives: labeled xarray datasets written atomically to netCDF4.
+
+The schema (documented in ``docs/archive-schema.md``) is shared by every fidelity
+(closed form, rigid quadrature, shell FE, atomistic), so that results can be
+compared by variable name:
+
+* every data variable and coordinate carries ``units`` and ``long_name``;
+* the dataset attributes carry provenance: ``schema`` and ``schema_version``,
+  ``producer`` (package and version), ``created`` (UTC, ISO 8601), ``fidelity``,
+  and, where a contact law was used, ``law``, ``parameter_set``,
+  ``parameters`` (JSON of the values with units), ``variants``.
+
+netCDF attributes must be strings or numbers, so nested provenance is stored as
+JSON text (``attrs_json`` helps to read it back).
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+SCHEMA = "graphene-contact-results"
+SCHEMA_VERSION = "1.0"
+
+#: Standard variable names and their units, shared by all producers.
+STANDARD_VARIABLES: dict[str, tuple[str, str]] = {
+    # name: (units, long_name)
+    "u": ("nm", "axial displacement of the inner tube relative to the outer tube"),
+    "phi": ("rad", "rotation of the inner tube relative to the outer tube about +e1"),
+    "pullout_force": ("nN", "axial interlayer force resisting pull-out, P = dPi/du"),
+    "twisting_moment": ("nN nm", "axial interlayer moment resisting twist, M = dPi/dphi"),
+    "interaction_energy": ("nN nm", "total interlayer energy Pi"),
+    "energy": ("nN/nm", "interlayer energy per reference area Psi"),
+    "traction": ("nN/nm^2", "traction t = -dPsi/dg"),
+    "tangent": ("nN/nm^3", "tangent dt/dg"),
+    "g_n": ("nm", "normal gap"),
+    "g_a": ("nm", "tangential gap along the armchair direction"),
+    "g_z": ("nm", "tangential gap along the zigzag direction"),
+    "pressure": ("nN/nm^2", "contact pressure p"),
+    "t1": ("nN/nm^2", "axial contact traction t^1"),
+    "t2": ("nN/nm^2", "circumferential contact traction t^2"),
+    "wall_time": ("s", "wall-clock time"),
+}
+
+
+class ArchiveError(ValueError):
+    """A dataset does not follow the archive schema."""
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
+
+
+def package_version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("graphene-contact")
+    except Exception:  # pragma: no cover - running from a source tree
+        return "0+unknown"
+
+
+def provenance(fidelity: str, law: Any | None = None, **extra: Any) -> dict[str, Any]:
+    """Provenance attributes for a result dataset.
+
+    ``law`` is a :class:`contactlaws.ContactLaw` (its name, parameter set,
+    parameter values and variants are recorded). ``extra`` values that are not
+    strings or numbers are stored as JSON.
+    """
+    attrs: dict[str, Any] = {
+        "schema": SCHEMA,
+        "schema_version": SCHEMA_VERSION,
+        "producer": f"graphene-contact {package_version()}",
+        "created": _now(),
+        "fidelity": fidelity,
+    }
+    if law is not None:
+        attrs.update(law.provenance())
+    for key, value in extra.items():
+        attrs[key] = _attr_value(value)
+    return attrs
+
+
+def _attr_value(value: Any) -> Any:
+    if isinstance(value, (str, int, float, np.integer, np.floating)) and not isinstance(value, bool):
+        return value
+    if isinstance(value, bool):
+        return int(value)
+    return json.dumps(value, default=_json_default, sort_keys=True)
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.integer, np.floating)):
+        return obj.item()
+    if hasattr(obj, "model_dump"):
+        return obj.model_dump(mode="json")
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"cannot store {type(obj).__name__} in archive attributes")
+
+
+def attrs_json(ds: xr.Dataset, key: str) -> Any:
+    """Read back an attribute that was stored as JSON text."""
+    return json.loads(ds.attrs[key])
+
+
+def annotate(ds: xr.Dataset, units: Mapping[str, str] | None = None,
+             long_names: Mapping[str, str] | None = None) -> xr.Dataset:
+    """Fill in ``units``/``long_name`` from the standard table or the given maps."""
+    units = dict(units or {})
+    long_names = dict(long_names or {})
+    for name in list(ds.data_vars) + list(ds.coords):
+        var = ds[name]
+        std = STANDARD_VARIABLES.get(str(name))
+        if "units" not in var.attrs:
+            if name in units:
+                var.attrs["units"] = units[name]
+            elif std:
+                var.attrs["units"] = std[0]
+        if "long_name" not in var.attrs:
+            if name in long_names:
+                var.attrs["long_name"] = long_names[name]
+            elif std:
+                var.attrs["long_name"] = std[1]
+    return ds
+
+
+def validate(ds: xr.Dataset) -> None:
+    """Raise :class:`ArchiveError` naming every variable that breaks the schema."""
+    problems = []
+    for name in list(ds.data_vars) + list(ds.coords):
+        attrs = ds[name].attrs
+        for key in ("units", "long_name"):
+            if key not in attrs:
+                problems.append(f"variable {name!r} has no {key!r} attribute")
+    for key in ("schema", "schema_version", "producer", "created", "fidelity"):
+        if key not in ds.attrs:
+            problems.append(f"dataset has no {key!r} attribute (use contactlaws.archive.provenance)")
+    if problems:
+        raise ArchiveError("; ".join(problems))
+
+
+def write(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
+    """Validate and write ``ds`` to netCDF4 atomically.
+
+    The data go to a temporary file in the target directory first, which is
+    renamed over ``path`` only after a complete write; a failed write leaves
+    no partial file and an existing file at ``path`` untouched.
+    """
+    validate(ds)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def read(path: str | os.PathLike[str]) -> xr.Dataset:
+    """Read an archive fully into memory (the file is closed afterwards)."""
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()

@@ -1,0 +1,317 @@
+"""The law registry: plugins found through entry points, collected through pluggy.
+
+Failures are isolated per plugin: a plugin that raises on import, a duplicate
+name, or a law that does not satisfy the interface is recorded as a
+:class:`PluginProblem` naming the plugin, and the rest of the registry keeps
+working. :func:`contactlaws.plugin_problems` lists them.
+"""
+from __future__ import annotations
+
+import importlib.metadata as md
+import inspect
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pluggy
+
+from . import hookspecs
+from .interface import ContactLaw, LawEvaluation
+from .parameters import (LawParameters, ParameterError, ParameterSetSpec, load_parameter_file,
+                         validate_parameters)
+
+
+class RegistryError(LookupError):
+    """A requested law, parameter set or variant is unknown or broken."""
+
+
+class LawInterfaceError(TypeError):
+    """A registered law does not satisfy the :class:`ContactLaw` interface."""
+
+
+@dataclass(frozen=True)
+class LawSpec:
+    """A law driver (functional form) as registered by a plugin.
+
+    ``factory(parameters, **options)`` returns a :class:`ContactLaw`;
+    ``parameter_model`` validates its parameters; ``default_parameter_set``
+    names the set used when the caller gives none.
+    """
+
+    name: str
+    factory: Callable[..., ContactLaw]
+    parameter_model: type[LawParameters]
+    description: str = ""
+    default_parameter_set: str | None = None
+    plugin: str = field(default="", compare=False)
+
+
+@dataclass(frozen=True)
+class VariantSpec:
+    """A variant: ``wrap(law, **options)`` returns a modified :class:`ContactLaw`."""
+
+    name: str
+    wrap: Callable[..., ContactLaw]
+    description: str = ""
+    plugin: str = field(default="", compare=False)
+
+
+@dataclass(frozen=True)
+class PluginProblem:
+    plugin: str
+    what: str
+    error: str
+
+    def __str__(self) -> str:
+        return f"plugin {self.plugin!r}: {self.what}: {self.error}"
+
+
+@dataclass
+class PluginInfo:
+    name: str
+    distribution: str
+    module: str
+    laws: list[str] = field(default_factory=list)
+    parameter_sets: list[str] = field(default_factory=list)
+    variants: list[str] = field(default_factory=list)
+
+
+class Registry:
+    """Laws, parameter sets and variants from all plugins.
+
+    ``entry_points`` overrides discovery (default: the installed distributions'
+    ``contactlaws.plugins`` group); ``plugins`` are extra ``(name, module)``
+    pairs registered directly (e.g. in tests or notebooks).
+    """
+
+    def __init__(self, entry_points: Iterable[md.EntryPoint] | None = None,
+                 plugins: Iterable[tuple[str, Any]] = ()) -> None:
+        self.pm = pluggy.PluginManager(hookspecs.PROJECT)
+        self.pm.add_hookspecs(hookspecs)
+        self.laws: dict[str, LawSpec] = {}
+        self.parameter_sets: dict[tuple[str, str], ParameterSetSpec] = {}
+        self.variants: dict[str, VariantSpec] = {}
+        self.plugins: dict[str, PluginInfo] = {}
+        self.problems: list[PluginProblem] = []
+        if entry_points is None:
+            entry_points = md.entry_points(group=hookspecs.ENTRY_POINT_GROUP)
+        for ep in entry_points:
+            dist = getattr(ep, "dist", None)
+            dist_name = dist.metadata["Name"] if dist is not None else ""
+            try:
+                module = ep.load()
+            except Exception as exc:  # a broken plugin must not break the registry
+                self.problems.append(PluginProblem(ep.name, f"import of {ep.value!r} failed",
+                                                   f"{type(exc).__name__}: {exc}"))
+                continue
+            self._register_plugin(ep.name, module, dist_name)
+        for name, module in plugins:
+            self._register_plugin(name, module, "")
+
+    # -- registration -------------------------------------------------------
+    def _register_plugin(self, name: str, module: Any, dist: str) -> None:
+        if name in self.plugins:
+            self.problems.append(PluginProblem(name, "registration", "a plugin of this name is already registered"))
+            return
+        try:
+            self.pm.register(module, name=name)
+        except Exception as exc:
+            self.problems.append(PluginProblem(name, "registration", f"{type(exc).__name__}: {exc}"))
+            return
+        info = PluginInfo(name, dist, getattr(module, "__name__", repr(module)))
+        self.plugins[name] = info
+        self._collect(name, module, info)
+
+    def _call(self, plugin: str, module: Any, hook: str) -> list:
+        impl = getattr(module, hook, None)
+        if impl is None:
+            return []
+        try:
+            items = impl()
+        except Exception as exc:
+            self.problems.append(PluginProblem(plugin, f"hook {hook}() raised", f"{type(exc).__name__}: {exc}"))
+            return []
+        if items is None:
+            return []
+        if not isinstance(items, (list, tuple)):
+            self.problems.append(PluginProblem(plugin, f"hook {hook}()", f"must return a list, got {type(items).__name__}"))
+            return []
+        return list(items)
+
+    def _collect(self, plugin: str, module: Any, info: PluginInfo) -> None:
+        for spec in self._call(plugin, module, "contactlaws_laws"):
+            self.add_law(spec, plugin=plugin, info=info)
+        for spec in self._call(plugin, module, "contactlaws_variants"):
+            self.add_variant(spec, plugin=plugin, info=info)
+        for spec in self._call(plugin, module, "contactlaws_parameter_sets"):
+            self.add_parameter_set(spec, plugin=plugin, info=info)
+
+    def add_law(self, spec: LawSpec, *, plugin: str = "user", info: PluginInfo | None = None,
+                strict: bool = False) -> None:
+        """Register a law driver; problems are recorded (or raised if ``strict``)."""
+        try:
+            if not isinstance(spec, LawSpec):
+                raise LawInterfaceError(f"expected a LawSpec, got {type(spec).__name__}")
+            check_law_spec(spec)
+            if spec.name in self.laws:
+                other = self.laws[spec.name].plugin
+                raise RegistryError(f"law {spec.name!r} is already registered by plugin {other!r}")
+        except (LawInterfaceError, RegistryError) as exc:
+            self._problem(plugin, f"law {getattr(spec, 'name', spec)!r}", exc, strict)
+            return
+        self.laws[spec.name] = _with_plugin(spec, plugin)
+        if info is not None:
+            info.laws.append(spec.name)
+
+    def add_variant(self, spec: VariantSpec, *, plugin: str = "user", info: PluginInfo | None = None,
+                    strict: bool = False) -> None:
+        try:
+            if not isinstance(spec, VariantSpec) or not callable(spec.wrap):
+                raise LawInterfaceError(f"expected a VariantSpec with a callable wrap, got {spec!r}")
+            if spec.name in self.variants:
+                raise RegistryError(f"variant {spec.name!r} is already registered by plugin "
+                                    f"{self.variants[spec.name].plugin!r}")
+        except (LawInterfaceError, RegistryError) as exc:
+            self._problem(plugin, f"variant {getattr(spec, 'name', spec)!r}", exc, strict)
+            return
+        self.variants[spec.name] = _with_plugin(spec, plugin)
+        if info is not None:
+            info.variants.append(spec.name)
+
+    def add_parameter_set(self, spec: ParameterSetSpec, *, plugin: str = "user",
+                          info: PluginInfo | None = None, strict: bool = False) -> None:
+        """Register a named parameter set; its values are validated now."""
+        try:
+            if not isinstance(spec, ParameterSetSpec):
+                raise LawInterfaceError(f"expected a ParameterSetSpec, got {type(spec).__name__}")
+            if spec.law not in self.laws:
+                raise RegistryError(f"parameter set {spec.name!r} is for unknown law {spec.law!r}")
+            validate_parameters(self.laws[spec.law].parameter_model, spec.values,
+                                where=f"parameter set {spec.name!r} of law {spec.law!r}")
+            key = (spec.law, spec.name)
+            if key in self.parameter_sets:
+                raise RegistryError(f"parameter set {spec.name!r} of law {spec.law!r} is already "
+                                    f"registered by plugin {self.parameter_sets[key].plugin!r}")
+        except (LawInterfaceError, RegistryError, ParameterError) as exc:
+            self._problem(plugin, f"parameter set {getattr(spec, 'name', spec)!r}", exc, strict)
+            return
+        self.parameter_sets[key] = _with_plugin(spec, spec.plugin or plugin)
+        if info is not None:
+            info.parameter_sets.append(f"{spec.law}:{spec.name}")
+
+    def _problem(self, plugin: str, what: str, exc: Exception, strict: bool) -> None:
+        if strict:
+            raise exc
+        self.problems.append(PluginProblem(plugin, what, str(exc)))
+
+    # -- lookup ---------------------------------------------------------------
+    def law_spec(self, name: str) -> LawSpec:
+        try:
+            return self.laws[name]
+        except KeyError:
+            known = ", ".join(sorted(self.laws)) or "none (is the plugin package installed? see README)"
+            raise RegistryError(f"unknown law {name!r}; registered laws: {known}") from None
+
+    def parameter_set(self, law: str, name: str) -> ParameterSetSpec:
+        try:
+            return self.parameter_sets[(law, name)]
+        except KeyError:
+            known = ", ".join(sorted(n for (l, n) in self.parameter_sets if l == law)) or "none"
+            raise RegistryError(f"unknown parameter set {name!r} for law {law!r}; known: {known}") from None
+
+    def build(self, name: str, parameters: Any = None, variants: Iterable[str] | str = (),
+              **options: Any) -> ContactLaw:
+        """Instantiate a law (see :func:`contactlaws.get_law`)."""
+        spec = self.law_spec(name)
+        set_name: str | None
+        if parameters is None:
+            if spec.default_parameter_set is None:
+                raise RegistryError(f"law {name!r} has no default parameter set; pass parameters=")
+            parameters = spec.default_parameter_set
+        if isinstance(parameters, str) and (name, parameters) not in self.parameter_sets \
+                and parameters.endswith((".toml", ".json")):
+            file_spec = load_parameter_file(parameters)
+            if file_spec.law != name:
+                raise ParameterError(f"parameter file {parameters!r} is for law {file_spec.law!r}, not {name!r}")
+            set_name, values = file_spec.name, file_spec.values
+        elif isinstance(parameters, str):
+            pset = self.parameter_set(name, parameters)
+            set_name, values = pset.name, pset.values
+        else:
+            set_name, values = None, parameters
+        model = validate_parameters(spec.parameter_model, values, where=f"law {name!r}")
+        variant_names = (variants,) if isinstance(variants, str) else tuple(variants)
+        variant_specs = []
+        for v in variant_names:
+            if v not in self.variants:
+                known = ", ".join(sorted(self.variants)) or "none"
+                raise RegistryError(f"unknown variant {v!r}; registered variants: {known}")
+            variant_specs.append(self.variants[v])
+        below = options.pop("below_limit", "warn")
+        try:
+            law = spec.factory(model, below_limit=below, **options)
+        except TypeError as exc:
+            raise RegistryError(f"law {name!r} (plugin {spec.plugin!r}) rejected options {sorted(options)}: {exc}") from None
+        _stamp(law, spec, set_name)
+        for vspec in variant_specs:
+            law = vspec.wrap(law)
+            law.variants = law.variants + (vspec.name,)
+        check_law_instance(law, plugin=spec.plugin)
+        return law
+
+
+def _with_plugin(spec: Any, plugin: str) -> Any:
+    from dataclasses import replace
+
+    return replace(spec, plugin=plugin)
+
+
+def _stamp(law: ContactLaw, spec: LawSpec, set_name: str | None) -> None:
+    if not isinstance(law, ContactLaw):
+        raise LawInterfaceError(f"law {spec.name!r} of plugin {spec.plugin!r}: factory returned "
+                                f"{type(law).__name__}, not a ContactLaw")
+    law.name = spec.name
+    law.parameter_set = set_name
+    law.plugin = spec.plugin
+
+
+def check_law_spec(spec: LawSpec) -> None:
+    """Static checks of a law spec; raises :class:`LawInterfaceError`."""
+    if not isinstance(spec.name, str) or not spec.name or any(c.isspace() for c in spec.name):
+        raise LawInterfaceError(f"law name must be a non-empty string without spaces, got {spec.name!r}")
+    if not callable(spec.factory):
+        raise LawInterfaceError(f"law {spec.name!r}: factory is not callable")
+    if inspect.isclass(spec.factory) and not issubclass(spec.factory, ContactLaw):
+        raise LawInterfaceError(f"law {spec.name!r}: {spec.factory.__name__} does not subclass contactlaws.ContactLaw")
+    if inspect.isclass(spec.factory) and inspect.isabstract(spec.factory):
+        missing = ", ".join(sorted(spec.factory.__abstractmethods__))
+        raise LawInterfaceError(f"law {spec.name!r}: {spec.factory.__name__} does not implement {missing}")
+    if not (inspect.isclass(spec.parameter_model) and issubclass(spec.parameter_model, LawParameters)):
+        raise LawInterfaceError(f"law {spec.name!r}: parameter_model must subclass contactlaws.LawParameters")
+
+
+def check_law_instance(law: ContactLaw, plugin: str | None = None) -> None:
+    """Smoke-test the interface on a small batch: shapes, dtypes, finiteness."""
+    from .interface import FIELDS
+
+    who = f"law {law.name!r} (plugin {plugin or law.plugin!r})"
+    gap = np.array([[0.34, 0.01, 0.02], [0.36, 0.05, -0.03]])
+    fields = {}
+    for f in law.required_fields:
+        if f not in FIELDS:
+            raise LawInterfaceError(f"{who} requires unknown field {f!r}; known: {sorted(FIELDS)}")
+        fields[f] = np.full(2, sum(FIELDS[f][2]) / 2)
+    try:
+        ev = law.evaluate(gap, 2, **fields)
+    except Exception as exc:
+        raise LawInterfaceError(f"{who}: evaluate() raised {type(exc).__name__}: {exc}") from exc
+    if not isinstance(ev, LawEvaluation):
+        raise LawInterfaceError(f"{who}: evaluate() must return a LawEvaluation, got {type(ev).__name__}")
+    for attr, shape in (("energy", (2,)), ("traction", (2, 3)), ("tangent", (2, 3, 3))):
+        arr = getattr(ev, attr)
+        if not isinstance(arr, np.ndarray) or arr.shape != shape or arr.dtype != np.float64:
+            raise LawInterfaceError(f"{who}: {attr} must be a float64 array of shape {shape}, got "
+                                    f"{getattr(arr, 'dtype', type(arr))} {getattr(arr, 'shape', '')}")
+        if not np.all(np.isfinite(arr)):
+            raise LawInterfaceError(f"{who}: {attr} is not finite at a nominal gap")

@@ -1,0 +1,1 @@
+"""shellfe: nonlinear isogeometric Kirchhoff-Love shell engine with contact (under construction)."""
