@@ -1,0 +1,140 @@
+"""Vectorized global assembly of shell energy, residual and tangent (scipy.sparse).
+
+:class:`ShellModel` holds a :class:`~shellfe.space.ShellSpace`, a material and
+optional point/quadrature-point contributions (:class:`PointTerm`, e.g. contact
+or dead loads) that add ``psi(x)`` per reference area with gradient and Hessian
+in the current position ``x``. Elements are processed in chunks (bounded
+memory); within a chunk everything is einsum/matmul over (element, point).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import scipy.sparse as sp
+
+from .kernel import kinematic_operator, reference_measures, shell_energy
+from .materials import ShellMaterial
+from .space import ShellSpace
+
+
+class PointTerm(Protocol):
+    """Energy per reference area depending on the current position at quadrature points.
+
+    ``evaluate(x, X, idx, order)`` with x, X (m,3) and flat quadrature-point
+    indices ``idx`` (m,) returns (psi (m,), dpsi/dx (m,3) or None,
+    d2psi/dx2 (m,3,3) or None).
+    """
+
+    def evaluate(self, x: np.ndarray, X: np.ndarray, idx: np.ndarray, order: int): ...
+
+
+@dataclass
+class GravityLoad:
+    """Dead load ``b`` per reference area (vector, force/area): psi = -b . (x - X)."""
+
+    b: np.ndarray
+
+    def evaluate(self, x, X, idx, order):
+        b = np.asarray(self.b, float)
+        psi = -np.einsum("mi,i->m", x - X, b)
+        g = None if order < 1 else np.broadcast_to(-b, x.shape)
+        H = None if order < 2 else np.zeros(x.shape + (3,))
+        return psi, g, H
+
+
+@dataclass
+class ShellModel:
+    """Discrete KL shell: total energy Pi(q) = sum_qp w (W(Y) + sum terms psi) - f_ext . q."""
+
+    space: ShellSpace
+    material: ShellMaterial
+    terms: list = field(default_factory=list)
+    chunk: int = 2048
+
+    def __post_init__(self) -> None:
+        sp_ = self.space
+        ne, nq = sp_.weights.shape
+        g = sp_.geo
+        self.Yref = np.concatenate([g.X, g.dX.reshape(-1, 6), g.ddX.reshape(-1, 9)], -1)   # (ne*nq,18)
+        self.Aref, Ginv, self.Bref = reference_measures(self.Yref)
+        self.Cm, self.Cb = self.material.voigt(Ginv)
+        self.w = sp_.weights.ravel()
+        nloc = sp_.conn.shape[1]
+        self.edofs = (3 * sp_.conn[:, :, None] + np.arange(3)).reshape(ne, nloc * 3)
+        self.nq = nq
+        r = np.repeat(self.edofs, nloc * 3, axis=1)
+        c = np.tile(self.edofs, (1, nloc * 3))
+        self._rows, self._cols = r.ravel(), c.ravel()
+
+    @property
+    def n_dofs(self) -> int:
+        return self.space.n_dofs
+
+    def _chunks(self):
+        ne = self.space.n_elements
+        for s in range(0, ne, self.chunk):
+            yield np.arange(s, min(ne, s + self.chunk))
+
+    def _B(self, el: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        sp_, nq = self.space, self.nq
+        idx = (el[:, None] * nq + np.arange(nq)).ravel()
+        g = sp_.geo
+        N = sp_.N[el].reshape(len(idx), 6, -1)
+        return kinematic_operator(N, g.T[idx], g.dT[idx], g.ddT[idx]), idx
+
+    def evaluate(self, q: np.ndarray, order: int = 2, shell: bool = True, terms: bool = True):
+        """Energy (float), gradient (n,) and tangent (csr) of the internal + term energies at dofs ``q``."""
+        q = np.asarray(q, float)
+        if q.shape != (self.n_dofs,):
+            raise ValueError(f"q must have shape ({self.n_dofs},), got {q.shape}")
+        E = 0.0
+        f = np.zeros(self.n_dofs) if order >= 1 else None
+        vals = []
+        for el in self._chunks():
+            B, idx = self._B(el)
+            qe = q[self.edofs[el]]                                       # (nc, nd)
+            Y = self.Yref[idx] + np.einsum("mrd,md->mr", B, np.repeat(qe, self.nq, axis=0))
+            m = len(idx)
+            W = np.zeros(m)
+            G = np.zeros((m, 18)) if order >= 1 else None
+            D = np.zeros((m, 18, 18)) if order >= 2 else None
+            if shell:
+                W0, G0, D0 = shell_energy(Y, self.Aref[idx], self.Bref[idx], self.Cm[idx], self.Cb[idx], order)
+                W += W0
+                if order >= 1:
+                    G += G0
+                if order >= 2:
+                    D += D0
+            if terms:
+                for t in self.terms:
+                    p, g, H = t.evaluate(Y[:, :3], self.Yref[idx, :3], idx, order)
+                    W += p
+                    if order >= 1:
+                        G[:, :3] += g
+                    if order >= 2:
+                        D[:, :3, :3] += H
+            w = self.w[idx]
+            E += float(w @ W)
+            if order >= 1:
+                fe = np.einsum("m,mrd,mr->md", w, B, G).reshape(len(el), self.nq, -1).sum(1)
+                np.add.at(f, self.edofs[el].ravel(), fe.ravel())
+            if order >= 2:
+                DB = np.matmul(D, B) * w[:, None, None]
+                Ke = np.matmul(B.transpose(0, 2, 1), DB).reshape(len(el), self.nq, B.shape[2], B.shape[2]).sum(1)
+                vals.append(Ke.reshape(-1))
+        if order < 2:
+            return E, f, None
+        n = self.n_dofs
+        K = sp.coo_matrix((np.concatenate(vals), (self._rows, self._cols)), shape=(n, n)).tocsr()
+        return E, f, K
+
+    def positions(self, q: np.ndarray) -> np.ndarray:
+        """Current positions x at all quadrature points (ne*nq, 3)."""
+        x = np.empty((len(self.w), 3))
+        for el in self._chunks():
+            B, idx = self._B(el)
+            qe = np.repeat(q[self.edofs[el]], self.nq, axis=0)
+            x[idx] = self.Yref[idx, :3] + np.einsum("mrd,md->mr", B[:, :3], qe)
+        return x
