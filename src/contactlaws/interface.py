@@ -185,6 +185,19 @@ class ContactLaw(ABC):
                 raise GapError(f"field {key!r} contains NaN or inf")
         return self._evaluate(g, order, arrays)
 
+    def fourier_modes(self, gn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """Optional: the law as a Fourier series in the tangential gaps.
+
+        Returns ``(mean, amplitudes, wavevectors)`` with
+        ``Psi(g_n, g_a, g_z) = mean + sum_k amplitudes[..., k] cos(wavevectors[k] . (g_a, g_z))``
+        (``mean`` [nN/nm] shape ``(...)``, ``amplitudes`` [nN/nm] ``(..., K)``,
+        ``wavevectors`` [1/nm] ``(K, 2)``), or ``None`` if the law has no such
+        form. Laws that provide it get closed-form rigid-tube results
+        (:mod:`contactlaws.analytical`). Variants that rescale the energy
+        per point (curvature) are applied by the caller.
+        """
+        return None
+
     def energy(self, gap: Any, **fields: Any) -> np.ndarray:
         """Shortcut for ``evaluate(gap, 0).energy`` [nN/nm]."""
         return self.evaluate(gap, 0, **fields).energy

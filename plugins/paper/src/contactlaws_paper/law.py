@@ -99,6 +99,16 @@ class MGS2024Law(ContactLaw):
             out.append(-p2 / P.g02)
         return out
 
+    def fourier_modes(self, gn):
+        """``PsiT = cos(k1.g) + cos(k2.g) + cos(k3.g)`` with the first reciprocal shell
+        ``k1 = (4 pi/l_a, 0)``, ``k2,3 = (2 pi/l_a, +-2 pi/l_z)`` [1/nm] (Eq. Psit)."""
+        gn = np.asarray(gn, dtype=float)
+        l_a, l_z = self.lattice_periods
+        k = np.array([[4.0 * math.pi / l_a, 0.0], [2.0 * math.pi / l_a, 2.0 * math.pi / l_z],
+                      [2.0 * math.pi / l_a, -2.0 * math.pi / l_z]])
+        psi2 = self.psi2(gn)[0]
+        return self.psi1(gn)[0], np.repeat(psi2[..., None], 3, axis=-1), k
+
     def _evaluate(self, gap: np.ndarray, order: int, fields) -> LawEvaluation:
         gn, ga, gz = gap[..., 0], gap[..., 1], gap[..., 2]
         l_a, l_z = self.lattice_periods

@@ -38,9 +38,8 @@ class _Wrapped(ContactLaw):
     def _base_fields(self, fields):
         return {k: fields[k] for k in self.base.required_fields}
 
-    def evaluate(self, gap, order=2, **fields):
-        # the base law checks the gap again; the wrapper only adds its own checks
-        return super().evaluate(gap, order, **fields)
+    def fourier_modes(self, gn):
+        return self.base.fourier_modes(gn)
 
 
 class CurvatureCorrected(_Wrapped):
@@ -75,6 +74,9 @@ class StrainAdjusted(_Wrapped):
         if base.lattice_periods is None:
             raise TypeError(f"variant 'strain' needs a law with lattice periods; {base.name!r} declares none")
         super().__init__(base)
+
+    def fourier_modes(self, gn):
+        return None  # per-point periods: no global Fourier form
 
     def _evaluate(self, gap, order, fields):
         la, lz = fields["stretch_a"], fields["stretch_z"]
