@@ -228,7 +228,7 @@ class ContactLaw(ABC):
     def _check_gap(self, g: np.ndarray) -> None:
         if not np.all(np.isfinite(g)):
             bad = np.argwhere(~np.isfinite(g))[0]
-            raise GapError(f"gap contains NaN or inf (first at index {tuple(bad)})")
+            raise GapError(f"gap contains NaN or inf (first at index {tuple(int(i) for i in bad)})")
         gn = g[..., 0]
         if np.any(gn <= 0.0):
             raise GapError(f"normal gap g_n must be > 0 nm, got min {gn.min():.6g} nm "
