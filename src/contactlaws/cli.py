@@ -1,0 +1,306 @@
+"""The ``contactlaws`` command line.
+
+::
+
+    contactlaws list [--json]                        laws, parameter sets, variants, plugins
+    contactlaws evaluate LAW --gn 0.3:0.6:31 ...     evaluate on a grid -> netCDF
+    contactlaws verify [LAW ...] [--json]            run the verification kit
+    contactlaws rigid PAIR --u 0:0.4191:25 ...       rigid-tube pull-out / twisting -> netCDF
+    contactlaws paper [-o DIR]                       the paper's model-side results (main job)
+
+Errors are printed as one line (``contactlaws: error: ...``) with exit code 2.
+All columns state their units.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+EXIT_ERROR = 2
+
+
+class CLIError(Exception):
+    """An error with a message meant for the user."""
+
+
+def parse_grid(text: str, name: str) -> np.ndarray:
+    """``"start:stop:num"`` (inclusive linspace), ``"a,b,c"`` or a single number."""
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
+            if num < 1:
+                raise ValueError
+            return np.linspace(start, stop, num)
+        return np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise CLIError(f"--{name}: expected 'start:stop:num', a comma list or a number, got {text!r}") from None
+
+
+def parse_fields(items: Sequence[str] | None) -> dict[str, float]:
+    out = {}
+    for item in items or ():
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise CLIError(f"--field: expected NAME=VALUE, got {item!r}")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            raise CLIError(f"--field {key}: value {value!r} is not a number") from None
+    return out
+
+
+def _law(args: argparse.Namespace):
+    import contactlaws
+
+    return contactlaws.get_law(args.law, parameters=args.parameters, variants=tuple(args.variant or ()),
+                               below_limit=args.below_limit)
+
+
+def _add_law_options(p: argparse.ArgumentParser, default_law: str | None = "mgs2024") -> None:
+    if default_law is None:
+        p.add_argument("law", help="law name (see 'contactlaws list')")
+    else:
+        p.add_argument("--law", default=default_law, help="law name (default: %(default)s)")
+    p.add_argument("--parameters", "-p", default=None,
+                   help="parameter set name (e.g. LJ, KC, Lebedeva) or a TOML/JSON parameter file")
+    p.add_argument("--variant", "-v", action="append", help="variant to apply (repeatable): curvature, strain")
+    p.add_argument("--below-limit", default="warn", choices=("warn", "error", "ignore"),
+                   help="what to do for normal gaps below the conservative limit 0.29 nm (default: warn)")
+
+
+# -- commands -------------------------------------------------------------------
+def cmd_list(args: argparse.Namespace) -> int:
+    import contactlaws
+
+    info = contactlaws.describe()
+    if args.json:
+        print(json.dumps(info, indent=2, default=str))
+        return 0
+    print("laws:")
+    for name, d in info["laws"].items():
+        print(f"  {name:<12} {d['description']}  [plugin {d['plugin']}, default set {d['default_parameter_set']}]")
+    print("parameter sets:")
+    for name, d in info["parameter_sets"].items():
+        print(f"  {name:<22} {d['description'] or d['source']}")
+    print("variants:")
+    for name, d in info["variants"].items():
+        print(f"  {name:<12} {d['description']}  [plugin {d['plugin']}]")
+    print("plugins:")
+    for name, d in info["plugins"].items():
+        print(f"  {name:<12} {d['module']} ({d['distribution'] or 'not installed as a distribution'}): "
+              f"{len(d['laws'])} laws, {len(d['parameter_sets'])} parameter sets, {len(d['variants'])} variants")
+    if info["problems"]:
+        print("problems:")
+        for p in info["problems"]:
+            print(f"  {p}")
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    import xarray as xr
+
+    from . import archive
+
+    law = _law(args)
+    gn, ga, gz = parse_grid(args.gn, "gn"), parse_grid(args.ga, "ga"), parse_grid(args.gz, "gz")
+    fields = parse_fields(args.field)
+    missing = [f for f in law.required_fields if f not in fields]
+    if missing:
+        raise CLIError(f"law {law.name!r} with variants {list(law.variants)} needs --field for {missing}")
+    G = np.stack(np.meshgrid(gn, ga, gz, indexing="ij"), axis=-1)
+    ev = law.evaluate(G, args.order, **{k: v for k, v in fields.items() if k in law.required_fields})
+    dims = ("g_n", "g_a", "g_z")
+    data: dict[str, Any] = {"energy": (dims, ev.energy)}
+    if args.order >= 1:
+        data["traction"] = (dims + ("component",), ev.traction)
+    if args.order >= 2:
+        data["tangent"] = (dims + ("component", "component2"), ev.tangent)
+    coords: dict[str, Any] = {"g_n": gn, "g_a": ga, "g_z": gz}
+    if args.order >= 1:
+        coords["component"] = ("component", ["n", "a", "z"], {"units": "1", "long_name": "gap component"})
+    if args.order >= 2:
+        coords["component2"] = ("component2", ["n", "a", "z"], {"units": "1", "long_name": "gap component"})
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update(archive.provenance("law", law, order=args.order, fields=fields))
+    archive.annotate(ds)
+    path = archive.write(ds, args.output)
+    print(f"wrote {path}: energy [nN/nm]" + (", traction [nN/nm^2]" if args.order >= 1 else "")
+          + (", tangent [nN/nm^3]" if args.order >= 2 else "") + f" on {G.shape[:-1]} gaps")
+    return 0
+
+
+def cmd_verify(args: argparse.Namespace) -> int:
+    import contactlaws
+    from .verification import verify_law, verify_registered
+
+    if args.parameters or args.variant:
+        if len(args.law) != 1:
+            raise CLIError("--parameters/--variant need exactly one law")
+        report: Any = verify_law(contactlaws.get_law(args.law[0], parameters=args.parameters,
+                                                     variants=tuple(args.variant or ())), seed=args.seed)
+    else:
+        report = verify_registered(args.law or None, seed=args.seed)
+    print(report.to_json(indent=2) if args.json else str(report))
+    return 0 if report.passed else 1
+
+
+def cmd_rigid(args: argparse.Namespace) -> int:
+    from . import archive
+    from .nanotube import PAPER_CASE_DATA, PAPER_CASES, parse_pair
+    from .rigid import RigidTubes, scan
+
+    law = _law(args)
+    pair = parse_pair(args.pair)
+    case = next((k for k, v in PAPER_CASES.items() if v == pair), None)
+    if args.length is not None:
+        length = args.length
+    elif case is not None:
+        length = PAPER_CASE_DATA[case]["unit_cells"] * pair.axial_period
+    else:
+        period = pair.axial_period or 1.0
+        length = period * max(1, round(10.0 / period))
+    kw: dict[str, Any] = {}
+    if args.relaxed:
+        if case is None:
+            raise CLIError("--relaxed uses Table cnt_geo_after_relax and applies to the paper's cases only")
+        kw = {"r_inner": PAPER_CASE_DATA[case]["r_inner_relaxed"], "r_outer": PAPER_CASE_DATA[case]["r_outer_relaxed"]}
+    model = RigidTubes(pair, law, length, args.slave, **kw)
+    u, phi = parse_grid(args.u, "u"), parse_grid(args.phi, "phi")
+    if args.degrees:
+        phi = np.radians(phi)
+    t0 = time.perf_counter()
+    ds = scan(model, u, phi, method=args.method)
+    elapsed = time.perf_counter() - t0
+    print(f"# {pair}  slave {args.slave}  L = {length:.4f} nm  gap = {model.gap:.4f} nm  method {args.method}  "
+          f"({elapsed:.3f} s)")
+    print(f"# {'u [nm]':>12} {'phi [rad]':>12} {'P [nN]':>14} {'M [nN nm]':>14} {'Pi [nN nm]':>14}")
+    for i, uu in enumerate(u):
+        for j, pp in enumerate(phi):
+            print(f"  {uu:12.6f} {pp:12.6f} {ds.pullout_force.values[i, j]:14.6e} "
+                  f"{ds.twisting_moment.values[i, j]:14.6e} {ds.interaction_energy.values[i, j]:14.6e}")
+    if args.output:
+        print(f"wrote {archive.write(ds, args.output)}")
+    return 0
+
+
+def cmd_paper(args: argparse.Namespace) -> int:
+    """The paper's model-side results on built-in defaults, as archives in ``args.output``."""
+    import contactlaws
+    from . import archive
+    from .nanotube import PAPER_CASES
+    from .rigid import RigidTubes, scan
+    from .verification import verify_registered
+
+    out = Path(args.output)
+    t0 = time.perf_counter()
+    print(f"# contactlaws {archive.package_version()}: laws {contactlaws.available_laws()}, "
+          f"parameter sets {contactlaws.available_parameter_sets()}")
+    suite = verify_registered(seed=0)
+    print(f"verification kit: {'PASSED' if suite.passed else 'FAILED'} on {len(suite.reports)} law/variant "
+          f"combinations")
+    law = contactlaws.get_law("mgs2024", "LJ")
+    from scipy.optimize import brentq
+
+    a = law.parameters.a_cc
+    print(f"{'stacking':<9} {'PsiT':>6} {'d0 [nm]':>9} {'p(0.3 nm) [GPa]':>16}")
+    for name, (ga, gz) in {"AA": (0.0, 0.0), "AB": (a, 0.0), "SP": (1.5 * a, 0.0)}.items():
+        d0 = brentq(lambda gn: law.evaluate([gn, ga, gz], 1).traction[0], 0.3, 0.4, xtol=1e-12)
+        _, _, k = law.fourier_modes(np.array(0.34))
+        psit = float(np.cos(k @ np.array([ga, gz])).sum())           # PsiT, Eq. (Psit)
+        p03 = float(law.evaluate([0.3, ga, gz], 1).traction[0])
+        print(f"{name:<9} {psit:6.2f} {d0:9.4f} {p03:16.3f}")
+    curved = contactlaws.get_law("mgs2024", "LJ", variants=("curvature",))
+    print(f"{'case':<18} {'fidelity':<11} {'P amplitude [nN]':>17} {'M amplitude [nN nm]':>20} {'time [s]':>9}")
+    for case, pair in PAPER_CASES.items():
+        for method, fid in (("closed-form", "analytical"), ("quadrature", "rigid")):
+            model = RigidTubes.paper_case(case, curved, "outer")
+            period = pair.axial_period
+            u = np.linspace(0.0, period, 49)
+            phi = np.linspace(0.0, pair.torque_period, 25)
+            t1 = time.perf_counter()
+            ds_u = scan(model, u, 0.0, method=method)
+            ds_phi = scan(model, 0.0, phi, method=method)
+            dt = time.perf_counter() - t1
+            amp_p = float(ds_u.pullout_force.max() - ds_u.pullout_force.min())
+            amp_m = float(ds_phi.twisting_moment.max() - ds_phi.twisting_moment.min())
+            print(f"{str(pair):<18} {fid:<11} {amp_p:17.6e} {amp_m:20.6e} {dt:9.3f}")
+            archive.write(ds_u, out / f"case{case}_pullout_{fid}.nc")
+            archive.write(ds_phi, out / f"case{case}_twisting_{fid}.nc")
+    print(f"wrote {len(list(out.glob('case*.nc')))} archives to {out}/ in {time.perf_counter() - t0:.1f} s")
+    return 0 if suite.passed else 1
+
+
+# -- entry point ------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="contactlaws", description="Interlayer contact laws for graphene and nanotubes.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("list", help="list laws, parameter sets, variants and plugins")
+    s.add_argument("--json", action="store_true", help="machine-readable output")
+    s.set_defaults(func=cmd_list)
+
+    s = sub.add_parser("evaluate", help="evaluate a law on a gap grid and write netCDF")
+    _add_law_options(s, default_law=None)
+    s.add_argument("--gn", default="0.3:0.6:31", help="normal gaps [nm] (start:stop:num or list)")
+    s.add_argument("--ga", default="0", help="armchair gaps [nm]")
+    s.add_argument("--gz", default="0", help="zigzag gaps [nm]")
+    s.add_argument("--order", type=int, default=2, choices=(0, 1, 2), help="0 energy, 1 +traction, 2 +tangent")
+    s.add_argument("--field", action="append", help="per-point field NAME=VALUE (e.g. mean_curvature=0.37)")
+    s.add_argument("-o", "--output", required=True, help="netCDF file to write")
+    s.set_defaults(func=cmd_evaluate)
+
+    s = sub.add_parser("verify", help="run the verification kit (exit 1 if a check fails)")
+    s.add_argument("law", nargs="*", help="laws to verify (default: all registered, all sets and variants)")
+    s.add_argument("--parameters", "-p", default=None, help="one parameter set (needs one law)")
+    s.add_argument("--variant", "-v", action="append", help="variants for --parameters")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--json", action="store_true", help="machine-readable report")
+    s.set_defaults(func=cmd_verify)
+
+    s = sub.add_parser("rigid", help="rigid-tube pull-out force and twisting moment")
+    s.add_argument("pair", help="tube pair, e.g. '(26,0)@(35,0)' or case1")
+    _add_law_options(s)
+    s.add_argument("--u", default="0:0.4191:25", help="axial displacements of the inner tube [nm]")
+    s.add_argument("--phi", default="0", help="rotations of the inner tube [rad] (see --degrees)")
+    s.add_argument("--degrees", action="store_true", help="--phi is in degrees")
+    s.add_argument("--slave", default="outer", choices=("inner", "outer"), help="tube integrated as slave")
+    s.add_argument("--method", default="quadrature", choices=("quadrature", "closed-form"))
+    s.add_argument("--length", type=float, default=None, help="tube length [nm] (default: Table cnt_geo or ~10 nm)")
+    s.add_argument("--relaxed", action="store_true", help="radii of Table cnt_geo_after_relax (paper cases)")
+    s.add_argument("-o", "--output", default=None, help="netCDF file to write")
+    s.set_defaults(func=cmd_rigid, variant_default=("curvature",))
+
+    s = sub.add_parser("paper", help="the paper's model-side results (verification, stackings, Cases 1-3)")
+    s.add_argument("-o", "--output", default="results", help="directory for the archives (default: %(default)s)")
+    s.set_defaults(func=cmd_paper)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if getattr(args, "variant_default", None) and args.variant is None:
+        args.variant = list(args.variant_default)
+    try:
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        print("contactlaws: interrupted", file=sys.stderr)
+        return 130
+    except (CLIError, ValueError, LookupError, TypeError, OSError, RuntimeError) as exc:
+        print(f"contactlaws: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,70 @@
+"""The contactlaws command line: outputs, archives and one-line errors."""
+import json
+
+import numpy as np
+import pytest
+
+from contactlaws import archive
+from contactlaws.cli import main
+
+
+def test_list_json(capsys):
+    assert main(["list", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert "mgs2024" in info["laws"] and "mgs2024:KC" in info["parameter_sets"]
+    assert {"curvature", "strain"} <= set(info["variants"])
+
+
+def test_evaluate_writes_grid(tmp_path, capsys):
+    out = tmp_path / "grid.nc"
+    assert main(["evaluate", "mgs2024", "-p", "KC", "--gn", "0.3:0.5:5", "--ga", "0,0.1397", "--gz", "0",
+                 "--order", "1", "-o", str(out)]) == 0
+    ds = archive.read(out)
+    assert ds["energy"].dims == ("g_n", "g_a", "g_z") and ds["traction"].sizes["component"] == 3
+    assert ds["energy"].attrs["units"] == "nN/nm" and ds.attrs["parameter_set"] == "KC"
+    assert "tangent" not in ds
+
+
+def test_evaluate_curvature_needs_fields(tmp_path, capsys):
+    out = tmp_path / "g.nc"
+    assert main(["evaluate", "mgs2024", "-v", "curvature", "-o", str(out)]) == 2
+    assert "needs --field" in capsys.readouterr().err
+    assert not out.exists()
+    assert main(["evaluate", "mgs2024", "-v", "curvature", "--field", "mean_curvature=0.37",
+                 "--field", "gaussian_curvature=0", "--field", "reference_gap=0.3466", "-o", str(out)]) == 0
+
+
+def test_rigid_case1_archive(tmp_path, capsys):
+    out = tmp_path / "c1.nc"
+    assert main(["rigid", "case1", "--u", "0.052387500:0.052387500:1", "-o", str(out)]) == 0
+    ds = archive.read(out)
+    assert float(ds.pullout_force.squeeze()) == pytest.approx(-1.7235, rel=1e-3)   # u = l_a / 8
+    assert ds.attrs["variants"] == "curvature" and ds.attrs["tube_pair"] == "(26,0)@(35,0)"
+
+
+def test_rigid_degrees_and_closed_form(capsys):
+    assert main(["rigid", "(15,15)@(20,20)", "--u", "0", "--phi", "0:6:4", "--degrees", "--method", "closed-form"]) == 0
+    rows = [l.split() for l in capsys.readouterr().out.splitlines() if not l.startswith("#")]
+    assert np.allclose([float(r[1]) for r in rows], np.radians([0, 2, 4, 6]), atol=5e-7)
+    assert max(abs(float(r[2])) for r in rows) < 1e-12
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["rigid", "(13,2)@(20,4)"], "chiral angles"),
+    (["rigid", "case1", "--u", "a:b"], "--u"),
+    (["rigid", "case1", "--law", "nope"], "unknown law"),
+    (["rigid", "case1", "-p", "XX"], "unknown parameter set"),
+    (["evaluate", "mgs2024", "--gn", "-0.1", "-o", "x.nc"], "g_n must be > 0"),
+    (["rigid", "(9,0)@(3,0)"], "wider"),
+])
+def test_errors_are_one_line(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("contactlaws: error:") and message in err and "\n" not in err
+
+
+def test_verify_single_law_json(capsys):
+    assert main(["verify", "mgs2024", "-p", "Lebedeva", "-v", "curvature", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["passed"] is True
