@@ -1,0 +1,115 @@
+"""Result archives: round trip, atomic write, schema validation."""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import contactlaws
+from contactlaws import archive
+
+
+def _dataset():
+    law = contactlaws.get_law("mgs2024", "KC", variants=("curvature",))
+    gn = np.linspace(0.3, 0.5, 7)
+    g = np.column_stack([gn, np.full(7, 0.05), np.full(7, -0.02)])
+    ev = law.evaluate(g, 1, mean_curvature=0.1, gaussian_curvature=0.0, reference_gap=0.34)
+    ds = xr.Dataset(
+        {"energy": ("g_n", ev.energy), "traction": (("g_n", "component"), ev.traction),
+         "count": ("g_n", np.arange(7, dtype=np.int32))},
+        coords={"g_n": gn, "component": ["n", "a", "z"]},
+    )
+    ds = archive.annotate(ds, units={"component": "1", "count": "1"},
+                          long_names={"component": "traction component", "count": "sample index"})
+    ds.attrs.update(archive.provenance("closed-form", law=law, sweep={"n": 7, "g_a": 0.05}, verified=True))
+    return ds
+
+
+def test_round_trip_identical(tmp_path):
+    ds = _dataset()
+    path = archive.write(ds, tmp_path / "sub" / "run.nc")
+    assert path.exists() and path.parent.name == "sub"
+    back = archive.read(path)
+    xr.testing.assert_identical(back, ds)
+    for name in ("energy", "traction", "g_n"):
+        assert back[name].attrs["units"] == archive.STANDARD_VARIABLES[name][0]
+    assert back["traction"].attrs["units"] == "nN/nm^2"
+    assert back["traction"].dtype == np.float64 and back["count"].dtype == np.int32
+    assert archive.attrs_json(back, "parameters")["p02"] == 3.306e4
+    assert archive.attrs_json(back, "parameter_units")["g02"] == "nm"
+    assert archive.attrs_json(back, "sweep") == {"n": 7, "g_a": 0.05}
+    assert back.attrs["law"] == "mgs2024" and back.attrs["parameter_set"] == "KC"
+    assert back.attrs["variants"] == "curvature" and back.attrs["verified"] == 1
+    assert back.attrs["schema"] == archive.SCHEMA
+    np.testing.assert_array_equal(back["energy"].values, ds["energy"].values)      # bitwise
+
+
+def _fail_mid_write(monkeypatch, exc):
+    real = xr.Dataset.to_netcdf
+    seen = []
+
+    def broken(self, path, *args, **kwargs):
+        real(self, path, *args, **kwargs)           # a real file appears at the temp path ...
+        seen.append(path)
+        with open(path, "r+b") as fh:               # ... and is left half-written
+            fh.truncate(100)
+        raise exc
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+    return seen
+
+
+@pytest.mark.parametrize("exc", [OSError("disk full"), KeyboardInterrupt()])
+def test_atomic_write_keeps_previous_file(tmp_path, monkeypatch, exc):
+    target = tmp_path / "run.nc"
+    archive.write(_dataset(), target)
+    before = target.read_bytes()
+    changed = _dataset()
+    changed["energy"] = changed["energy"] * 2
+    seen = _fail_mid_write(monkeypatch, exc)
+    with pytest.raises(type(exc)):
+        archive.write(changed, target)
+    assert seen and os.path.dirname(seen[0]) == str(tmp_path)   # temp file in the target directory
+    assert not os.path.exists(seen[0])                          # removed
+    assert target.read_bytes() == before                        # previous file untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]
+
+
+def test_failed_first_write_leaves_nothing(tmp_path, monkeypatch):
+    _fail_mid_write(monkeypatch, OSError("disk full"))
+    with pytest.raises(OSError, match="disk full"):
+        archive.write(_dataset(), tmp_path / "new.nc")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_validate_rejects_variables_without_units(tmp_path):
+    ds = _dataset()
+    ds["mystery"] = ("g_n", np.zeros(7))
+    ds["mystery"].attrs["long_name"] = "no units here"
+    with pytest.raises(archive.ArchiveError, match="variable 'mystery' has no 'units'"):
+        archive.validate(ds)
+    with pytest.raises(archive.ArchiveError, match="mystery"):
+        archive.write(ds, tmp_path / "x.nc")
+    assert not (tmp_path / "x.nc").exists()
+    ds["mystery"].attrs["units"] = "1"
+    archive.validate(ds)
+
+
+def test_validate_names_every_problem():
+    ds = xr.Dataset({"a": ("x", np.zeros(2)), "b": ("x", np.ones(2))}, coords={"x": [0.0, 1.0]})
+    ds["a"].attrs["units"] = "nm"
+    with pytest.raises(archive.ArchiveError) as exc:
+        archive.validate(ds)
+    msg = str(exc.value)
+    for part in ("'a' has no 'long_name'", "'b' has no 'units'", "'x' has no 'units'",
+                 "no 'fidelity' attribute", "no 'schema' attribute"):
+        assert part in msg
+
+
+def test_annotate_fills_standard_names_only():
+    ds = xr.Dataset({"pullout_force": ("u", np.zeros(3)), "other": ("u", np.zeros(3))}, coords={"u": [0., 1., 2.]})
+    archive.annotate(ds)
+    assert ds["pullout_force"].attrs["units"] == "nN" and ds["u"].attrs["units"] == "nm"
+    assert "units" not in ds["other"].attrs
