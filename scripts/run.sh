@@ -6,5 +6,5 @@ cd "$(dirname "$0")/.."
 python3 -m venv .venv
 . .venv/bin/activate
 python -m pip install -q --upgrade pip
-python -m pip install -q -e ".[plot,progress]" -e plugins/paper
+python -m pip install -q -e ".[plot,progress]" -e plugins/paper -e plugins/multishell
 contactlaws paper -o results "$@"
