@@ -27,12 +27,15 @@ def test_every_registered_combination_passes(suite):
             assert f"mgs2024:{s} [{v}]" in labels
     expected = {"traction_fd", "tangent_fd", "tangent_symmetry", "order_consistency", "batch_shapes",
                 "float64", "periodicity", "hexagonal_symmetry", "decay", "finite_range"}
-    for r in suite.reports:
-        assert {c.name for c in r.checks} == expected
+    for r in suite.reports:            # other installed plugins' laws are verified too
+        names = {c.name for c in r.checks}
+        if r.law == "mgs2024":
+            assert names == expected
+        assert {"traction_fd", "tangent_fd", "finite_range"} <= names
 
 
 def test_report_formats(suite):
-    r = suite.reports[0]
+    r = next(r for r in suite.reports if r.law == "mgs2024")
     d = json.loads(r.to_json())
     assert d["passed"] is True and d["law"] == "mgs2024"
     assert all(set(c) == {"name", "passed", "error", "tolerance", "detail"} for c in d["checks"])
