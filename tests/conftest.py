@@ -52,3 +52,15 @@ def lj104_installed(fake_dist):
     """The example plugin ``examples/plugin-lj104`` as if pip-installed."""
     fake_dist("contactlaws-lj104", {"lj104": "contactlaws_lj104.plugin"}, paths=(LJ104_SRC,))
     return LJ104_SRC
+
+
+@pytest.fixture(autouse=True)
+def _isolated_registry():
+    """Undo what a test registers in the process-wide registry (sets, laws, variants)."""
+    import contactlaws
+
+    reg = contactlaws.registry()
+    saved = (dict(reg.laws), dict(reg.parameter_sets), dict(reg.variants), list(reg.problems))
+    yield
+    contactlaws.reset_registry(reg)
+    reg.laws, reg.parameter_sets, reg.variants, reg.problems = (type(s)(s) for s in saved)
