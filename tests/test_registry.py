@@ -268,3 +268,15 @@ def test_describe_lists_everything():
     assert d["laws"]["mgs2024"]["plugin"] == "paper"
     assert set(d["parameter_sets"]) >= {"mgs2024:LJ", "mgs2024:KC", "mgs2024:Lebedeva"}
     assert d["plugins"]["paper"]["distribution"] == "contactlaws-paper"
+
+
+def test_parameter_sets_for_another_plugins_law_do_not_depend_on_load_order():
+    """A distribution that only adds a parameter set (e.g. a user's DFT fit) for a law of another
+    plugin must work whichever of the two importlib.metadata happens to list first."""
+    ps = ParameterSetSpec(law="q", name="dft-fit", values={"k": 3.0}, source="my DFT scan")
+    for order in ([("sets", _plugin(sets=[ps])), ("laws", _plugin(_spec("q")))],
+                  [("laws", _plugin(_spec("q"))), ("sets", _plugin(sets=[ps]))]):
+        reg = Registry(entry_points=[], plugins=order)
+        assert not reg.problems, reg.problems
+        assert reg.parameter_sets[("q", "dft-fit")].plugin == "sets"
+        assert reg.build("q", "dft-fit").parameters.k == 3.0

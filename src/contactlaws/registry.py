@@ -96,6 +96,7 @@ class Registry:
         self.problems: list[PluginProblem] = []
         if entry_points is None:
             entry_points = md.entry_points(group=hookspecs.ENTRY_POINT_GROUP)
+        loaded: list[tuple[str, Any, str]] = []
         for ep in entry_points:
             dist = getattr(ep, "dist", None)
             dist_name = dist.metadata["Name"] if dist is not None else ""
@@ -105,23 +106,29 @@ class Registry:
                 self.problems.append(PluginProblem(ep.name, f"import of {ep.value!r} failed",
                                                    f"{type(exc).__name__}: {exc}"))
                 continue
-            self._register_plugin(ep.name, module, dist_name)
-        for name, module in plugins:
-            self._register_plugin(name, module, "")
+            loaded.append((ep.name, module, dist_name))
+        loaded += [(name, module, "") for name, module in plugins]
+        registered = [(name, module, info) for name, module, dist in loaded
+                      if (info := self._register_plugin(name, module, dist)) is not None]
+        # laws of all plugins first, then variants and parameter sets, so that a plugin may add
+        # sets for another plugin's law whatever order the distributions are discovered in
+        for hook in ("contactlaws_laws", "contactlaws_variants", "contactlaws_parameter_sets"):
+            for name, module, info in registered:
+                self._collect(name, module, info, hooks=(hook,))
 
     # -- registration -------------------------------------------------------
-    def _register_plugin(self, name: str, module: Any, dist: str) -> None:
+    def _register_plugin(self, name: str, module: Any, dist: str) -> PluginInfo | None:
         if name in self.plugins:
             self.problems.append(PluginProblem(name, "registration", "a plugin of this name is already registered"))
-            return
+            return None
         try:
             self.pm.register(module, name=name)
         except Exception as exc:
             self.problems.append(PluginProblem(name, "registration", f"{type(exc).__name__}: {exc}"))
-            return
+            return None
         info = PluginInfo(name, dist, getattr(module, "__name__", repr(module)))
         self.plugins[name] = info
-        self._collect(name, module, info)
+        return info
 
     def _call(self, plugin: str, module: Any, hook: str) -> list:
         impl = getattr(module, hook, None)
@@ -139,13 +146,18 @@ class Registry:
             return []
         return list(items)
 
-    def _collect(self, plugin: str, module: Any, info: PluginInfo) -> None:
-        for spec in self._call(plugin, module, "contactlaws_laws"):
-            self.add_law(spec, plugin=plugin, info=info)
-        for spec in self._call(plugin, module, "contactlaws_variants"):
-            self.add_variant(spec, plugin=plugin, info=info)
-        for spec in self._call(plugin, module, "contactlaws_parameter_sets"):
-            self.add_parameter_set(spec, plugin=plugin, info=info)
+    def _collect(self, plugin: str, module: Any, info: PluginInfo,
+                 hooks: tuple[str, ...] = ("contactlaws_laws", "contactlaws_variants",
+                                           "contactlaws_parameter_sets")) -> None:
+        if "contactlaws_laws" in hooks:
+            for spec in self._call(plugin, module, "contactlaws_laws"):
+                self.add_law(spec, plugin=plugin, info=info)
+        if "contactlaws_variants" in hooks:
+            for spec in self._call(plugin, module, "contactlaws_variants"):
+                self.add_variant(spec, plugin=plugin, info=info)
+        if "contactlaws_parameter_sets" in hooks:
+            for spec in self._call(plugin, module, "contactlaws_parameter_sets"):
+                self.add_parameter_set(spec, plugin=plugin, info=info)
 
     def add_law(self, spec: LawSpec, *, plugin: str = "user", info: PluginInfo | None = None,
                 strict: bool = False) -> None:
