@@ -224,3 +224,21 @@ def test_seed_reproducible():
     a = verify_law(_base(), seed=3).to_dict()
     b = verify_law(_base(), seed=3).to_dict()
     assert a == b
+
+
+@pytest.mark.parametrize("pset", ["LJ", "KC"])
+@pytest.mark.parametrize("i, j", [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)])
+def test_any_symmetric_tangent_slip_of_1e3_fails(pset, i, j):
+    class Slip(MGS2024Law):
+        def _evaluate(self, gap, order, fields):
+            ev = super()._evaluate(gap, order, fields)
+            if order == 2:
+                ev.tangent[..., i, j] *= 1.001
+                if i != j:
+                    ev.tangent[..., j, i] *= 1.001
+            return ev
+
+    report = verify_law(Slip(contactlaws.get_law("mgs2024", pset).parameters))
+    c = report.check("tangent_fd")
+    assert not c.passed and c.error > 10 * c.tolerance, str(report)
+    assert report.check("traction_fd").passed and report.check("tangent_symmetry").passed
