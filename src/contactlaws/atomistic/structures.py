@@ -1,0 +1,239 @@
+"""Atom builders: flat graphene bilayers, nanotubes of any chirality, coaxial tubes.
+
+All lengths in nm (the toolkit's unit); :meth:`Structure.write_data` converts
+to Angstrom for LAMMPS (``units metal``, ``atom_style full``). The graphene
+lattice has a C-C bond along x: the armchair direction ``e_a`` is x and the
+zigzag direction ``e_z`` is y, so the rectangular cell is ``l_a = 3 a_cc`` by
+``l_z = sqrt(3) a_cc`` with 4 atoms. A top-sheet shift ``(g_a, g_z) = (0, 0)``
+is AA stacking, ``(a_cc, 0)`` AB and ``(1.5 a_cc, 0)`` SP (Fig. stacking).
+
+Nanotubes are rolled from the same lattice (Dresselhaus et al.): chiral
+vector ``C_h = n a1 + m a2``, translation ``T = t1 a1 + t2 a2`` with
+``t1 = (2m+n)/d_R``, ``t2 = -(2n+m)/d_R``, ``d_R = gcd(2n+m, 2m+n)``;
+radius ``R = sqrt(3) a_cc sqrt(n^2+nm+m^2) / (2 pi)``; the tube axis is +e1 (x),
+centred on y = z = 0.
+"""
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+#: C-C bond length of the paper (Table potential_param) [nm]
+A_CC = 0.1397
+#: mass of carbon [g/mol]
+CARBON_MASS = 12.011
+
+
+@dataclass
+class Structure:
+    """Atoms in a box.
+
+    positions [nm] (N, 3); ``types`` (1-based LAMMPS atom types) and
+    ``molecules`` (layer / wall ids, 1-based) per atom; ``box`` [nm] (3, 2)
+    lower/upper bounds; ``periodic`` per axis; ``info`` free metadata.
+    """
+
+    positions: np.ndarray
+    types: np.ndarray
+    molecules: np.ndarray
+    box: np.ndarray
+    periodic: tuple[bool, bool, bool]
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_atoms(self) -> int:
+        return int(self.positions.shape[0])
+
+    def boundary(self) -> str:
+        """LAMMPS ``boundary`` argument."""
+        return " ".join("p" if p else "f" for p in self.periodic)
+
+    def write_data(self, path: str | os.PathLike[str]) -> Path:
+        """Write a LAMMPS data file (``atom_style full``, Angstrom) atomically."""
+        path = Path(path)
+        x = self.positions * 10.0
+        b = self.box * 10.0
+        ntypes = int(self.types.max())
+        lines = ["graphene-contact structure (Angstrom)", "", f"{self.n_atoms} atoms", f"{ntypes} atom types", ""]
+        for (lo, hi), ax in zip(b, "xyz"):
+            lines.append(f"{lo:.10f} {hi:.10f} {ax}lo {ax}hi")
+        lines += ["", "Masses", ""] + [f"{t} {CARBON_MASS}" for t in range(1, ntypes + 1)]
+        lines += ["", "Atoms # full", ""]
+        lines += [f"{i + 1} {int(self.molecules[i])} {int(self.types[i])} 0.0 {p[0]:.10f} {p[1]:.10f} {p[2]:.10f}"
+                  for i, p in enumerate(x)]
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", dir=path.parent)
+        with os.fdopen(fd, "w") as fh:
+            fh.write("\n".join(lines) + "\n")
+        os.replace(tmp, path)
+        return path
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+def _check_count(name: str, value: int, minimum: int = 1) -> None:
+    if not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+
+
+def graphene_sheet(na: int, nz: int, a_cc: float = A_CC) -> np.ndarray:
+    """Atoms [nm] (4 na nz, 2) of a periodic sheet of ``na x nz`` rectangular cells
+    (``3 a_cc`` along x = armchair, ``sqrt(3) a_cc`` along y = zigzag)."""
+    _check_count("na", na)
+    _check_count("nz", nz)
+    _check_positive("a_cc", a_cc)
+    h = math.sqrt(3.0) / 2.0
+    basis = np.array([[0.0, 0.0], [1.0, 0.0], [1.5, h], [2.5, h]]) * a_cc
+    i, j = np.meshgrid(np.arange(na), np.arange(nz), indexing="ij")
+    shifts = np.stack([i.ravel() * 3.0 * a_cc, j.ravel() * 2.0 * h * a_cc], axis=-1)
+    return (shifts[:, None, :] + basis[None, :, :]).reshape(-1, 2)
+
+
+def flat_bilayer(g_n: float, g_a: float = 0.0, g_z: float = 0.0, na: int = 6, nz: int = 10,
+                 a_cc: float = A_CC, vacuum: float = 2.0) -> Structure:
+    """Two periodic AA-aligned sheets, the top one shifted by ``(g_a, g_z)`` [nm] and
+    lifted by ``g_n`` [nm] (Fig. stacking). Bottom: type 1 / molecule 1, top: type 2 /
+    molecule 2. The box is ``na*3 a_cc`` by ``nz*sqrt(3) a_cc``, periodic in x and y,
+    with ``vacuum`` [nm] above and below (non-periodic z)."""
+    _check_positive("g_n", g_n)
+    _check_positive("vacuum", vacuum)
+    for name, v in (("g_a", g_a), ("g_z", g_z)):
+        if not math.isfinite(v):
+            raise ValueError(f"{name} must be finite, got {v!r}")
+    xy = graphene_sheet(na, nz, a_cc)
+    lx, ly = na * 3.0 * a_cc, nz * math.sqrt(3.0) * a_cc
+    top = xy + np.array([g_a, g_z])
+    top[:, 0] %= lx
+    top[:, 1] %= ly
+    n = xy.shape[0]
+    pos = np.zeros((2 * n, 3))
+    pos[:n, :2] = xy
+    pos[n:, :2] = top
+    pos[n:, 2] = g_n
+    box = np.array([[0.0, lx], [0.0, ly], [-vacuum, g_n + vacuum]])
+    info = dict(kind="flat_bilayer", na=na, nz=nz, a_cc=a_cc, g_n=g_n, g_a=g_a, g_z=g_z,
+                atoms_per_sheet=n, area=lx * ly)
+    return Structure(pos, np.repeat([1, 2], n), np.repeat([1, 2], n), box, (True, True, False), info)
+
+
+@dataclass(frozen=True)
+class TubeGeometry:
+    """Geometry of an ideal CNT(n, m): lengths in nm, angle in rad."""
+
+    n: int
+    m: int
+    a_cc: float = A_CC
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.n, (int, np.integer)) and isinstance(self.m, (int, np.integer))):
+            raise ValueError(f"chirality (n, m) must be integers, got ({self.n!r}, {self.m!r})")
+        if self.n < 0 or self.m < 0 or self.n + self.m == 0 or self.n < self.m:
+            raise ValueError(f"chirality (n, m) needs n >= m >= 0 and n > 0, got ({self.n}, {self.m})")
+        _check_positive("a_cc", self.a_cc)
+
+    @property
+    def d_R(self) -> int:
+        return math.gcd(2 * self.n + self.m, 2 * self.m + self.n)
+
+    @property
+    def circumference(self) -> float:
+        """``L_c = |C_h| = sqrt(3) a_cc sqrt(n^2+nm+m^2)`` [nm]."""
+        return math.sqrt(3.0) * self.a_cc * math.sqrt(self.n**2 + self.n * self.m + self.m**2)
+
+    @property
+    def radius(self) -> float:
+        """``R = L_c / (2 pi)`` [nm]."""
+        return self.circumference / (2.0 * math.pi)
+
+    @property
+    def period(self) -> float:
+        """Axial period ``T = sqrt(3) L_c / d_R`` [nm]."""
+        return math.sqrt(3.0) * self.circumference / self.d_R
+
+    @property
+    def atoms_per_cell(self) -> int:
+        """``4 (n^2+nm+m^2) / d_R``."""
+        return 4 * (self.n**2 + self.n * self.m + self.m**2) // self.d_R
+
+    @property
+    def chiral_angle(self) -> float:
+        """Angle between ``C_h`` and ``a1`` (0 zigzag, pi/6 armchair) [rad]."""
+        return math.atan2(math.sqrt(3.0) * self.m, 2 * self.n + self.m)
+
+
+def _lattice_vectors(a_cc: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a = math.sqrt(3.0) * a_cc
+    a1 = a * np.array([math.sqrt(3.0) / 2.0, 0.5])
+    a2 = a * np.array([math.sqrt(3.0) / 2.0, -0.5])
+    return a1, a2, np.array([a_cc, 0.0])
+
+
+def nanotube(n: int, m: int, cells: int, a_cc: float = A_CC) -> tuple[np.ndarray, TubeGeometry]:
+    """Atoms [nm] (cells * atoms_per_cell, 3) of an ideal CNT(n, m), ``cells`` axial periods
+    long, axis +e1 from x = 0 to ``cells * T``, centred on y = z = 0."""
+    geo = TubeGeometry(n, m, a_cc)
+    _check_count("cells", cells)
+    a1, a2, b = _lattice_vectors(a_cc)
+    d = geo.d_R
+    t1, t2 = (2 * m + n) // d, -(2 * n + m) // d
+    C = n * a1 + m * a2
+    T = t1 * a1 + t2 * a2
+    corners = np.array([[0, 0], [n, m], [cells * t1, cells * t2], [n + cells * t1, m + cells * t2]])
+    i = np.arange(corners[:, 0].min() - 1, corners[:, 0].max() + 2)
+    j = np.arange(corners[:, 1].min() - 1, corners[:, 1].max() + 2)
+    I, J = np.meshgrid(i, j, indexing="ij")
+    lat = I.ravel()[:, None] * a1 + J.ravel()[:, None] * a2
+    pts = np.concatenate([lat, lat + b])
+    s = pts @ C / (C @ C)
+    t = pts @ T / (T @ T)
+    eps = 1e-9
+    keep = (s >= -eps) & (s < 1.0 - eps) & (t >= -eps) & (t < cells - eps)
+    s, t = s[keep], t[keep]
+    expected = geo.atoms_per_cell * cells
+    if s.size != expected:  # pragma: no cover - a bug in the builder
+        raise RuntimeError(f"CNT({n},{m}) builder found {s.size} atoms, expected {expected}")
+    theta = 2.0 * math.pi * s
+    R = geo.radius
+    xyz = np.stack([t * geo.period, R * np.cos(theta), R * np.sin(theta)], axis=-1)
+    order = np.lexsort((theta, xyz[:, 0]))
+    return xyz[order], geo
+
+
+def coaxial_tubes(chiralities: list[tuple[int, int]], cells: list[int] | int, a_cc: float = A_CC,
+                  periodic: bool = True, vacuum: float = 2.0, tol: float = 1e-6) -> Structure:
+    """Coaxial multi-walled tube, innermost first: wall k gets type k+1 and molecule k+1.
+
+    ``cells`` (one per wall or one for all) axial periods; all walls must have the
+    same length (within ``tol`` [nm]). With ``periodic`` the box is periodic along the
+    axis (infinite tubes, no edges); otherwise the tubes are finite with ``vacuum``
+    [nm] at each end.
+    """
+    if len(chiralities) < 1:
+        raise ValueError("chiralities must list at least one (n, m)")
+    cells_list = [cells] * len(chiralities) if isinstance(cells, (int, np.integer)) else list(cells)
+    if len(cells_list) != len(chiralities):
+        raise ValueError(f"cells has {len(cells_list)} entries for {len(chiralities)} walls")
+    walls = [nanotube(n, m, c, a_cc) for (n, m), c in zip(chiralities, cells_list)]
+    lengths = [c * g.period for (_, g), c in zip(walls, cells_list)]
+    if max(lengths) - min(lengths) > tol:
+        raise ValueError(f"walls have different lengths {lengths} nm; choose cells so that they match")
+    radii = [g.radius for _, g in walls]
+    if any(r2 <= r1 for r1, r2 in zip(radii, radii[1:])):
+        raise ValueError(f"walls must be listed innermost first with increasing radius, got radii {radii} nm")
+    pos = np.concatenate([x for x, _ in walls])
+    ids = np.concatenate([np.full(len(x), k + 1) for k, (x, _) in enumerate(walls)])
+    L = lengths[0]
+    rmax = radii[-1] + vacuum
+    xbox = [0.0, L] if periodic else [-vacuum, L + vacuum]
+    box = np.array([xbox, [-rmax, rmax], [-rmax, rmax]])
+    info = dict(kind="coaxial_tubes", chiralities=[list(c) for c in chiralities], cells=cells_list,
+                radii=radii, length=L, periods=[g.period for _, g in walls],
+                atoms_per_wall=[len(x) for x, _ in walls], a_cc=a_cc, periodic_axis=periodic)
+    return Structure(pos, ids.copy(), ids.copy(), box, (periodic, False, False), info)

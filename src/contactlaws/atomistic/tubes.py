@@ -1,0 +1,253 @@
+"""Double-walled nanotubes: rigid-tube scans and molecular statics of pull-out / twisting.
+
+Scene: CNT(n_i, m_i) inside CNT(n_o, m_o), axis +e1 (x), ``cells`` axial periods in a
+box that is periodic along the axis (infinite tubes, no edges; Sec. FEM uses finite
+tubes, see docs/atomistic.md). ``u`` [nm] is the axial displacement of the inner tube
+relative to the outer along +e1, ``phi`` [rad] its rotation about +e1 (right-hand rule).
+Reported in the shared schema: ``interaction_energy`` Pi [nN nm],
+``pullout_force`` P = dPi/du [nN] and ``twisting_moment`` M = dPi/dphi [nN nm], both
+from the interlayer forces on the inner tube (P = -sum F_x, M = -sum (y F_z - z F_y)),
+plus finite differences of Pi as a check.
+
+* :func:`rigid_tube_scan`: ideal rigid walls, only the interlayer potential (``run 0``
+  per step) -- the atomistic counterpart of the rigid continuum quadrature.
+* :func:`tube_statics`: flexible walls (REBO intralayer + interlayer), relaxed by
+  conjugate gradients; then the inner tube's loaded atoms (a ring at the start of the
+  periodic cell) are moved in prescribed steps of ``u`` or ``phi`` with an energy
+  minimization at each, while a ring of the outer tube is held fixed.
+"""
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+
+import numpy as np
+import xarray as xr
+
+from .. import archive
+from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM, lammps_version, shipped_potentials_dir
+from .potentials import InterlayerPotential, interlayer_potential
+from .runner import LammpsSession
+from .structures import A_CC, coaxial_tubes
+
+PAPER_CASES = {1: ((26, 0), (35, 0), 24), 2: ((15, 15), (20, 20), 42), 3: ((21, 9), (28, 12), 3)}
+
+
+def _potential(potential: str | InterlayerPotential, **options) -> InterlayerPotential:
+    pot = potential if isinstance(potential, InterlayerPotential) else interlayer_potential(potential, **options)
+    if pot.normals == "z":
+        raise ValueError(f"potential {pot.name!r} ({pot.style}) takes the layer normals along z and is valid for "
+                         "flat sheets only; LAMMPS has no Lebedeva style with local normals, so it cannot be used "
+                         "for tubes (use 'LJ' or 'KC')")
+    if pot.whole_system:
+        raise ValueError(f"potential {pot.name!r} contains the intralayer terms; choose 'LJ' or 'KC' for tubes")
+    return pot
+
+
+def _inner_loads(S: LammpsSession, inner: np.ndarray) -> tuple[float, float, float]:
+    """(F_x [eV/A], M_x [eV], energy [eV]) of the inner tube from the current forces."""
+    x = S.positions()[inner]
+    f = S.forces()[inner]
+    return float(f[:, 0].sum()), float((x[:, 1] * f[:, 2] - x[:, 2] * f[:, 1]).sum())
+
+
+def _steps(name: str, values: Sequence[float]) -> np.ndarray:
+    arr = np.asarray(values, dtype=float).ravel()
+    if arr.size < 1 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a non-empty list of finite values")
+    return arr
+
+
+def _dataset(mode: str, steps: np.ndarray, energy: np.ndarray, load: np.ndarray, extra: dict, attrs: dict) -> xr.Dataset:
+    coord = "u" if mode == "pullout" else "phi"
+    var = "pullout_force" if mode == "pullout" else "twisting_moment"
+    ds = xr.Dataset({"interaction_energy": (coord, energy), var: (coord, load)}, coords={coord: steps})
+    for k, (vals, units, ln) in extra.items():
+        ds[k] = (coord, vals, {"units": units, "long_name": ln})
+    ds = archive.annotate(ds)
+    ds.attrs.update(attrs)
+    return ds
+
+
+def _fd(steps: np.ndarray, energy: np.ndarray) -> np.ndarray:
+    return np.gradient(energy, steps) if steps.size > 2 else np.full(steps.size, np.nan)
+
+
+def rigid_tube_scan(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
+                    cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
+                    steps: Sequence[float] | None = None, a_cc: float = A_CC, **potential_options) -> xr.Dataset:
+    """Rigid double-walled tube: interlayer energy, force and moment over ``u`` [nm] or ``phi`` [rad].
+
+    Give ``case`` (1, 2, 3 of Sec. FEM; paper lengths) or ``inner``, ``outer``, ``cells``.
+    ``mode``: "pullout" (steps in ``u``) or "twist" (steps in ``phi``). Default steps: one
+    axial period (pull-out) or one rotational symmetry period ``2 pi / gcd`` of the walls
+    (twist), 25 points.
+    """
+    inner, outer, cells = _scene(case, inner, outer, cells)
+    if mode not in ("pullout", "twist"):
+        raise ValueError(f"mode must be 'pullout' or 'twist', got {mode!r}")
+    pot = _potential(potential, **potential_options)
+    s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=True)
+    steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode))
+    ids_inner = s.types == 1
+    energy = np.empty(steps_.size)
+    Fx = np.empty(steps_.size)
+    Mx = np.empty(steps_.size)
+    t0 = time.perf_counter()
+    with LammpsSession(s, lambda d: pot.commands(d, [(1, 2)])) as S:
+        S.cmd("group inner type 1")
+        setup = list(S.log)
+        cur = 0.0
+        for i, v in enumerate(steps_):
+            dv = v - cur
+            if mode == "pullout":
+                S.cmd(f"displace_atoms inner move {dv * 10.0:.12f} 0 0 units box")
+            else:
+                S.cmd(f"displace_atoms inner rotate 0 0 0 1 0 0 {math.degrees(dv):.12f} units box")
+            cur = v
+            energy[i] = S.evaluate()
+            Fx[i], Mx[i] = _inner_loads(S, ids_inner)
+    wall = time.perf_counter() - t0
+    return _finish(mode, steps_, energy, Fx, Mx, None, s, pot, wall, setup, "rigid tubes (ideal geometry, run 0 per step)",
+                   case, dict(wall_time_per_step_s=wall / steps_.size))
+
+
+def _scene(case, inner, outer, cells):
+    if case is not None:
+        if case not in PAPER_CASES:
+            raise ValueError(f"case must be 1, 2 or 3 (Sec. FEM), got {case!r}")
+        ci, co, c = PAPER_CASES[case]
+        return (inner or ci), (outer or co), (cells or c)
+    if inner is None or outer is None or cells is None:
+        raise ValueError("give case=1|2|3 or all of inner=(n, m), outer=(n, m), cells=")
+    return tuple(inner), tuple(outer), int(cells)
+
+
+def _default_steps(s, mode: str, n: int = 25) -> np.ndarray:
+    if mode == "pullout":
+        period = max(s.info["periods"])
+        return np.linspace(0.0, period, n)
+    (ni, mi), (no, mo) = s.info["chiralities"]
+    sym = math.gcd(math.gcd(ni, mi), math.gcd(no, mo))
+    return np.linspace(0.0, 2.0 * math.pi / sym, n)
+
+
+def _finish(mode, steps_, energy, Fx, Mx, react, s, pot, wall, setup, method, case, extra_attrs):
+    pi = energy * EV_TO_NN_NM
+    P = -Fx * EV_PER_A_TO_NN
+    M = -Mx * EV_TO_NN_NM
+    load = P if mode == "pullout" else M
+    other = M if mode == "pullout" else P
+    extra = {
+        "dPi_fd": (_fd(steps_, pi), "nN" if mode == "pullout" else "nN nm",
+                   "finite-difference derivative of Pi over the step variable (check)"),
+        ("twisting_moment" if mode == "pullout" else "pullout_force"):
+            (other, "nN nm" if mode == "pullout" else "nN",
+             "the other interlayer load on the inner tube (should stay near zero)"),
+    }
+    if react is not None:
+        extra["reaction"] = (react, "nN" if mode == "pullout" else "nN nm",
+                             "reaction on the loaded atoms (minus their potential force/moment)")
+    amp = 0.5 * float(load.max() - load.min())
+    attrs = archive.provenance(
+        fidelity="atomistic", method=method, mode=mode, case=case if case is not None else "custom",
+        engine=f"LAMMPS {lammps_version()} (PyPI wheel), serial", units_lammps="metal",
+        chiralities=s.info["chiralities"], cells=s.info["cells"], radii_nm=s.info["radii"], length_nm=s.info["length"],
+        atoms=s.n_atoms, atoms_per_wall=s.info["atoms_per_wall"], box_nm=s.box.tolist(), boundary=s.boundary(),
+        a_cc_nm=s.info["a_cc"], amplitude=amp, amplitude_units="nN" if mode == "pullout" else "nN nm",
+        wall_time_s=wall, steps=int(steps_.size), lammps_commands=setup, **extra_attrs, **pot.attributes())
+    return _dataset(mode, steps_, pi, load, extra, attrs)
+
+
+def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
+                 cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
+                 steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
+                 max_iter: int = 5000, a_cc: float = A_CC, **potential_options) -> xr.Dataset:
+    """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
+    (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
+
+    REBO (shipped ``CH.rebo``) within each wall, ``potential`` between them (hybrid/overlay).
+    Relax all atoms with the outer tube's ring ``x < ring_width`` [nm] fixed, then move
+    the inner tube's ring ``x < ring_width`` rigidly to each step (``displace_atoms``) and
+    minimize the rest (``min_style cg``, force tolerance ``ftol`` [eV/A]). ``pullout_force``
+    / ``twisting_moment`` are the interlayer loads on the whole inner tube; ``reaction``
+    the load on the prescribed ring (equal at a converged minimum).
+    """
+    inner, outer, cells = _scene(case, inner, outer, cells)
+    if mode not in ("pullout", "twist"):
+        raise ValueError(f"mode must be 'pullout' or 'twist', got {mode!r}")
+    if not (ring_width > 0):
+        raise ValueError(f"ring_width must be > 0 nm, got {ring_width!r}")
+    pot = _potential(potential, **potential_options)
+    s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=True)
+    steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode, 11))
+    rebo = shipped_potentials_dir() / "CH.rebo"
+    ring = s.positions[:, 0] < ring_width
+    ids_inner = s.types == 1
+    loaded = ids_inner & ring
+    held = (s.types == 2) & ring
+    energy = np.empty(steps_.size)
+    Fx, Mx, R = (np.empty(steps_.size) for _ in range(3))
+    iters = np.empty(steps_.size)
+    t_steps = np.empty(steps_.size)
+    interlayer = pot.style
+
+    def pair(d):
+        cmds = pot.commands(d, [(1, 2)], rebo_file=str(rebo))
+        return cmds
+
+    t0 = time.perf_counter()
+    with LammpsSession(s, pair) as S:
+        id_list = lambda mask: " ".join(str(i + 1) for i in np.flatnonzero(mask))  # noqa: E731
+        S.cmd(f"group loaded id {id_list(loaded)}", f"group held id {id_list(held)}", "group inner type 1",
+              "group fixed union loaded held", "fix hold fixed setforce 0.0 0.0 0.0",
+              f"compute eint all pair {interlayer}", "thermo_style custom step pe c_eint", "min_style cg",
+              "min_modify dmax 0.05")
+        setup = list(S.log)
+        S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
+        t_relax = time.perf_counter() - t0
+        r0 = S.positions()
+        gn_relaxed = float(np.hypot(r0[~ids_inner, 1], r0[~ids_inner, 2]).mean()
+                           - np.hypot(r0[ids_inner, 1], r0[ids_inner, 2]).mean()) / 10.0
+        cur = 0.0
+        for i, v in enumerate(steps_):
+            ts = time.perf_counter()
+            dv = v - cur
+            if mode == "pullout":
+                S.cmd(f"displace_atoms loaded move {dv * 10.0:.12f} 0 0 units box")
+            else:
+                S.cmd(f"displace_atoms loaded rotate 0 0 0 1 0 0 {math.degrees(dv):.12f} units box")
+            cur = v
+            step0 = float(S.lmp.get_thermo("step"))
+            S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
+            iters[i] = float(S.lmp.get_thermo("step")) - step0
+            S.lmp.command("run 0 post no")
+            energy[i] = float(S.lmp.get_thermo("c_eint"))
+            # interlayer load on the inner tube = total force on all its atoms (REBO forces sum to zero)
+            Fx[i], Mx[i] = _inner_loads(S, ids_inner)
+            fl, ml = _inner_loads(S, loaded)
+            R[i] = -fl * EV_PER_A_TO_NN if mode == "pullout" else -ml * EV_TO_NN_NM
+            t_steps[i] = time.perf_counter() - ts
+    wall = time.perf_counter() - t0
+    # the reaction on the prescribed ring is minus the potential force on it
+    R = -R
+    ds = _finish(mode, steps_, energy, Fx, Mx, R, s, pot, wall, setup,
+                 "molecular statics: REBO + interlayer, CG minimization per prescribed step", case,
+                 dict(wall_time_relax_s=t_relax, wall_time_per_step_s=float(t_steps.mean()),
+                      ftol_eV_per_A=ftol, ring_width_nm=ring_width, loaded_atoms=int(loaded.sum()),
+                      held_atoms=int(held.sum()), relaxed_mean_gap_nm=gn_relaxed,
+                      intralayer=f"rebo ({rebo.name}, shipped, sha256 of text in potential_files)",
+                      boundary_conditions="axially periodic box; outer ring x < ring_width fixed; inner ring "
+                                          "x < ring_width prescribed rigidly (all 3 components); others free"))
+    ds["wall_time"] = (ds[("u" if mode == "pullout" else "phi")].dims, t_steps, {"units": "s", "long_name": "wall time of the step"})
+    ds["min_iterations"] = (ds[("u" if mode == "pullout" else "phi")].dims, iters, {"units": "1", "long_name": "CG iterations"})
+    import json
+
+    files = json.loads(ds.attrs["potential_files"])
+    from .potentials import sha256
+
+    text = rebo.read_text()
+    files[rebo.name] = {"sha256": sha256(text), "text": "(shipped with LAMMPS; not repeated here)"}
+    ds.attrs["potential_files"] = json.dumps(files, sort_keys=True)
+    return ds

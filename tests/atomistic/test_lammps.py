@@ -1,0 +1,120 @@
+"""Tests that run LAMMPS (the [md] extra); skipped with a reason when it is missing."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from contactlaws import archive
+from contactlaws.atomistic import adapter
+from contactlaws.atomistic.structures import A_CC
+
+OK, WHY = adapter.lammps_available()
+pytestmark = [pytest.mark.lammps,
+              pytest.mark.skipif(not OK, reason=f"LAMMPS extra missing: {WHY}")]
+
+DATA = Path(__file__).parent / "data"
+L_A, L_Z = 3 * A_CC, math.sqrt(3) * A_CC
+
+
+def test_adapter_quiet_instance_has_the_styles():
+    lmp = adapter.new_lammps()
+    try:
+        for style in ("rebo", "airebo", "kolmogorov/crespi/full", "lebedeva/z", "lj/smooth/linear"):
+            assert lmp.has_style("pair", style), style
+    finally:
+        lmp.close()
+    assert (adapter.shipped_potentials_dir() / "CH.rebo").is_file()
+
+
+@pytest.mark.parametrize("fname,name,kw", [("flat_LJ.nc", "LJ", {}), ("flat_KC.nc", "KC", {}),
+                                           ("flat_Lebedeva.nc", "Lebedeva", {}),
+                                           ("flat_LJ_airebo.nc", "LJ-AIREBO", {})])
+def test_scan_reproduces_committed_dataset(fname, name, kw):
+    from contactlaws.atomistic.scans import flat_scan
+
+    ref = archive.read(DATA / fname)
+    gn = ref.g_n.values[[4, 12, 40]]
+    ga = ref.g_a.values[[0, 3, 8, 12]]
+    ds = flat_scan(name, g_n=gn, g_a=ga, g_z=ref.g_z.values, **kw)
+    want = ref.energy.sel(g_n=gn, g_a=ga).values
+    assert np.allclose(ds.energy.values, want, rtol=1e-6, atol=1e-8)  # path of increments differs
+
+
+@pytest.mark.parametrize("name", ["LJ", "KC", "Lebedeva"])
+def test_scan_symmetry_and_periodicity(name):
+    """Psi_flat is even in g_a and g_z and periodic with (l_a, l_z) (hexagonal registry)."""
+    from contactlaws.atomistic.scans import flat_scan
+
+    g = np.array([0.031, 0.0712])
+    ga = np.array([-L_A + g[0], -g[0], g[0], L_A - g[0]])
+    gz = np.array([-L_Z + g[1], -g[1], g[1], L_Z - g[1], L_Z + g[1]])
+    ds = flat_scan(name, g_n=[0.33], g_a=ga, g_z=gz, na=3, nz=5)
+    e = ds.energy.values[0]
+    assert np.allclose(e, e[2, 2], rtol=1e-9, atol=1e-13), e - e[2, 2]
+
+
+def test_scan_traction_is_minus_energy_gradient():
+    """Energy conservation: tangential traction = -dPsi/dg_a, -dPsi/dg_z (finite differences)."""
+    from contactlaws.atomistic.scans import flat_scan
+
+    h = 1e-4
+    ds = flat_scan("KC", g_n=[0.34], g_a=[0.05 - h, 0.05, 0.05 + h], g_z=[0.02 - h, 0.02, 0.02 + h], na=3, nz=5)
+    e = ds.energy.values[0]
+    t = ds.traction.values[0, 1, 1]
+    assert -(e[2, 1] - e[0, 1]) / (2 * h) == pytest.approx(t[1], rel=1e-4)
+    assert -(e[1, 2] - e[1, 0]) / (2 * h) == pytest.approx(t[2], rel=1e-4)
+
+
+def test_rigid_tube_scan_zigzag_is_periodic_and_conservative():
+    from contactlaws.atomistic.tubes import rigid_tube_scan
+
+    u = np.linspace(0.0, L_A, 97)
+    ds = rigid_tube_scan(inner=(26, 0), outer=(35, 0), cells=2, potential="LJ", steps=u)
+    archive.validate(ds)
+    P = ds.pullout_force.values
+    E = ds.interaction_energy.values
+    assert E[0] == pytest.approx(E[-1], rel=1e-10)                        # period l_a (force period l_a / 2)
+    assert np.allclose(P[:49], P[48:], atol=1e-9 * np.abs(P).max())
+    # P = dPi/du: compare with the energy's finite differences in the middle of the steps
+    fd = np.gradient(E, u)
+    assert np.allclose(fd[2:-2], P[2:-2], atol=0.01 * np.abs(P).max())
+    assert np.abs(ds.twisting_moment.values).max() < 1e-8
+
+
+def test_tube_statics_runs_and_balances():
+    from contactlaws.atomistic.tubes import tube_statics
+
+    ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=3, potential="LJ", steps=[0.0, 0.05], ftol=1e-3)
+    archive.validate(ds)
+    assert ds.attrs["atoms"] == 3 * 4 * (10 + 19)
+    # reaction on the prescribed ring equals the interlayer force on the inner tube at a minimum
+    assert np.allclose(ds.reaction.values, ds.pullout_force.values, atol=0.05)
+
+
+def test_lebedeva_is_refused_for_tubes():
+    from contactlaws.atomistic.tubes import rigid_tube_scan
+
+    with pytest.raises(ValueError, match="flat sheets only"):
+        rigid_tube_scan(case=1, potential="Lebedeva")
+
+
+def test_missing_extra_gives_install_hint(monkeypatch):
+    import builtins
+
+    adapter._import.cache_clear()
+    real = builtins.__import__
+
+    def fake(name, *a, **k):
+        if name == "lammps":
+            raise ImportError("No module named 'lammps'")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", fake)
+    try:
+        ok, why = adapter.lammps_available()
+        assert not ok and "pip install" in why and "[md]" in why
+        with pytest.raises(adapter.LammpsUnavailable, match="pip install"):
+            adapter.new_lammps()
+    finally:
+        adapter._import.cache_clear()

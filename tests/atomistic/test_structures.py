@@ -1,0 +1,95 @@
+"""Structure builders (no LAMMPS needed)."""
+import math
+
+import numpy as np
+import pytest
+
+from contactlaws.atomistic.structures import A_CC, TubeGeometry, coaxial_tubes, flat_bilayer, nanotube
+
+PAPER_TUBES = [  # Table cnt_geo: (n, m), unit cells, R [nm], L [nm]
+    ((26, 0), 24, 1.0013, 10.0584), ((35, 0), 24, 1.3479, 10.0584),
+    ((15, 15), 42, 1.0005, 10.1626), ((20, 20), 42, 1.3340, 10.1626),
+    ((21, 9), 3, 1.0269, 11.1751), ((28, 12), 3, 1.3691, 11.1751)]
+
+
+def _periodic_neighbours(x, period, k=4):
+    from scipy.spatial import cKDTree
+
+    xx = x.copy()
+    # unroll onto (axial, arc length) is not needed: 3D distances with axial images
+    images = np.concatenate([xx + [s * period, 0, 0] for s in (-1, 0, 1)])
+    d, _ = cKDTree(images).query(xx, k=k)
+    return d
+
+
+@pytest.mark.parametrize("chir,cells,R,L", PAPER_TUBES)
+def test_tube_geometry_matches_table_cnt_geo(chir, cells, R, L):
+    x, geo = nanotube(*chir, cells)
+    assert geo.radius == pytest.approx(R, abs=6e-5)
+    assert cells * geo.period == pytest.approx(L, abs=6e-5)
+    assert x.shape == (cells * geo.atoms_per_cell, 3)
+    assert np.allclose(np.hypot(x[:, 1], x[:, 2]), geo.radius)
+    d = _periodic_neighbours(x, cells * geo.period)
+    # every atom has exactly three neighbours at (nearly) a_cc: chord of the rolled bond
+    assert np.all(d[:, 1:4] < A_CC * 1.0001) and np.all(d[:, 1:4] > A_CC * 0.99)
+    assert np.all(d[:, 0] == 0.0)
+
+
+def test_tube_periods_of_the_paper():
+    # Sec. s:go: l1 = 3 a_cc, l2 = sqrt(3) a_cc, l3 = 3 sqrt(79) a_cc
+    assert TubeGeometry(26, 0).period == pytest.approx(3 * A_CC)
+    assert TubeGeometry(15, 15).period == pytest.approx(math.sqrt(3) * A_CC)
+    assert TubeGeometry(21, 9).period == pytest.approx(3 * math.sqrt(79) * A_CC)
+    assert TubeGeometry(10, 0).chiral_angle == 0.0
+    assert TubeGeometry(10, 10).chiral_angle == pytest.approx(math.pi / 6)
+
+
+def test_coaxial_tubes_types_and_errors():
+    s = coaxial_tubes([(26, 0), (35, 0)], 2)
+    assert s.n_atoms == 2 * (104 + 140)
+    assert set(s.types) == {1, 2} and np.all(s.molecules == s.types)
+    assert s.periodic == (True, False, False)
+    with pytest.raises(ValueError, match="different lengths"):
+        coaxial_tubes([(26, 0), (20, 20)], 2)
+    with pytest.raises(ValueError, match="innermost first"):
+        coaxial_tubes([(35, 0), (26, 0)], 2)
+    with pytest.raises(ValueError, match="n >= m"):
+        nanotube(3, 5, 1)
+    with pytest.raises(ValueError, match="cells"):
+        nanotube(5, 5, 0)
+
+
+def _registry_counts(s):
+    """Top atoms right above a bottom atom / above a hexagon centre (xy, periodic)."""
+    from scipy.spatial import cKDTree
+
+    L = np.array([s.box[0, 1], s.box[1, 1]])
+    bot = s.positions[s.types == 1, :2]
+    top = s.positions[s.types == 2, :2] % L
+    d, _ = cKDTree(bot, boxsize=L).query(top)
+    return int(np.sum(d < 1e-6)), int(np.sum(np.abs(d - A_CC) < 1e-6)), d
+
+
+@pytest.mark.parametrize("shift,on_atom,at_acc", [((0.0, 0.0), 1.0, 0.0), ((A_CC, 0.0), 0.5, 0.5),
+                                                   ((1.5 * A_CC, 0.0), 0.0, 0.0)])
+def test_bilayer_stackings(shift, on_atom, at_acc):
+    s = flat_bilayer(0.34, *shift, na=3, nz=4)
+    n = s.info["atoms_per_sheet"]
+    assert n == 48 and s.n_atoms == 96
+    a, b, d = _registry_counts(s)
+    assert a == on_atom * n                 # AA: all on atoms; AB: half; SP: none
+    if shift[0] == A_CC:
+        assert b == at_acc * n              # AB: the other half above hexagon centres (distance a_cc)
+    if shift[0] == 1.5 * A_CC:              # SP: every top atom at a bond midpoint
+        assert np.allclose(d, A_CC / 2)
+    assert np.allclose(s.positions[s.types == 2, 2], 0.34)
+
+
+def test_bilayer_bad_input(tmp_path):
+    with pytest.raises(ValueError, match="g_n"):
+        flat_bilayer(-0.1)
+    with pytest.raises(ValueError, match="na"):
+        flat_bilayer(0.34, na=0)
+    s = flat_bilayer(0.34, na=1, nz=1)
+    text = s.write_data(tmp_path / "x.data").read_text()
+    assert "8 atoms" in text and "Atoms # full" in text
