@@ -3,7 +3,7 @@
     python benchmarks/bench_laws.py [--sizes 1e3 1e4 1e5 1e6] [--repeat 3] [--no-example]
 
 Prints ns per point for order 0 (energy), 1 (+ traction), 2 (+ tangent) at
-each batch size, best of ``--repeat`` runs. The example plugin
+each batch size, best of ``--repeat`` interleaved runs (2 at 1e6). The example plugin
 ``examples/plugin-lj104`` is included (registered in memory) unless
 ``--no-example``. Gaps: g_n uniform in 0.29-1 nm, tangential in +-10 nm;
 per-point fields from the ranges in contactlaws.FIELDS.
@@ -48,7 +48,7 @@ def best_time(fn, repeat: int) -> float:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=float, nargs="+", default=[1e3, 1e4, 1e5, 1e6])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--no-example", action="store_true", help="leave out examples/plugin-lj104")
     args = ap.parse_args(argv)
     reg = build_registry(not args.no_example)
@@ -56,7 +56,7 @@ def main(argv=None) -> int:
     sizes = [int(s) for s in args.sizes]
     print(f"# contactlaws evaluate() benchmark, numpy {np.__version__}, python {platform.python_version()}, "
           f"{platform.machine()}; ns per point, best of {args.repeat}")
-    print(f"{'law':<8} {'variants':<18} {'N':>8} {'order 0':>9} {'order 1':>9} {'order 2':>9}  2/0")
+    print(f"{"law":<10} {'variants':<18} {'N':>8} {'order 0':>9} {'order 1':>9} {'order 2':>9}  2/0")
     for name in sorted(reg.laws):
         for var in _variant_combinations(sorted(reg.variants)):
             try:
@@ -68,8 +68,12 @@ def main(argv=None) -> int:
                 fields = {f: rng.uniform(*FIELDS[f][2], n) for f in law.required_fields}
                 law.evaluate(g[:10], 2, **{k: v[:10] for k, v in fields.items()})  # warm up
                 rep = args.repeat if n < 10**6 else max(1, min(args.repeat, 2))
-                t = [best_time(lambda k=k: law.evaluate(g, k, **fields), rep) / n * 1e9 for k in (0, 1, 2)]
-                print(f"{name:<8} {'+'.join(var) or '-':<18} {n:>8} {t[0]:>9.1f} {t[1]:>9.1f} {t[2]:>9.1f}"
+                # interleave the orders so that load from other processes hits all three alike
+                t = [np.inf] * 3
+                for _ in range(rep):
+                    for k in (0, 1, 2):
+                        t[k] = min(t[k], best_time(lambda k=k: law.evaluate(g, k, **fields), 1) / n * 1e9)
+                print(f"{name:<10} {'+'.join(var) or '-':<18} {n:>8} {t[0]:>9.1f} {t[1]:>9.1f} {t[2]:>9.1f}"
                       f"  {t[2] / t[0]:.1f}x", flush=True)
     return 0
 
