@@ -56,7 +56,7 @@ def main(argv=None) -> int:
     sizes = [int(s) for s in args.sizes]
     print(f"# contactlaws evaluate() benchmark, numpy {np.__version__}, python {platform.python_version()}, "
           f"{platform.machine()}; ns per point, best of {args.repeat}")
-    print(f"{"law":<10} {'variants':<18} {'N':>8} {'order 0':>9} {'order 1':>9} {'order 2':>9}  2/0")
+    print(f"{'law':<10} {'variants':<18} {'N':>8} {'order 0':>9} {'order 1':>9} {'order 2':>9}  2/0")
     for name in sorted(reg.laws):
         for var in _variant_combinations(sorted(reg.variants)):
             try:
