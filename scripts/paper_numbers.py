@@ -1,6 +1,6 @@
 """Compare the continuum law mgs2024 with the numbers printed in the paper.
 
-    python scripts/paper_numbers.py [--out docs/paper-numbers.md]
+    python scripts/paper_numbers.py [--out docs/paper-numbers.md] [--check]
 
 Writes a markdown report: which Sec. 4.3 / App. D.1 / Table pot_comp numbers
 the law reproduces (they are properties of the fitted law) and which are MD
@@ -190,8 +190,13 @@ def render() -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "docs" / "paper-numbers.md"))
+    ap.add_argument("--check", action="store_true", help="exit 1 if the file is not up to date")
     args = ap.parse_args(argv)
     text = render()
+    if args.check:
+        same = Path(args.out).is_file() and Path(args.out).read_text() == text
+        print(f"{args.out}: {'up to date' if same else 'OUT OF DATE, rerun scripts/paper_numbers.py'}")
+        return 0 if same else 1
     Path(args.out).write_text(text)
     print(text)
     return 0

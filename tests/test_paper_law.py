@@ -252,3 +252,16 @@ def test_psi1_calibration_point_is_psi1(lj):
     gn = np.linspace(0.29, 1.0, 20)
     g = np.column_stack([gn, np.full(20, 3 * ACC / 8), np.full(20, math.sqrt(3) * ACC / 4)])
     np.testing.assert_allclose(lj.energy(g), paper_psi1(gn, 5.8646, 0.3376), rtol=1e-12, atol=1e-15)
+
+
+def test_docs_paper_numbers_is_up_to_date():
+    """docs/paper-numbers.md is what scripts/paper_numbers.py computes from the current law."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("paper_numbers", root / "scripts" / "paper_numbers.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert (root / "docs" / "paper-numbers.md").read_text() == mod.render(), \
+        "rerun: python scripts/paper_numbers.py"
