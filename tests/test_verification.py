@@ -242,3 +242,18 @@ def test_any_symmetric_tangent_slip_of_1e3_fails(pset, i, j):
     c = report.check("tangent_fd")
     assert not c.passed and c.error > 10 * c.tolerance, str(report)
     assert report.check("traction_fd").passed and report.check("tangent_symmetry").passed
+
+
+def test_kit_quiets_wrapped_laws_that_call_the_public_evaluate():
+    """A third-party wrapper that calls base.evaluate() (which checks the limit again)."""
+    from contactlaws_paper.variants import _Wrapped
+
+    class Doubler(_Wrapped):
+        def _evaluate(self, gap, order, fields):
+            return self.base.evaluate(gap, order).scaled(2.0)
+
+    base = contactlaws.get_law("mgs2024", "LJ", below_limit="error")
+    law = Doubler(base)
+    report = verify_law(law)
+    assert report.passed, str(report)
+    assert law.below_limit == "error" and law.base.below_limit == "error"

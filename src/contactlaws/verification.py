@@ -486,8 +486,7 @@ def verify_law(law: ContactLaw, *, seed: int = 0, n_points: int = 200, rtol: flo
         raise TypeError(f"verify_law needs a contactlaws.ContactLaw, got {type(law).__name__}")
     if n_points < 8:
         raise ValueError(f"n_points must be >= 8, got {n_points}")
-    quiet = copy.copy(law)  # the kit samples the whole documented range; no warnings or errors there
-    quiet.below_limit = "ignore"
+    quiet = _quiet_copy(law)  # the kit samples the whole documented range; no warnings or errors there
     report = VerificationReport(law.name, law.parameter_set, tuple(law.variants), law.plugin, seed, n_points)
     S = _Sampler(quiet, np.random.default_rng(seed), n_points)
     if S.unknown:
@@ -512,6 +511,16 @@ def verify_law(law: ContactLaw, *, seed: int = 0, n_points: int = 200, rtol: flo
         for name, tol, fn in plan:
             report.checks.append(_guard(name, tol, lambda fn=fn, tol=tol: fn(quiet, S, tol)))
     return report
+
+
+def _quiet_copy(law: ContactLaw) -> ContactLaw:
+    """Shallow copy with ``below_limit = "ignore"``, also on wrapped base laws (``.base``)."""
+    quiet = copy.copy(law)
+    quiet.below_limit = "ignore"
+    base = getattr(law, "base", None)
+    if isinstance(base, ContactLaw):
+        quiet.base = _quiet_copy(base)
+    return quiet
 
 
 def _variant_combinations(variants: list[str]) -> list[tuple[str, ...]]:
