@@ -77,3 +77,53 @@ def test_shell_parameters_are_validated():
         cl.get_law("multishell", {"p01": 5.6, "g01": 0.34, "shells": []})
     with pytest.raises(cl.ParameterError, match="decay"):
         cl.get_law("multishell", {"p01": 5.6, "g01": 0.34, "shells": [{"amplitude": 1.0, "decay": -0.01}]})
+
+
+# -- calibration --------------------------------------------------------------------------
+def _synthetic_scan(params, ga_n=12, gz_n=8):
+    import xarray as xr
+
+    law = cl.get_law("multishell", params)
+    a = 0.1397
+    ga = np.arange(ga_n) * (3 * a / ga_n)
+    gz = np.arange(gz_n) * (math.sqrt(3) * a / gz_n)
+    gn = np.round(np.arange(0.29, 0.6001, 0.01), 4)
+    G = np.stack(np.meshgrid(gn, ga, gz, indexing="ij"), axis=-1)
+    return xr.Dataset({"energy": (("g_n", "g_a", "g_z"), law.evaluate(G, 0).energy)},
+                      coords={"g_n": gn, "g_a": ga, "g_z": gz})
+
+
+TRUTH = {"p01": 5.6448, "g01": 0.341, "shells": [{"amplitude": 3.306e4, "decay": 0.0314},
+                                                  {"amplitude": -5e5, "decay": 0.018},
+                                                  {"amplitude": 2e5, "decay": 0.016}]}
+
+
+def test_multishell_fit_recovers_a_known_law_and_the_error_drops_with_shells():
+    from contactlaws_multishell.calibrate import shell_study
+
+    fits = shell_study(_synthetic_scan(TRUTH), 4)
+    errors = [f.corrugation_rms for f in fits]
+    assert errors[0] > errors[1] > 1e3 * errors[2]          # 3 shells are exact
+    P = fits[2].parameters
+    assert (P.p01, P.g01) == pytest.approx((5.6448, 0.341), rel=1e-9)
+    for got, want in zip(P.shells, TRUTH["shells"]):
+        assert got.amplitude == pytest.approx(want["amplitude"], rel=1e-6)
+        assert got.decay == pytest.approx(want["decay"], rel=1e-6)
+
+
+def test_multishell_fit_flags_a_registry_sample_that_cannot_separate_shells():
+    from contactlaws_multishell.calibrate import fit_multishell
+
+    fit = fit_multishell(_synthetic_scan(TRUTH, ga_n=2, gz_n=1), 3)
+    assert not fit.rank_ok and "rank" in fit.notes[0]
+
+
+def test_fitted_set_written_as_toml_registers_and_runs(tmp_path):
+    from contactlaws_multishell.calibrate import fit_multishell
+
+    fit = fit_multishell(_synthetic_scan(TRUTH), 3, source="synthetic")
+    path = fit.write_toml(tmp_path / "fit.toml", "synthetic-K3", "synthetic")
+    law = cl.get_law("multishell", str(path))
+    assert law.parameter_set == "synthetic-K3" and law.shell_count == 3
+    spec = cl.load_parameter_file(path)
+    assert "synthetic" in spec.source and "sha256" in spec.source
