@@ -50,8 +50,8 @@ class Structure:
         return int(self.positions.shape[0])
 
     def boundary(self) -> str:
-        """LAMMPS ``boundary`` argument."""
-        return " ".join("p" if p else "f" for p in self.periodic)
+        """LAMMPS ``boundary`` argument (non-periodic axes shrink-wrapped, so no atom is lost)."""
+        return " ".join("p" if p else "s" for p in self.periodic)
 
     def write_data(self, path: str | os.PathLike[str]) -> Path:
         """Write a LAMMPS data file (``atom_style full``, Angstrom) atomically."""

@@ -76,19 +76,21 @@ def _fd(steps: np.ndarray, energy: np.ndarray) -> np.ndarray:
 
 def rigid_tube_scan(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
                     cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
-                    steps: Sequence[float] | None = None, a_cc: float = A_CC, **potential_options) -> xr.Dataset:
+                    steps: Sequence[float] | None = None, a_cc: float = A_CC, periodic: bool = True,
+                    **potential_options) -> xr.Dataset:
     """Rigid double-walled tube: interlayer energy, force and moment over ``u`` [nm] or ``phi`` [rad].
 
     Give ``case`` (1, 2, 3 of Sec. FEM; paper lengths) or ``inner``, ``outer``, ``cells``.
     ``mode``: "pullout" (steps in ``u``) or "twist" (steps in ``phi``). Default steps: one
-    axial period (pull-out) or one rotational symmetry period ``2 pi / gcd`` of the walls
-    (twist), 25 points.
+    axial period (pull-out) or one rotational period ``2 pi / lcm(gcd(n_i, m_i), gcd(n_o, m_o))``
+    (twist), 25 points. ``periodic=False``: finite tubes of equal length with open ends
+    (as the paper's MD) instead of an axially periodic box.
     """
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):
         raise ValueError(f"mode must be 'pullout' or 'twist', got {mode!r}")
     pot = _potential(potential, **potential_options)
-    s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=True)
+    s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=periodic)
     steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode))
     ids_inner = s.types == 1
     energy = np.empty(steps_.size)
@@ -109,7 +111,8 @@ def rigid_tube_scan(case: int | None = None, inner: tuple[int, int] | None = Non
             energy[i] = S.evaluate()
             Fx[i], Mx[i] = _inner_loads(S, ids_inner)
     wall = time.perf_counter() - t0
-    return _finish(mode, steps_, energy, Fx, Mx, None, s, pot, wall, setup, "rigid tubes (ideal geometry, run 0 per step)",
+    return _finish(mode, steps_, energy, Fx, Mx, None, s, pot, wall, setup,
+                   f"rigid tubes (ideal geometry, run 0 per step), {'periodic axis' if periodic else 'finite, open ends'}",
                    case, dict(wall_time_per_step_s=wall / steps_.size))
 
 
@@ -129,7 +132,8 @@ def _default_steps(s, mode: str, n: int = 25) -> np.ndarray:
         period = max(s.info["periods"])
         return np.linspace(0.0, period, n)
     (ni, mi), (no, mo) = s.info["chiralities"]
-    sym = math.gcd(math.gcd(ni, mi), math.gcd(no, mo))
+    # pure rotational symmetries C_d (d = gcd(n, m)) of both walls: Pi has period 2 pi / lcm
+    sym = math.lcm(math.gcd(ni, mi), math.gcd(no, mo))
     return np.linspace(0.0, 2.0 * math.pi / sym, n)
 
 
@@ -150,12 +154,14 @@ def _finish(mode, steps_, energy, Fx, Mx, react, s, pot, wall, setup, method, ca
         extra["reaction"] = (react, "nN" if mode == "pullout" else "nN nm",
                              "reaction on the loaded atoms (minus their potential force/moment)")
     amp = 0.5 * float(load.max() - load.min())
+    mean = float(load.mean())
     attrs = archive.provenance(
         fidelity="atomistic", method=method, mode=mode, case=case if case is not None else "custom",
         engine=f"LAMMPS {lammps_version()} (PyPI wheel), serial", units_lammps="metal",
         chiralities=s.info["chiralities"], cells=s.info["cells"], radii_nm=s.info["radii"], length_nm=s.info["length"],
         atoms=s.n_atoms, atoms_per_wall=s.info["atoms_per_wall"], box_nm=s.box.tolist(), boundary=s.boundary(),
-        a_cc_nm=s.info["a_cc"], amplitude=amp, amplitude_units="nN" if mode == "pullout" else "nN nm",
+        a_cc_nm=s.info["a_cc"], amplitude=amp, mean_load=mean, amplitude_units="nN" if mode == "pullout" else "nN nm",
+        amplitude_definition="half peak-to-peak of the load over the steps; mean_load is its mean",
         wall_time_s=wall, steps=int(steps_.size), lammps_commands=setup, **extra_attrs, **pot.attributes())
     return _dataset(mode, steps_, pi, load, extra, attrs)
 
@@ -163,7 +169,8 @@ def _finish(mode, steps_, energy, Fx, Mx, react, s, pot, wall, setup, method, ca
 def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
                  cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
-                 max_iter: int = 5000, a_cc: float = A_CC, **potential_options) -> xr.Dataset:
+                 max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "rebo",
+                 **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
 
@@ -173,13 +180,27 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     minimize the rest (``min_style cg``, force tolerance ``ftol`` [eV/A]). ``pullout_force``
     / ``twisting_moment`` are the interlayer loads on the whole inner tube; ``reaction``
     the load on the prescribed ring (equal at a converged minimum).
+
+    ``intralayer``: "rebo" (REBO within walls, ``potential`` between them; REBO's own
+    bond length is about 0.142 nm, not the 0.1397 nm of the built tubes, so the walls
+    are prestrained in the fixed periodic box) or "airebo" (whole-system AIREBO with its
+    LJ at 3 sigma: the paper's REBO+LJ, bond length about 0.1397 nm; the interlayer
+    potential is then AIREBO's LJ and ``potential`` must be "LJ"; ``interaction_energy``
+    is then the total potential energy, as AIREBO's LJ cannot be split by layer).
     """
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):
         raise ValueError(f"mode must be 'pullout' or 'twist', got {mode!r}")
     if not (ring_width > 0):
         raise ValueError(f"ring_width must be > 0 nm, got {ring_width!r}")
-    pot = _potential(potential, **potential_options)
+    if intralayer not in ("rebo", "airebo"):
+        raise ValueError(f"intralayer must be 'rebo' or 'airebo', got {intralayer!r}")
+    if intralayer == "airebo":
+        if potential != "LJ":
+            raise ValueError("intralayer='airebo' includes the LJ interlayer; use potential='LJ'")
+        pot = interlayer_potential("LJ-AIREBO", **potential_options)
+    else:
+        pot = _potential(potential, **potential_options)
     s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=True)
     steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode, 11))
     rebo = shipped_potentials_dir() / "CH.rebo"
@@ -194,15 +215,18 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     interlayer = pot.style
 
     def pair(d):
-        cmds = pot.commands(d, [(1, 2)], rebo_file=str(rebo))
-        return cmds
+        if pot.whole_system:
+            return pot.commands(d, [(1, 2)])
+        return pot.commands(d, [(1, 2)], rebo_file=str(rebo))
 
     t0 = time.perf_counter()
     with LammpsSession(s, pair) as S:
-        id_list = lambda mask: " ".join(str(i + 1) for i in np.flatnonzero(mask))  # noqa: E731
-        S.cmd(f"group loaded id {id_list(loaded)}", f"group held id {id_list(held)}", "group inner type 1",
+        S.cmd(f"region ring block INF {ring_width * 10.0:.10f} INF INF INF INF units box", "group ring region ring",
+              "group inner type 1", "group outer type 2", "group loaded intersect ring inner",
+              "group held intersect ring outer",
               "group fixed union loaded held", "fix hold fixed setforce 0.0 0.0 0.0",
-              f"compute eint all pair {interlayer}", "thermo_style custom step pe c_eint", "min_style cg",
+              (f"compute eint all pair {interlayer}" if not pot.whole_system else "compute eint all pe"),
+              "thermo_style custom step pe c_eint", "min_style cg",
               "min_modify dmax 0.05")
         setup = list(S.log)
         S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
@@ -222,22 +246,25 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             step0 = float(S.lmp.get_thermo("step"))
             S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
             iters[i] = float(S.lmp.get_thermo("step")) - step0
+            S.lmp.command("unfix hold")          # forces on the held / loaded atoms unmodified
             S.lmp.command("run 0 post no")
-            energy[i] = float(S.lmp.get_thermo("c_eint"))
+            energy[i] = float(S.lmp.extract_compute("eint", 0, 0))  # global scalar
             # interlayer load on the inner tube = total force on all its atoms (REBO forces sum to zero)
             Fx[i], Mx[i] = _inner_loads(S, ids_inner)
             fl, ml = _inner_loads(S, loaded)
             R[i] = -fl * EV_PER_A_TO_NN if mode == "pullout" else -ml * EV_TO_NN_NM
+            S.lmp.command("fix hold fixed setforce 0.0 0.0 0.0")
             t_steps[i] = time.perf_counter() - ts
     wall = time.perf_counter() - t0
-    # the reaction on the prescribed ring is minus the potential force on it
-    R = -R
+    # R holds minus the potential force on the ring: the reaction the loading device supplies is
+    # -(potential force) and the pull-out force P = dPi/du equals it
     ds = _finish(mode, steps_, energy, Fx, Mx, R, s, pot, wall, setup,
                  "molecular statics: REBO + interlayer, CG minimization per prescribed step", case,
                  dict(wall_time_relax_s=t_relax, wall_time_per_step_s=float(t_steps.mean()),
                       ftol_eV_per_A=ftol, ring_width_nm=ring_width, loaded_atoms=int(loaded.sum()),
                       held_atoms=int(held.sum()), relaxed_mean_gap_nm=gn_relaxed,
-                      intralayer=f"rebo ({rebo.name}, shipped, sha256 of text in potential_files)",
+                      intralayer=("airebo (whole system, shipped CH.airebo)" if pot.whole_system else
+                                  f"rebo ({rebo.name}, shipped, sha256 of text in potential_files)"),
                       boundary_conditions="axially periodic box; outer ring x < ring_width fixed; inner ring "
                                           "x < ring_width prescribed rigidly (all 3 components); others free"))
     ds["wall_time"] = (ds[("u" if mode == "pullout" else "phi")].dims, t_steps, {"units": "s", "long_name": "wall time of the step"})
