@@ -23,6 +23,7 @@ class ShellProblem:
     constraints_fixed: Constraints | None = None
     f_ext: np.ndarray | None = None
     constraints_at: Callable[[float], Constraints] | None = None
+    force_scale: float | None = None
     _cache: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -39,6 +40,12 @@ class ShellProblem:
             P, g = c.build()
             self._cache[key] = (P, g, c.free())
         return self._cache[key]
+
+    def reference_force(self, s: float) -> float:
+        """Force scale for the relative convergence test: ``force_scale`` or ``||s f_ext||``."""
+        if self.force_scale is not None:
+            return float(self.force_scale)
+        return abs(s) * float(np.linalg.norm(self.f_ext)) if self.f_ext is not None else 0.0
 
     def evaluate(self, q: np.ndarray, s: float, order: int):
         E, f, K = self.model.evaluate(q, order)

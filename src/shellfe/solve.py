@@ -5,12 +5,19 @@ A :class:`StaticProblem` gives, for a load parameter ``s`` in [0, 1]
 ``Pi(q; s)`` with gradient and tangent. :func:`solve_path` walks the load
 steps; each step is solved by Newton's method on the free dofs ``z``:
 
-* convergence: ``||r|| <= max(atol, rtol * r_ref)`` **and** the energy norm
-  ``|dz . r| <= etol * e_ref`` of the last correction, with ``r_ref`` and
-  ``e_ref`` the first residual / energy norm of the step (and ``atol``, an
-  absolute force floor in the problem's units, nN for nanotubes);
-* line search: a full step is taken when it lowers the residual norm or the
-  energy (Armijo); otherwise the step is halved (at most ``max_backtracks``);
+* convergence: ``||r|| <= max(atol, rtol * r_ref)`` after at least one
+  correction, with ``r_ref`` the larger of the first residual of the step and
+  the problem's force scale (``problem.reference_force(s)`` when defined, e.g.
+  the norm of the external load or of the contact forces; so that a tiny
+  increment is not asked to beat round-off), and ``atol`` an absolute force
+  floor in the problem's units (nN for nanotubes);
+* predictor (``predictor=True``, off by default): the last converged increment
+  is extrapolated linearly; if Newton fails from there, the step restarts
+  from the last converged state;
+* line search: a full step is taken when the directional derivative
+  ``dz . r(alpha)`` drops below ``eta`` times its start value, or the residual
+  and the energy both decrease; otherwise ``alpha`` moves to the secant zero of
+  ``dz . r(alpha)`` (halved on law errors; at most ``max_backtracks``);
 * step cutting: a step that fails (``max_iter`` reached, non-finite values or a
   law error such as a GapError) is retried from the last converged state with
   half the increment, down to ``min_increment``.
@@ -71,17 +78,18 @@ class PathResult:
 
 @dataclass
 class NewtonOptions:
-    rtol: float = 1e-9
-    atol: float = 1e-10
-    etol: float = 1e-16
+    rtol: float = 1e-8
+    atol: float = 1e-12
+    predictor: bool = False
     max_iter: int = 25
     max_backtracks: int = 8
+    eta: float = 0.5
     min_increment: float = 1e-4
     max_cuts: int = 8
     progress: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("rtol", "atol", "etol", "min_increment"):
+        for name in ("rtol", "atol", "min_increment"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0 (got {getattr(self, name)})")
         if self.max_iter < 1:
@@ -89,8 +97,13 @@ class NewtonOptions:
 
 
 def _linsolve(A: sp.spmatrix, b: np.ndarray) -> np.ndarray:
+    """Sparse LU (SuperLU); minimum-degree ordering on A^T + A with symmetric pivoting first
+    (about 10x faster than COLAMD for shell tangents), COLAMD as fallback."""
     A = sp.csc_matrix(A)
-    return spla.splu(A, permc_spec="COLAMD").solve(b)
+    try:
+        return spla.splu(A, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)).solve(b)
+    except RuntimeError:
+        return spla.splu(A, permc_spec="COLAMD").solve(b)
 
 
 def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOptions) -> tuple[np.ndarray, StepInfo]:
@@ -100,7 +113,8 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
     z = np.asarray(q0, float)[free].copy()
     info = StepInfo(s, False, 0, [], [], [])
     q = P @ z + g
-    r_ref = e_ref = None
+    r_ref = None
+    scale = float(problem.reference_force(s)) if hasattr(problem, "reference_force") else 0.0
     for it in range(opt.max_iter + 1):
         t0 = time.perf_counter()
         try:
@@ -116,12 +130,8 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             return q, info
         info.residuals.append(rn)
         if r_ref is None:
-            r_ref = rn
-        if it > 0 and rn <= max(opt.atol, opt.rtol * r_ref) and info.energy_norms[-1] <= opt.etol * e_ref + 1e-300:
-            info.converged = True
-            info.iterations = it
-            return q, info
-        if rn <= opt.atol:
+            r_ref = max(rn, scale)
+        if (it > 0 and rn <= opt.rtol * r_ref) or rn <= opt.atol:
             info.converged = True
             info.iterations = it
             return q, info
@@ -135,22 +145,28 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             info.message = f"singular tangent: {exc}"
             return q, info
         info.time_solve += time.perf_counter() - t0
-        en = abs(float(dz @ r))
-        info.energy_norms.append(en)
-        if e_ref is None:
-            e_ref = en
-        alpha = 1.0
+        info.energy_norms.append(abs(float(dz @ r)))
+        alpha, phi0 = 1.0, float(dz @ r)
         for _ in range(opt.max_backtracks + 1):
             qt = P @ (z + alpha * dz) + g
             try:
                 Et, Rt, _ = problem.evaluate(qt, s, 1)
-                rt = float(np.linalg.norm(PT @ Rt))
-                ok = np.isfinite(rt) and (rt < rn or Et <= E + 1e-4 * alpha * float(dz @ r))
+                rt_vec = PT @ Rt
+                rt = float(np.linalg.norm(rt_vec))
+                phi = float(dz @ rt_vec)
+                finite = np.isfinite(rt) and np.isfinite(Et)
             except (ValueError, FloatingPointError, ArithmeticError):
-                ok = False
-            if ok:
+                finite = False
+            if not finite:
+                alpha *= 0.5
+                continue
+            # accept: the directional derivative dropped enough (or the residual decreased and the
+            # energy did not rise); otherwise the secant zero of phi(alpha) = dz . r(alpha)
+            if abs(phi) <= opt.eta * abs(phi0) or (rt < rn and Et <= E + 1e-4 * alpha * phi0):
                 break
-            alpha *= 0.5
+            denom = phi0 - phi
+            a_new = alpha * phi0 / denom if denom != 0 else 0.5 * alpha
+            alpha = float(np.clip(a_new, 0.1 * alpha, 0.9 * alpha)) if a_new < alpha else 0.5 * alpha
         else:
             info.message = "line search failed"
             info.step_lengths.append(alpha)
@@ -164,9 +180,9 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
 
 
 def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
-               options: NewtonOptions | None = None,
+               options: NewtonOptions | None = None, s0: float = 0.0,
                callback: Callable[[float, np.ndarray, StepInfo], None] | None = None) -> PathResult:
-    """Walk the load values ``loads`` (monotone sequence); cut failing increments in half."""
+    """Walk the load values ``loads`` from ``s0`` (where ``q0`` is the state); cut failing increments."""
     opt = options or NewtonOptions()
     loads = [float(s) for s in loads]
     q = np.zeros(problem.n_dofs) if q0 is None else np.array(q0, float)
@@ -178,7 +194,7 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
             bar = tqdm(total=len(loads), desc="load steps", leave=False)
         except ImportError:  # progress is optional
             bar = None
-    s_last = None
+    s_last = float(s0)
     for s_target in loads:
         s_from = s_last if s_last is not None else s_target
         ds = s_target - s_from
@@ -186,7 +202,15 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
         cuts = 0
         while True:
             s_try = s_target if abs(s_target - (s_cur + ds)) < 1e-14 * max(1.0, abs(s_target)) else s_cur + ds
-            qn, info = newton_step(problem, q, s_try, opt)
+            guess = q
+            if opt.predictor and len(res.states) >= 2 and res.loads[-1] != res.loads[-2]:
+                dq = res.states[-1] - res.states[-2]
+                guess = q + dq * (s_try - res.loads[-1]) / (res.loads[-1] - res.loads[-2])
+                if np.abs(s_try - s_cur) < abs(s_target - s_from) - 1e-14:
+                    guess = q                   # sub-steps after a cut: no extrapolation
+            qn, info = newton_step(problem, guess, s_try, opt)
+            if not info.converged and guess is not q:
+                qn, info = newton_step(problem, q, s_try, opt)
             info.message = (info.message + f" (increment cut {cuts}x)").strip() if cuts else info.message
             if info.converged:
                 q, s_cur = qn, s_try

@@ -1,0 +1,82 @@
+"""Newton-Raphson: quadratic convergence, load stepping, step cutting, honest failure reports."""
+import numpy as np
+import pytest
+
+from shellfe.assemble import ShellModel
+from shellfe.bspline import BSplineBasis1D
+from shellfe.constraints import Constraints
+from shellfe.geometry import Plane
+from shellfe.materials import IsotropicKL
+from shellfe.problem import ShellProblem, point_load
+from shellfe.solve import NewtonOptions, solve_path
+from shellfe.space import ShellSpace
+
+
+def cantilever(load=1.0, ne=(8, 2)):
+    """Plate strip 10 x 1 clamped at X1 = 0 (two control-point rows), tip load in -e3."""
+    b1, b2 = BSplineBasis1D(2, ne[0], 0, 10), BSplineBasis1D(2, ne[1], 0, 1)
+    space = ShellSpace(b1, b2, Plane())
+    model = ShellModel(space, IsotropicKL(E=1.2e6, nu=0.0, thickness=0.1))
+    c = Constraints(space.n_dofs)
+    nodes = space.node_index(np.array([0, 1])[:, None], np.arange(b2.n_functions)[None, :]).ravel()
+    for k in range(3):
+        c.fix(space.dofs(nodes, k))
+    t = np.array([[10.0, 0.0], [10.0, 1.0]])
+    f = point_load(model, t, np.array([[0, 0, -load / 2], [0, 0, -load / 2]]))
+    return ShellProblem(model, c, f), space
+
+
+def test_linear_limit_matches_beam_theory():
+    prob, space = cantilever(1e-6)
+    q = prob.linear_solution()
+    w = -space.displacement_at(q, [[10.0, 0.5]])[0, 2]
+    EI = 1.2e6 * 0.1 ** 3 / 12
+    assert w == pytest.approx(1e-6 * 10 ** 3 / (3 * EI), rel=0.01)
+
+
+def test_newton_quadratic_and_large_deflection():
+    prob, space = cantilever(4.0, (16, 1))          # P L^2 / EI = 4: large rotation
+    res = solve_path(prob, np.linspace(0.1, 1, 10))
+    assert res.converged and len(res.states) == 10
+    r = np.array(res.steps[-1].residuals)
+    # quadratic convergence at the end of the last step: r_{k+1} <= C r_k^2 / r_0
+    k = np.flatnonzero(r < 1e-1 * r[0])[0]
+    assert r[k + 1] < 10 * r[k] ** 2 / r[0]
+    u = -space.displacement_at(res.q, [[10.0, 0.5]])[0]
+    # elastica (Mattiasson 1981) for P L^2/EI = 4: tip deflection 0.66996 L, shortening 0.32894 L
+    assert u[2] / 10.0 == pytest.approx(0.670, abs=0.01)
+    assert u[0] / 10.0 == pytest.approx(0.329, abs=0.01)
+
+
+class _Fragile:
+    """Wraps a problem and raises (like a GapError) when a step is too large."""
+
+    def __init__(self, prob, limit):
+        self.p, self.limit, self.last = prob, limit, 0.0
+        self.n_dofs = prob.n_dofs
+
+    def constraints(self, s):
+        return self.p.constraints(s)
+
+    def evaluate(self, q, s, order):
+        if np.abs(q).max() > self.limit:
+            raise ValueError("gap out of range")
+        return self.p.evaluate(q, s, order)
+
+
+def test_step_cutting_and_failure_report():
+    prob, space = cantilever(4.0)
+    res = solve_path(_Fragile(prob, 3.0), [1.0], options=NewtonOptions(max_iter=3))
+    # either it converged by cutting, or it reports the failure and keeps nothing false
+    res2 = solve_path(_Fragile(prob, 1e-3), [0.5, 1.0], options=NewtonOptions(max_iter=5, max_cuts=3))
+    assert not res2.converged and res2.failure is not None and len(res2.states) == 0
+    assert res2.failure.message
+    if res.converged:
+        assert "cut" in res.steps[-1].message or res.steps[-1].converged
+    with pytest.raises(RuntimeError):
+        res2.q
+
+
+def test_options_validation():
+    with pytest.raises(ValueError, match="rtol"):
+        NewtonOptions(rtol=-1)
