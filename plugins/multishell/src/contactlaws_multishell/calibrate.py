@@ -50,7 +50,7 @@ class MultiShellFit:
     gn: np.ndarray                 # normal gaps of the projection [nm]
     coefficients: np.ndarray       # c_0..c_K per g_n [nN/nm], shape (n_gn, K+1)
     corrugation_rms: float         # RMS of (Psi_fit - Psi_data) corrugation [nN/nm]
-    corrugation_max_rel: float     # max |error| / max |corrugation| per g_n, over g_n <= 0.40 nm
+    corrugation_max_rel: float     # max |error| / max |corrugation| per g_n, over 0.30 <= g_n <= 0.40 nm
     projection_residual: float     # RMS residual of the per-g_n projection [nN/nm]
     source: str = ""
     sha256: str = ""
@@ -66,7 +66,9 @@ class MultiShellFit:
     def write_toml(self, path: str | Path, name: str, potential: str) -> Path:
         """A parameter file for ``contactlaws.load_parameter_file`` citing the scan."""
         P = self.parameters
-        shells = ", ".join(f"{{ amplitude = {s.amplitude!r}, decay = {s.decay!r} }}" for s in P.shells)
+        shells = ", ".join(f"{{ amplitude = {s.amplitude!r}, decay = {s.decay!r}"
+                           + (f", amplitude2 = {s.amplitude2!r}, decay2 = {s.decay2!r}" if s.amplitude2 else "") + " }"
+                           for s in P.shells)
         text = (f'law = "multishell"\nname = "{name}"\n'
                 f'source = "fit of {self.shells} shells to the rigid flat-bilayer LAMMPS scan {Path(self.source).name} '
                 f'({potential}; sha256 {self.sha256[:16]}), g_n {self.gn.min():.2f}-{self.gn.max():.2f} nm"\n'
@@ -103,8 +105,25 @@ def _fit_psi1(gn, c0):
         p01, g01 = np.exp(x)
         r = g01 / gn
         return p01 * g01 * (0.1 * r**10 - 0.25 * r**4)
-    x = least_squares(lambda x: model(x) - c0, np.log([5.5, 0.34]), x_scale=1.0, method="lm").x
+    x = least_squares(lambda x: model(x) - c0, np.log([5.5, 0.34]), method="lm").x
     return tuple(np.exp(x))
+
+
+def _fit_biexp(gn, ck, single):
+    """Two exponentials ``a g exp(-x/g) + a' g' exp(-x/g')`` (for coefficients that change sign)."""
+    a1, d1 = single
+    weight = 1.0 / (np.abs(ck) + 1e-3 * np.abs(ck).max())
+
+    def model(x):
+        return x[0] * math.exp(x[1]) * np.exp(-gn / math.exp(x[1])) + x[2] * math.exp(x[3]) * np.exp(-gn / math.exp(x[3]))
+    best = None
+    for d2 in (0.5 * d1, 1.5 * d1, 3.0 * d1):
+        x0 = [a1, math.log(d1), -0.1 * a1 * math.exp((gn.min()) * (1 / d2 - 1 / d1)) * d1 / d2, math.log(d2)]
+        r = least_squares(lambda x: (model(x) - ck) * weight, x0, method="lm", max_nfev=4000)
+        if best is None or r.cost < best.cost:
+            best = r
+    x = best.x
+    return float(x[0]), float(math.exp(x[1])), float(x[2]), float(math.exp(x[3]))
 
 
 def _fit_decay(gn, ck):
@@ -119,17 +138,26 @@ def _fit_decay(gn, ck):
     g0 = float(np.clip(g0, 1e-3, 0.5))
     a0 = sign * math.exp(icpt) / g0
 
+    weight = 1.0 / (np.abs(ck) + 1e-3 * np.abs(ck).max())   # relative accuracy over the range
+
     def res(x):
         a, lg = x
         g = math.exp(lg)
-        return (a * g * np.exp(-gn / g) - ck) / np.abs(ck).max()
+        return (a * g * np.exp(-gn / g) - ck) * weight
     x = least_squares(res, [a0, math.log(g0)], method="lm").x
     return float(x[0]), float(math.exp(x[1]))
 
 
 def fit_multishell(data: Any, shells: int, gn_range: tuple[float, float] = (0.29, 0.6),
-                   a_cc: float = 0.1397, source: str | None = None) -> MultiShellFit:
-    """Fit ``shells`` shells to energy data (a scan dataset, archive path or point list)."""
+                   a_cc: float = 0.1397, source: str | None = None, decay_law: str = "exponential") -> MultiShellFit:
+    """Fit ``shells`` shells to energy data (a scan dataset, archive path or point list).
+
+    ``decay_law``: ``"exponential"`` (Eq. psi2 per shell) or ``"biexponential"``
+    (two exponentials per shell, for coefficients that change sign or are not exponential,
+    e.g. the Gaussian normal dependence of the Lebedeva potential).
+    """
+    if decay_law not in ("exponential", "biexponential"):
+        raise CalibrationError(f"decay_law must be 'exponential' or 'biexponential', got {decay_law!r}")
     if not isinstance(shells, int) or shells < 1:
         raise CalibrationError(f"shells must be a positive integer, got {shells!r}")
     d = energy_data(data, source)
@@ -138,7 +166,13 @@ def fit_multishell(data: Any, shells: int, gn_range: tuple[float, float] = (0.29
     if not rank_ok:
         notes.append(f"the registry sample cannot separate {shells} shells (rank-deficient projection)")
     p01, g01 = _fit_psi1(gns, coeffs[:, 0])
-    terms = [dict(zip(("amplitude", "decay"), _fit_decay(gns, coeffs[:, k]))) for k in range(1, shells + 1)]
+    terms = []
+    for k in range(1, shells + 1):
+        single = _fit_decay(gns, coeffs[:, k])
+        if decay_law == "biexponential":
+            terms.append(dict(zip(("amplitude", "decay", "amplitude2", "decay2"), _fit_biexp(gns, coeffs[:, k], single))))
+        else:
+            terms.append(dict(zip(("amplitude", "decay"), single)))
     params = MultiShellParameters(p01=p01, g01=g01, shells=terms, a_cc=a_cc)
     # corrugation errors of the fitted law on all points in range
     law = MultiShellLaw(params, below_limit="ignore")
@@ -154,7 +188,7 @@ def fit_multishell(data: Any, shells: int, gn_range: tuple[float, float] = (0.29
         fit_corr = fit[m] - mean_fit[m]
         e = fit_corr - data_corr
         err.append(e)
-        if gv <= 0.40 + 1e-9:  # where the corrugation matters; beyond it is at the noise floor
+        if 0.30 - 1e-9 <= gv <= 0.40 + 1e-9:  # where the corrugation matters (0.29 nm is the limit)
             rel.append(np.abs(e).max() / max(np.abs(data_corr).max(), 1e-300))
     err = np.concatenate(err)
     return MultiShellFit(shells, params, gns, coeffs, float(np.sqrt(np.mean(err**2))), float(max(rel, default=np.nan)),

@@ -29,11 +29,17 @@ from contactlaws import (ContactLaw, Finite, LawEvaluation, LawParameters, Posit
 
 
 class ShellTerm(BaseModel):
-    """Decay law of one shell: ``Psi_2^(k) = amplitude * decay * exp(-g_n / decay)``."""
+    """Decay law of one shell: ``Psi_2^(k) = a g0 exp(-g_n / g0) [+ a' g0' exp(-g_n / g0')]``.
+
+    One exponential by default (as the paper's Eq. psi2); a second one
+    (``amplitude2``, ``decay2``) lets a shell coefficient change sign with the gap.
+    """
 
     model_config = ConfigDict(frozen=True, extra="forbid")
     amplitude: Finite = quantity("nN/nm^2", "pressure scale p0_k of the shell (any sign)")
     decay: PositiveFinite = quantity("nm", "decay length g0_k of the shell")
+    amplitude2: Finite = quantity("nN/nm^2", "pressure scale of an optional second exponential", default=0.0)
+    decay2: PositiveFinite = quantity("nm", "decay length of the optional second exponential", default=0.01)
 
 
 class MultiShellParameters(LawParameters):
@@ -105,8 +111,8 @@ class MultiShellLaw(ContactLaw):
         self.shell_index = np.concatenate([np.full(len(s), k) for k, s in enumerate(shells)])
         self.wavevectors = 2.0 * math.pi * pq / np.array([P.l_a, P.l_z])      # (M, 2) [1/nm]
         self._shell_matrix = (self.shell_index[:, None] == np.arange(len(shells))[None, :]).astype(float)
-        self.amplitudes = np.array([s.amplitude for s in P.shells])
-        self.decays = np.array([s.decay for s in P.shells])
+        self.amplitudes = np.array([[s.amplitude, s.amplitude2] for s in P.shells])   # (K, 2)
+        self.decays = np.array([[s.decay, s.decay2] for s in P.shells])
 
     @property
     def shell_count(self) -> int:
@@ -126,12 +132,12 @@ class MultiShellLaw(ContactLaw):
 
     def psi2(self, gn, order=0):
         """Per-shell ``Psi_2^(k)`` [nN/nm] and its ``-d/dg_n`` [nN/nm^2], ``d^2/dg_n^2``; shape (..., K)."""
-        e = self.amplitudes * np.exp(-np.asarray(gn)[..., None] / self.decays)
-        out = [e * self.decays]
+        e = self.amplitudes * np.exp(-np.asarray(gn)[..., None, None] / self.decays)   # (..., K, 2)
+        out = [(e * self.decays).sum(axis=-1)]
         if order >= 1:
-            out.append(e)
+            out.append(e.sum(axis=-1))
         if order >= 2:
-            out.append(-e / self.decays)
+            out.append(-(e / self.decays).sum(axis=-1))
         return out
 
     def fourier_modes(self, gn):
