@@ -48,7 +48,8 @@ if __name__ == "__main__":
                 else:
                     period = 2 * np.pi / {1: 910, 2: 60}[case]
                 steps = np.linspace(0.0, period, nsteps)
-                ds = tube_statics(case=case, cells=c, potential=pot, mode=mode, steps=steps, intralayer=intra)
+                ds = tube_statics(case=case, cells=c, potential=pot, mode=mode, steps=steps, intralayer=intra,
+                                  ftol=1e-4 if mode == "pullout" else 1e-6)
                 archive.write(ds, out / f"statics_case{case}_{mode}_{pot}_{intra}_cells{c}.nc")
                 scale = PAPER_CASES[case][2] / c
                 print(f"statics case {case} {mode:7s} {pot}/{intra} cells {c}: amplitude {ds.attrs['amplitude']:.4g} "
@@ -56,6 +57,7 @@ if __name__ == "__main__":
                       f"paper MD {PAPER_MD[case][mode == 'twist']:.3g}); atoms {ds.attrs['atoms']}; relax "
                       f"{ds.attrs['wall_time_relax_s']:.1f} s, {ds.attrs['wall_time_per_step_s']:.1f} s/step, "
                       f"{ds.attrs['wall_time_s']:.1f} s/curve ({ds.attrs['steps']} steps); "
-                      f"gap {ds.attrs['relaxed_mean_gap_nm']:.4f} nm; max |reaction - P| "
+                      f"gap {ds.attrs['relaxed_mean_gap_nm']:.4f} nm; amplitude from energy FD "
+                      f"{ds.attrs.get('amplitude_from_energy', float('nan')):.4g}; max |reaction - P| "
                       f"{float(np.abs(ds.reaction - ds[ds.attrs['mode'] == 'pullout' and 'pullout_force' or 'twisting_moment']).max()):.2g}",
                       flush=True)

@@ -82,14 +82,33 @@ def test_rigid_tube_scan_zigzag_is_periodic_and_conservative():
     assert np.abs(ds.twisting_moment.values).max() < 1e-8
 
 
-def test_tube_statics_runs_and_balances():
+@pytest.mark.parametrize("intralayer", ["rebo", "airebo"])
+def test_tube_statics_runs_and_balances(intralayer):
     from contactlaws.atomistic.tubes import tube_statics
 
-    ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=3, potential="LJ", steps=[0.0, 0.05], ftol=1e-3)
+    u = np.linspace(0.0, 0.06, 4)
+    ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=3, potential="LJ", steps=u, ftol=1e-5,
+                      intralayer=intralayer)
     archive.validate(ds)
     assert ds.attrs["atoms"] == 3 * 4 * (10 + 19)
+    P = ds.pullout_force.values
+    assert np.abs(P).max() > 0.01
     # reaction on the prescribed ring equals the interlayer force on the inner tube at a minimum
-    assert np.allclose(ds.reaction.values, ds.pullout_force.values, atol=0.05)
+    assert np.allclose(ds.reaction.values, P, atol=0.01 * np.abs(P).max())
+    # and the derivative of the minimized total energy (midpoint differences, O(h^2))
+    E = ds.total_energy_change.values
+    mid = np.diff(E) / np.diff(u)
+    assert np.allclose(mid, 0.5 * (P[1:] + P[:-1]), atol=0.05 * np.abs(P).max())
+
+
+def test_finite_tube_statics_twist_loads_the_ends():
+    from contactlaws.atomistic.tubes import tube_statics
+
+    ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=3, intralayer="airebo", mode="twist",
+                      steps=[0.0, 0.01], ftol=1e-5, periodic=False)
+    assert ds.attrs["loaded_atoms"] > 0 and ds.attrs["held_atoms"] > 0
+    assert "finite tubes" in ds.attrs["method"]
+    assert ds.phi.attrs["units"] == "rad" and ds.twisting_moment.attrs["units"] == "nN nm"
 
 
 def test_lebedeva_is_refused_for_tubes():

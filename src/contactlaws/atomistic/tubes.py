@@ -169,7 +169,7 @@ def _finish(mode, steps_, energy, Fx, Mx, react, s, pot, wall, setup, method, ca
 def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
                  cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
-                 max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "rebo",
+                 max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "rebo", periodic: bool = True,
                  **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
@@ -187,6 +187,9 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     LJ at 3 sigma: the paper's REBO+LJ, bond length about 0.1397 nm; the interlayer
     potential is then AIREBO's LJ and ``potential`` must be "LJ"; ``interaction_energy``
     is then the total potential energy, as AIREBO's LJ cannot be split by layer).
+
+    ``periodic=False``: finite tubes with open ends, as the paper's MD: the loaded ring is
+    the inner tube's right end (x > L - ring_width), the held ring the outer tube's left end.
     """
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):
@@ -201,14 +204,16 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         pot = interlayer_potential("LJ-AIREBO", **potential_options)
     else:
         pot = _potential(potential, **potential_options)
-    s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=True)
+    s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=periodic)
     steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode, 11))
     rebo = shipped_potentials_dir() / "CH.rebo"
     ring = s.positions[:, 0] < ring_width
     ids_inner = s.types == 1
-    loaded = ids_inner & ring
+    right = s.positions[:, 0] > s.positions[ids_inner, 0].max() - ring_width
+    loaded = ids_inner & (ring if periodic else right)
     held = (s.types == 2) & ring
     energy = np.empty(steps_.size)
+    etot = np.empty(steps_.size)
     Fx, Mx, R = (np.empty(steps_.size) for _ in range(3))
     iters = np.empty(steps_.size)
     t_steps = np.empty(steps_.size)
@@ -221,8 +226,11 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
 
     t0 = time.perf_counter()
     with LammpsSession(s, pair) as S:
+        xr_lo = (s.positions[ids_inner, 0].max() - ring_width) * 10.0
         S.cmd(f"region ring block INF {ring_width * 10.0:.10f} INF INF INF INF units box", "group ring region ring",
-              "group inner type 1", "group outer type 2", "group loaded intersect ring inner",
+              f"region rend block {xr_lo:.10f} INF INF INF INF INF units box", "group rend region rend",
+              "group inner type 1", "group outer type 2",
+              f"group loaded intersect {'ring' if periodic else 'rend'} inner",
               "group held intersect ring outer",
               "group fixed union loaded held", "fix hold fixed setforce 0.0 0.0 0.0",
               (f"compute eint all pair {interlayer}" if not pot.whole_system else "compute eint all pe"),
@@ -249,6 +257,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             S.lmp.command("unfix hold")          # forces on the held / loaded atoms unmodified
             S.lmp.command("run 0 post no")
             energy[i] = float(S.lmp.extract_compute("eint", 0, 0))  # global scalar
+            etot[i] = float(S.lmp.get_thermo("pe"))
             # interlayer load on the inner tube = total force on all its atoms (REBO forces sum to zero)
             Fx[i], Mx[i] = _inner_loads(S, ids_inner)
             fl, ml = _inner_loads(S, loaded)
@@ -259,15 +268,29 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     # R holds minus the potential force on the ring: the reaction the loading device supplies is
     # -(potential force) and the pull-out force P = dPi/du equals it
     ds = _finish(mode, steps_, energy, Fx, Mx, R, s, pot, wall, setup,
-                 "molecular statics: REBO + interlayer, CG minimization per prescribed step", case,
+                 f"molecular statics: {'AIREBO' if pot.whole_system else 'REBO + interlayer'}, CG minimization per "
+        f"prescribed step, {'periodic axis' if periodic else 'finite tubes'}", case,
                  dict(wall_time_relax_s=t_relax, wall_time_per_step_s=float(t_steps.mean()),
                       ftol_eV_per_A=ftol, ring_width_nm=ring_width, loaded_atoms=int(loaded.sum()),
                       held_atoms=int(held.sum()), relaxed_mean_gap_nm=gn_relaxed,
                       intralayer=("airebo (whole system, shipped CH.airebo)" if pot.whole_system else
                                   f"rebo ({rebo.name}, shipped, sha256 of text in potential_files)"),
-                      boundary_conditions="axially periodic box; outer ring x < ring_width fixed; inner ring "
-                                          "x < ring_width prescribed rigidly (all 3 components); others free"))
-    ds["wall_time"] = (ds[("u" if mode == "pullout" else "phi")].dims, t_steps, {"units": "s", "long_name": "wall time of the step"})
+                      boundary_conditions=("axially periodic box; outer ring x < ring_width fixed; inner ring "
+                                           "x < ring_width prescribed rigidly (all 3 components); others free"
+                                           if periodic else
+                                           "finite tubes, open ends; outer tube's left-end ring fixed; inner tube's "
+                                           "right-end ring prescribed rigidly (all 3 components); others free")))
+    dim = ds[("u" if mode == "pullout" else "phi")].dims
+    ds["wall_time"] = (dim, t_steps, {"units": "s", "long_name": "wall time of the step"})
+    et = (etot - etot[0]) * EV_TO_NN_NM
+    ds["total_energy_change"] = (dim, et, {"units": "nN nm", "long_name": "total potential energy minus its first value"})
+    ds["load_from_energy"] = (dim, _fd(steps_, et), {
+        "units": "nN" if mode == "pullout" else "nN nm",
+        "long_name": "d(total energy)/d(step) by finite differences: the load, accurate to second order in the "
+                     "minimization residual (use for tiny twisting moments)"})
+    if steps_.size > 2:
+        lfe = ds["load_from_energy"].values
+        ds.attrs["amplitude_from_energy"] = 0.5 * float(lfe.max() - lfe.min())
     ds["min_iterations"] = (ds[("u" if mode == "pullout" else "phi")].dims, iters, {"units": "1", "long_name": "CG iterations"})
     import json
 
