@@ -93,3 +93,14 @@ def test_bilayer_bad_input(tmp_path):
     s = flat_bilayer(0.34, na=1, nz=1)
     text = s.write_data(tmp_path / "x.data").read_text()
     assert "8 atoms" in text and "Atoms # full" in text
+
+
+@pytest.mark.parametrize("chir", [c for c, *_ in PAPER_TUBES] + [(7, 3), (12, 1)])
+def test_builder_geometry_agrees_with_contactlaws_nanotube(chir):
+    nanotube_mod = pytest.importorskip("contactlaws.nanotube")
+    ref = nanotube_mod.Nanotube(*chir)
+    geo = TubeGeometry(*chir)
+    assert geo.radius == pytest.approx(ref.radius, rel=1e-12)
+    assert geo.period == pytest.approx(ref.axial_period, rel=1e-12)
+    assert geo.atoms_per_cell == ref.atoms_per_cell
+    assert geo.chiral_angle == pytest.approx(ref.chiral_angle, rel=1e-12, abs=1e-15)
