@@ -1,0 +1,54 @@
+"""``shellfe run SCENE.toml -o result.nc``: run a nanotube scene and write the archive."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="shellfe", description="isogeometric KL shell engine with contact")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run a scene (TOML) and write a netCDF archive")
+    r.add_argument("scene", help="scene TOML file")
+    r.add_argument("-o", "--output", required=True, help="output .nc file")
+    r.add_argument("--no-progress", action="store_true", help="do not show a progress bar")
+    o = sub.add_parser("obstacle", help="run the shell obstacle course on the documented meshes")
+    o.add_argument("--degree", type=int, default=3)
+    args = ap.parse_args(argv)
+    if args.cmd == "run":
+        from contactlaws import archive
+        from pydantic import ValidationError
+
+        from .scene import load_scene, run_scene
+
+        try:
+            cfg = load_scene(args.scene)
+        except (OSError, ValidationError, ValueError) as exc:
+            print(f"shellfe: invalid scene {args.scene}: {exc}", file=sys.stderr)
+            return 2
+        ds = run_scene(cfg, progress=not args.no_progress)
+        archive.write(ds, args.output)
+        ok = int(ds.attrs.get("converged", 0))
+        main_var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
+        if main_var in ds:
+            v = ds[main_var].values
+            print(f"{args.output}: {len(v)} converged steps, {main_var} min {v.min():.6g} max {v.max():.6g} "
+                  f"[{ds[main_var].attrs['units']}], slave radius {ds.attrs['slave_radius_relaxed']:.5f} nm, "
+                  f"axial strain {ds.attrs['slave_axial_strain']:.3e}")
+        if not ok:
+            print(f"shellfe: a step did not converge: {ds.attrs.get('failure')}", file=sys.stderr)
+            return 1
+        return 0
+    if args.cmd == "obstacle":
+        from . import obstacle as ob
+
+        for res in (ob.scordelis_lo(16, args.degree), ob.pinched_cylinder(32, 64, args.degree),
+                    ob.hemisphere(16, 64, args.degree)):
+            print(f"{res.name:18s} {res.elements} dofs {res.n_dofs:6d} value {res.value:.6g} "
+                  f"reference {res.reference:.6g} ratio {res.ratio:.4f}")
+        return 0
+    return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,367 @@
+"""Double-walled nanotube scenes: relaxation, pull-out and twisting with a rigid master (paper Sec. 6).
+
+A :class:`SceneConfig` (pydantic, loadable from TOML) describes the tube pair
+(chiralities; geometry from :mod:`contactlaws.nanotube`), which tube is the
+deformable slave (the other is a rigid, movable :class:`RigidCylinder` at its
+relaxed radius of Table cnt_geo_after_relax where the paper gives it), the
+law, the material, the mesh and the loading. :func:`run_scene` performs
+
+1. the relaxation of the slave under the contact pressure (master at rest),
+2. the load path: the *master* is moved rigidly (axial displacement or
+   rotation) while the slave's central cross-section is held
+   (pull-out: axial motion fixed, net rotation ``sum u_theta = 0`` tied,
+   radial and lateral motion free; twisting: axial and circumferential motion
+   fixed, radial free). Moving the master by ``-u`` is the same relative motion
+   as prescribing ``+u`` at the slave's central section (the shell energy is
+   exactly invariant under the axial translation and the rotation about the
+   axis, which the cylindrical-frame B-spline space represents exactly).
+
+Results follow the archive schema: ``pullout_force = dPi/du`` [nN] with ``u``
+the displacement of the inner tube relative to the outer along +e1, and
+``twisting_moment = dPi/dphi`` [nN nm] with ``phi`` the rotation of the inner
+tube relative to the outer about +e1, the same whichever tube is the slave.
+The force is the analytic ``dPi_c/du_m`` of the master; the reaction at the
+held cross-section is stored as an equilibrium check.
+
+Control points: the held "central cross-section" is the middle control-point
+row (its Greville abscissa is the centre), which needs ``n_axial + degree`` odd.
+"""
+from __future__ import annotations
+
+import json
+import time
+import tomllib
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from .assemble import ShellModel
+from .bspline import BSplineBasis1D
+from .constraints import Constraints
+from .contact import CylinderContact
+from .geometry import Cylinder
+from .materials import get_material
+from .solve import NewtonOptions, PathResult, solve_path
+from .space import ShellSpace
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class MeshConfig(_Strict):
+    degree: int = Field(3, ge=2, le=4, description="B-spline degree (both directions)")
+    n_axial: int = Field(16, ge=2, le=2000, description="elements along the axis")
+    n_circ: int = Field(96, ge=8, le=4000, description="elements around the circumference (periodic)")
+    n_gauss: int | None = Field(None, ge=1, le=10, description="Gauss points per direction (default degree + 1)")
+
+    @model_validator(mode="after")
+    def _centre_row(self) -> "MeshConfig":
+        if (self.n_axial + self.degree) % 2 == 0:
+            raise ValueError(f"n_axial + degree must be odd so that a control-point row sits at the centre "
+                             f"(got n_axial={self.n_axial}, degree={self.degree})")
+        return self
+
+
+class LoadingConfig(_Strict):
+    kind: Literal["pullout", "twist"] = "pullout"
+    max: float | None = Field(None, description="u_max [nm] or phi_max [rad]; default one axial period / "
+                                                 "one torque period of the pair")
+    n_steps: int = Field(24, ge=1, le=10000)
+
+
+class NewtonConfig(_Strict):
+    rtol: float = Field(1e-8, gt=0, lt=1)
+    atol: float = Field(1e-12, ge=0)
+    max_iter: int = Field(25, ge=1, le=500)
+    max_cuts: int = Field(6, ge=0, le=30)
+
+
+class SceneConfig(_Strict):
+    name: str = ""
+    inner: tuple[int, int] = (26, 0)
+    outer: tuple[int, int] = (35, 0)
+    slave: Literal["inner", "outer"] = "inner"
+    length: float | None = Field(None, gt=0, lt=1e4, description="tube length [nm]; default Table cnt_geo")
+    master_radius: float | None = Field(None, gt=0, lt=1e3, description="rigid master radius [nm]; default the "
+                                        "combined-relaxation radius of Table cnt_geo_after_relax (paper cases) "
+                                        "or the chirality radius")
+    reference_gap: float | None = Field(None, gt=0, lt=10, description="G_n of Eq. (g2) [nm]; default R_o - R_i")
+    law: str = "mgs2024"
+    law_parameters: str = "LJ"
+    variants: tuple[str, ...] = ("curvature",)
+    material: str = "graphene"
+    material_parameters: str = "REBO+LJ"
+    mesh: MeshConfig = MeshConfig()
+    loading: LoadingConfig = LoadingConfig()
+    newton: NewtonConfig = NewtonConfig()
+    fields_at: tuple[int, ...] = Field((), description="step indices (0 = relaxed) at which p, t1, t2 are stored")
+    field_grid: tuple[int, int] = (33, 129)
+    progress: bool = True
+
+    @field_validator("inner", "outer")
+    @classmethod
+    def _chirality(cls, v: tuple[int, int]) -> tuple[int, int]:
+        n, m = v
+        if n < 0 or m < 0 or n + m == 0:
+            raise ValueError(f"chirality (n, m) needs n, m >= 0 and n + m > 0 (got {v})")
+        return v
+
+    def pair(self):
+        from contactlaws.nanotube import TubePair
+
+        return TubePair.from_indices(self.inner, self.outer)
+
+    def paper_case(self) -> int | None:
+        from contactlaws.nanotube import PAPER_CASES
+
+        for k, p in PAPER_CASES.items():
+            if (p.inner.n, p.inner.m) == tuple(self.inner) and (p.outer.n, p.outer.m) == tuple(self.outer):
+                return k
+        return None
+
+    def resolved(self) -> dict:
+        """Geometry actually used: slave/master radii, length, G_n, load range [nm or rad]."""
+        from contactlaws.nanotube import PAPER_CASE_DATA
+
+        pair = self.pair()
+        case = self.paper_case()
+        data = PAPER_CASE_DATA.get(case, {}) if case else {}
+        L = self.length or data.get("length") or 24 * pair.inner.axial_period
+        slave_t, master_t = (pair.inner, pair.outer) if self.slave == "inner" else (pair.outer, pair.inner)
+        key = "r_outer_relaxed" if self.slave == "inner" else "r_inner_relaxed"
+        Rm = self.master_radius or data.get(key) or master_t.radius
+        per = pair.axial_period if self.loading.kind == "pullout" else pair.torque_period
+        if per is None:
+            per = pair.inner.axial_period
+        return {"case": case, "length": float(L), "slave_radius": float(slave_t.radius), "master_radius": float(Rm),
+                "master_chirality": [master_t.n, master_t.m], "reference_gap": float(self.reference_gap or pair.gap),
+                "load_max": float(self.loading.max if self.loading.max is not None else per)}
+
+
+def load_scene(path: str | Path) -> SceneConfig:
+    """Read and validate a scene TOML file (errors name the offending field)."""
+    with open(path, "rb") as fh:
+        data = tomllib.load(fh)
+    return SceneConfig.model_validate(data)
+
+
+class NanotubeProblem:
+    """Static problem for the scene: load parameter s = master displacement u_m [nm] or rotation [rad]."""
+
+    def __init__(self, model: ShellModel, term: CylinderContact, constraints: Constraints, kind: str,
+                 master0, force_scale: float) -> None:
+        self.model, self.term, self.kind, self.master0 = model, term, kind, master0
+        self.n_dofs = model.n_dofs
+        self._c = constraints
+        self._built = None
+        self.scale = force_scale
+
+    def set_constraints(self, c: Constraints) -> None:
+        self._c, self._built = c, None
+
+    def constraints(self, s: float):
+        if self._built is None:
+            P, g = self._c.build()
+            self._built = (P, g, self._c.free())
+        return self._built
+
+    def master_at(self, s: float):
+        return self.master0.moved(u=s) if self.kind == "pullout" else self.master0.moved(rotation=s)
+
+    def reference_force(self, s: float) -> float:
+        return self.scale
+
+    def evaluate(self, q: np.ndarray, s: float, order: int):
+        self.term.master = self.master_at(s)
+        return self.model.evaluate(q, order)
+
+
+def build_scene(cfg: SceneConfig):
+    """Model, contact term, law and resolved geometry of a scene."""
+    import contactlaws
+    from contactlaws.kinematics import RigidCylinder
+
+    geo = cfg.resolved()
+    L = geo["length"]
+    m = cfg.mesh
+    b1 = BSplineBasis1D(m.degree, m.n_axial, -L / 2, L / 2)
+    b2 = BSplineBasis1D(m.degree, m.n_circ, 0.0, 2 * np.pi, "periodic")
+    space = ShellSpace(b1, b2, Cylinder(geo["slave_radius"]), n_gauss=m.n_gauss)
+    material = get_material(cfg.material, cfg.material_parameters)
+    law = contactlaws.get_law(cfg.law, parameters=cfg.law_parameters, variants=tuple(cfg.variants))
+    side = "outside" if cfg.slave == "inner" else "inside"
+    master = RigidCylinder(radius=geo["master_radius"], side=side, chirality=tuple(geo["master_chirality"]),
+                           reference_gap=geo["reference_gap"])
+    model = ShellModel(space, material)
+    term = CylinderContact(master, law, model.Yref[:, :3])
+    model.terms.append(term)
+    return model, term, law, material, geo
+
+
+def _central_nodes(space: ShellSpace) -> np.ndarray:
+    return space.node_index((space.basis1.n_functions - 1) // 2, np.arange(space.basis2.n_functions))
+
+
+def pullout_constraints(space: ShellSpace) -> Constraints:
+    c = Constraints(space.n_dofs)
+    mid = _central_nodes(space)
+    c.fix(space.dofs(mid, 0))
+    th = space.dofs(mid, 2)
+    c.tie(int(th[0]), th[1:], -np.ones(th.size - 1))            # no net rotation; lateral motion free
+    return c
+
+
+def twist_constraints(space: ShellSpace, q: np.ndarray) -> Constraints:
+    c = Constraints(space.n_dofs)
+    mid = _central_nodes(space)
+    c.fix(space.dofs(mid, 0), q[space.dofs(mid, 0)])
+    c.fix(space.dofs(mid, 2), q[space.dofs(mid, 2)])            # circumferential held, radial free
+    return c
+
+
+def tube_measures(model: ShellModel, q: np.ndarray) -> dict[str, float]:
+    """Area-weighted mean radius [nm] and axial strain (end-to-end, averaged around the circumference)."""
+    x = model.positions(q)
+    r = np.linalg.norm(x[:, 1:], axis=1)
+    sp_ = model.space
+    th = np.linspace(0, 2 * np.pi, 4 * sp_.basis2.n_elements, endpoint=False)
+    a, b = sp_.basis1.a, sp_.basis1.b
+    ua = sp_.displacement_at(q, np.stack([np.full_like(th, a), th], -1))[:, 0].mean()
+    ub = sp_.displacement_at(q, np.stack([np.full_like(th, b), th], -1))[:, 0].mean()
+    return {"radius": float(np.average(r, weights=model.w)), "radius_min": float(r.min()),
+            "radius_max": float(r.max()), "axial_strain": float((ub - ua) / (b - a))}
+
+
+def surface_fields(model: ShellModel, term: CylinderContact, q: np.ndarray, grid: tuple[int, int]) -> dict:
+    """p, t^1, t^2 [nN/nm^2] and g_n [nm] on a (theta1, theta2) grid of the reference slave surface."""
+    sp_ = model.space
+    t1 = np.linspace(sp_.basis1.a, sp_.basis1.b, grid[0])
+    t2 = np.linspace(0, 2 * np.pi, grid[1], endpoint=False)
+    T1, T2 = np.meshgrid(t1, t2, indexing="ij")
+    t = np.stack([T1.ravel(), T2.ravel()], -1)
+    X = sp_.surface.evaluate(t).X
+    x = X + sp_.displacement_at(q, t)
+    flds = {k: v for k, v in term.master.slave_fields(X).items() if k in term.law.required_fields}
+    cs = term.master.contact(term.law, x, X, order=1, **flds)
+    shape = T1.shape
+    return {"theta1": t1, "theta2": t2, "pressure": cs.pressure.reshape(shape),
+            "t1": cs.t_cov[:, 0].reshape(shape), "t2": cs.t_cov[:, 1].reshape(shape),
+            "g_n": cs.gap[:, 0].reshape(shape)}
+
+
+def run_scene(cfg: SceneConfig, progress: bool | None = None):
+    """Relax, then walk the load path; returns an archive-schema :class:`xarray.Dataset`.
+
+    Raises nothing on a non-converged step: the dataset then holds the converged
+    steps only and its attributes ``converged = 0`` and ``failure`` (message and
+    residual history of the failed step).
+    """
+    import xarray as xr
+    from contactlaws import archive
+
+    t_start = time.perf_counter()
+    model, term, law, material, geo = build_scene(cfg)
+    sp_ = model.space
+    kind = cfg.loading.kind
+    # u = inner relative to outer = -u_m if the master is the outer tube
+    sign = -1.0 if cfg.slave == "inner" else 1.0
+    q0 = np.zeros(model.n_dofs)
+    F0 = float(np.linalg.norm(model.evaluate(q0, order=1, shell=False)[1]))
+    prob = NanotubeProblem(model, term, pullout_constraints(sp_), kind, term.master, max(F0, 1e-12))
+    opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
+                        max_cuts=cfg.newton.max_cuts,
+                        progress=cfg.progress if progress is None else progress)
+    relax = solve_path(prob, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
+    attrs_extra = {"scene": cfg.model_dump(mode="json"), "geometry": geo,
+                   "material": {"name": cfg.material, "set": cfg.material_parameters, **material.model_dump()},
+                   "n_dofs": model.n_dofs, "mesh": cfg.mesh.model_dump()}
+    if not relax.converged:
+        ds = xr.Dataset(attrs=archive.provenance(fidelity="fe", law=law, converged=0,
+                                                 failure=_failure(relax.failure), **attrs_extra))
+        return ds
+    q_relax = relax.q
+    relaxed = tube_measures(model, q_relax)
+    if kind == "twist":
+        prob.set_constraints(twist_constraints(sp_, q_relax))
+    smax = geo["load_max"]
+    values = smax * np.arange(cfg.loading.n_steps + 1) / cfg.loading.n_steps     # u or phi (relative, inner)
+    loads = sign * values                                                         # master u_m or alpha
+    res: PathResult = solve_path(prob, loads, q0=q_relax, options=opt, s0=0.0)
+    n_ok = len(res.states)
+    force, react, e_c, e_s, iters, rfin, t_asm, t_sol = ([] for _ in range(8))
+    hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
+    mid0 = sp_.dofs(_central_nodes(sp_), 0)
+    fields = []
+    for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
+        term.master = prob.master_at(s)
+        x = model.positions(q)
+        gf = term.master_generalized_forces(x, model.w)
+        E_tot, R, _ = model.evaluate(q, order=1)
+        if kind == "pullout":
+            force.append(sign * gf["dPi_du_m"])
+            react.append(-sign * float(R[mid0].sum()))
+        else:
+            force.append(sign * gf["dPi_dalpha"])
+            mid = _central_nodes(sp_)
+            r_cp = geo["slave_radius"] + q[sp_.dofs(mid, 1)]
+            react.append(-sign * float(R[sp_.dofs(mid, 2)] @ r_cp))
+        e_c.append(gf["energy"])
+        e_s.append(E_tot - gf["energy"])
+        iters.append(info.iterations)
+        rfin.append(info.residuals[-1])
+        t_asm.append(info.time_assembly)
+        t_sol.append(info.time_solve)
+        hist[k, :len(info.residuals)] = info.residuals
+        if k in cfg.fields_at:
+            fields.append((k, surface_fields(model, term, q, cfg.field_grid)))
+    coord = "u" if kind == "pullout" else "phi"
+    vals = values[:n_ok]
+    ds = xr.Dataset(coords={coord: vals, "iteration": np.arange(opt.max_iter + 1)})
+    main = "pullout_force" if kind == "pullout" else "twisting_moment"
+    unit = "nN" if kind == "pullout" else "nN nm"
+    ds[main] = (coord, np.asarray(force))
+    ds[main + "_reaction"] = (coord, np.asarray(react))
+    ds[main + "_reaction"].attrs.update(units=unit, long_name="the same from the reaction at the held central "
+                                        "cross-section (equilibrium check)")
+    ds["interaction_energy"] = (coord, np.asarray(e_c))
+    ds["strain_energy"] = (coord, np.asarray(e_s))
+    ds["strain_energy"].attrs.update(units="nN nm", long_name="shell strain energy of the slave")
+    ds["newton_iterations"] = (coord, np.asarray(iters, int))
+    ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
+    ds["final_residual"] = (coord, np.asarray(rfin))
+    ds["final_residual"].attrs.update(units="nN", long_name="norm of the free-dof residual at convergence")
+    ds["residual_history"] = ((coord, "iteration"), hist[:n_ok] if n_ok else hist[:0])
+    ds["residual_history"].attrs.update(units="nN", long_name="free-dof residual norm per Newton iteration")
+    ds["time_assembly"] = (coord, np.asarray(t_asm))
+    ds["time_assembly"].attrs.update(units="s", long_name="wall time in assembly per step")
+    ds["time_solve"] = (coord, np.asarray(t_sol))
+    ds["time_solve"].attrs.update(units="s", long_name="wall time in the sparse solve per step")
+    ds["iteration"].attrs.update(units="1", long_name="Newton iteration")
+    for k, f in fields:
+        for name in ("pressure", "t1", "t2", "g_n"):
+            ds[f"{name}_step{k}"] = (("theta1", "theta2"), f[name])
+            ds[f"{name}_step{k}"].attrs.update(archive.STANDARD_VARIABLES.get(name, ("nm", "normal gap")) and {
+                "units": archive.STANDARD_VARIABLES[name][0],
+                "long_name": archive.STANDARD_VARIABLES[name][1] + f" at step {k} ({coord} = {values[k]:.6g})"})
+        ds = ds.assign_coords(theta1=f["theta1"], theta2=f["theta2"])
+    if fields:
+        ds["theta1"].attrs.update(units="nm", long_name="axial reference coordinate of the slave")
+        ds["theta2"].attrs.update(units="rad", long_name="polar angle of the slave reference point about +e1")
+    ds = archive.annotate(ds)
+    relax_info = relax.steps[0]
+    ds.attrs.update(archive.provenance(
+        fidelity="fe", law=law, converged=int(res.converged),
+        failure=_failure(res.failure) if res.failure else "",
+        slave_tube=cfg.slave, slave_radius_relaxed=relaxed["radius"], slave_radius_min=relaxed["radius_min"],
+        slave_radius_max=relaxed["radius_max"], slave_axial_strain=relaxed["axial_strain"],
+        relaxation_iterations=relax_info.iterations, relaxation_residuals=relax_info.residuals,
+        wall_time=time.perf_counter() - t_start, **attrs_extra))
+    return ds
+
+
+def _failure(info) -> str:
+    return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,
+                       "step_lengths": info.step_lengths})

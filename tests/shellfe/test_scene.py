@@ -1,0 +1,71 @@
+"""Nanotube scenes: config validation, TOML, CLI, a coarse Case 1 pull-out."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+from contactlaws import archive
+from shellfe.cli import main
+from shellfe.scene import LoadingConfig, MeshConfig, SceneConfig, load_scene, run_scene
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "scenes"
+
+
+def test_config_validation():
+    with pytest.raises(ValidationError, match="n_axial"):
+        MeshConfig(degree=3, n_axial=7)
+    with pytest.raises(ValidationError, match="chirality"):
+        SceneConfig(inner=(-1, 0))
+    with pytest.raises(ValidationError):
+        SceneConfig(slave="middle")
+    with pytest.raises(ValidationError):
+        SceneConfig(unknown_key=1)
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
+def test_examples_load(path):
+    cfg = load_scene(path)
+    geo = cfg.resolved()
+    assert geo["length"] > 10 and geo["master_radius"] > 0.9
+
+
+def test_case1_resolved_geometry():
+    geo = SceneConfig().resolved()
+    assert geo["slave_radius"] == pytest.approx(1.0013, abs=1e-4)
+    assert geo["master_radius"] == 1.3466 and geo["length"] == 10.0584
+    assert geo["load_max"] == pytest.approx(3 * 0.1397)
+    geo = SceneConfig(slave="outer").resolved()
+    assert geo["slave_radius"] == pytest.approx(1.3479, abs=1e-4) and geo["master_radius"] == 1.0036
+
+
+def test_case1_pullout_coarse(tmp_path):
+    """Coarse mesh, 8 steps over one axial period: periodic with l_a/2, sign and size of the force."""
+    cfg = SceneConfig(mesh=MeshConfig(degree=2, n_axial=5, n_circ=48), loading=LoadingConfig(n_steps=8),
+                      progress=False, fields_at=(2,), field_grid=(5, 16))
+    ds = run_scene(cfg)
+    assert ds.attrs["converged"] == 1
+    P = ds["pullout_force"].values
+    u = ds["u"].values
+    la = 3 * 0.1397
+    assert u[-1] == pytest.approx(la)
+    assert np.allclose(P[:5], P[4:], atol=1e-6)                  # period l_a / 2
+    assert abs(P[0]) < 1e-6 and P[1] < 0                           # P = -P_max sin(4 pi u / l_a)
+    assert np.allclose(P, ds["pullout_force_reaction"].values, atol=1e-5 * abs(P).max())
+    assert 1.5 < -P[1] < 2.5
+    assert -6e-4 < ds.attrs["slave_axial_strain"] < -1e-4             # Sec. 6.2: -3.9e-4 (inner)
+    assert "pressure_step2" in ds
+    out = archive.write(ds, tmp_path / "r.nc")
+    back = archive.read(out)
+    assert back["pullout_force"].attrs["units"] == "nN"
+
+
+def test_cli_run(tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_text('inner = [26, 0]\nouter = [35, 0]\n[mesh]\ndegree = 2\nn_axial = 3\nn_circ = 32\n'
+                     '[loading]\nn_steps = 2\n')
+    assert main(["run", str(scene), "-o", str(tmp_path / "o.nc"), "--no-progress"]) == 0
+    assert (tmp_path / "o.nc").exists()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('inner = [26, 0]\n[mesh]\nn_axial = 2\ndegree = 2\n')
+    assert main(["run", str(bad), "-o", str(tmp_path / "b.nc")]) == 2
