@@ -46,6 +46,17 @@ def main() -> None:
             t = PAPER_POT_COMP[paper]
             print(f"| {paper} Table pot_comp (MD) | {t[0]} | {t[1]} | {t[2]} | {t[3]} | {t[4]} | {t[5]} |")
     print()
+    print("paper-like Psi_1 ranges:")
+    for label, fname, paper, rng in [("LJ (AIREBO, 3 sigma)", "flat_LJ_airebo.nc", "LJ", (0.32, 1.0)),
+                                     ("Lebedeva", "flat_Lebedeva.nc", "Lebedeva", (0.32, 1.0)),
+                                     ("KC", "flat_KC.nc", "KC", (0.28, 1.0))]:
+        r = calibrate_mgs2024(DATA / fname, base=paper, psi1_range=rng)
+        s = stacking_summary(r.law_instance())
+        v = r.values
+        print(f"  {label} {rng}: p01 {v['p01']:.4f} g01 {v['g01']:.5f} p02 {v['p02']:.4g} g02 {v['g02']:.5g}; law "
+              f"Psi_AB {s['Psi_AB']:.2f} dAA {s['dPsi_AA']:.2f} dSP {s['dPsi_SP']:.3f} d0 {s['d0_AA']:.4f} "
+              f"{s['d0_AB']:.4f} {s['d0_SP']:.4f}; max e_abs Psi_1 {r.stages[0].summary()['max_abs_error']:.3g}")
+    print()
     for label, fname, paper in SETS[:1] + SETS[3:]:
         ds = fit_range_sensitivity(DATA / fname, base=paper)
         print(f"range sensitivity {label}:")

@@ -258,3 +258,14 @@ def test_stacking_summary_of_the_paper_law_reproduces_table_pot_comp_separations
     assert s["d0_AB"] == pytest.approx(0.3366, abs=2e-4)
     assert s["d0_AA"] == pytest.approx(0.3394, abs=2e-4)
     assert s["d0_SP"] == pytest.approx(0.3370, abs=2e-4)
+
+
+def test_LJ_inside_AIREBO_reproduces_the_paper_LJ_row():
+    """The paper's REBO+LJ (AIREBO, LJ cut at 3 sigma) with a Psi_1 range from 0.32 nm gives the
+    LJ row of Table fitting_param to < 1 % (p01, g01, g02) and 4 % (p02)."""
+    r = calibrate_mgs2024(DATA / "flat_LJ_airebo.nc", psi1_range=(0.32, 1.0))
+    P = PAPER["LJ"]
+    assert r.values["p01"] == pytest.approx(P["p01"], rel=0.02)
+    assert r.values["g01"] == pytest.approx(P["g01"], rel=0.003)
+    assert r.values["p02"] == pytest.approx(P["p02"], rel=0.08)
+    assert r.values["g02"] == pytest.approx(P["g02"], rel=0.01)
