@@ -1,0 +1,317 @@
+"""The fidelity ladder: one scene, many models, with the measured cost of each.
+
+Fidelities (cheapest first):
+
+==============  ==========================================================  ============
+name            model                                                       size
+==============  ==========================================================  ============
+``analytical``  closed form for rigid tubes (:mod:`contactlaws.analytical`)   Fourier terms
+``rigid``       quadrature over the rigid slave (:mod:`contactlaws.rigid`)    quadrature points
+``fe``          shell FE slave, rigid master (:mod:`shellfe`)                 degrees of freedom
+``fe-both``     both walls deformable (:mod:`shellfe`)                        degrees of freedom
+``atomistic``   LAMMPS molecular statics (:mod:`contactlaws.atomistic`)        atoms
+==============  ==========================================================  ============
+
+Every runner returns a curve in the archive schema (``pullout_force(u)`` or
+``twisting_moment(phi)``) with the attributes ``fidelity``, ``simplifications``
+(what the model left out because the scene did not ask for it), ``size`` and
+``size_kind``. :func:`run` adds the cost (``wall_time_s``, ``peak_memory_mib``);
+:func:`compare` runs several fidelities into one dataset along ``fidelity``
+with errors against a reference; :func:`auto` picks the cheapest model that
+meets a tolerance.
+
+Peak memory is measured with ``tracemalloc`` (Python and NumPy allocations) in
+process, or as the peak resident set of a fresh child process with
+``isolate=True`` (which also counts LAMMPS and other native memory).
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import time
+import tracemalloc
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from . import archive
+from .scene import Scene
+
+#: The fidelities in order of increasing cost, and where their runners live.
+RUNNERS: dict[str, str] = {
+    "analytical": "contactlaws.fidelity:run_analytical",
+    "rigid": "contactlaws.fidelity:run_rigid",
+    "fe": "shellfe.ladder:run_fe",
+    "fe-both": "shellfe.ladder:run_fe_both",
+    "atomistic": "contactlaws.atomistic.ladder:run_atomistic",
+}
+ORDER = tuple(RUNNERS)
+
+
+class FidelityUnavailable(RuntimeError):
+    """A fidelity cannot model this scene (or its backend is not installed)."""
+
+
+def _runner(fidelity: str) -> Callable[..., xr.Dataset]:
+    if fidelity not in RUNNERS:
+        raise ValueError(f"unknown fidelity {fidelity!r}; known: {', '.join(ORDER)}")
+    module, _, name = RUNNERS[fidelity].partition(":")
+    try:
+        mod = importlib.import_module(module)
+    except ImportError as exc:
+        raise FidelityUnavailable(f"fidelity {fidelity!r} needs module {module!r}: {exc}") from None
+    fn = getattr(mod, name, None)
+    if fn is None:
+        raise FidelityUnavailable(f"fidelity {fidelity!r}: {module}.{name} does not exist (not implemented yet)")
+    return fn
+
+
+def curve_dataset(scene: Scene, values: np.ndarray, output: np.ndarray, fidelity: str, law: Any,
+                  simplifications: Sequence[str], size: int, size_kind: str,
+                  energy: np.ndarray | None = None, **attrs: Any) -> xr.Dataset:
+    """The standard curve of a scene at one fidelity (archive schema)."""
+    var = scene.loading.variable
+    data = {scene.loading.output: ((var,), np.asarray(output, dtype=float))}
+    if energy is not None:
+        data["interaction_energy"] = ((var,), np.asarray(energy, dtype=float))
+    ds = xr.Dataset(data, coords={var: np.asarray(values, dtype=float)})
+    r_in, r_out = scene.tubes.resolved_radii
+    ds.attrs.update(archive.provenance(
+        fidelity, law, scene=scene.name, scene_json=scene.model_dump_json(), tube_pair=str(scene.tubes.pair),
+        length_nm=scene.tubes.resolved_length, r_inner_nm=r_in, r_outer_nm=r_out,
+        simplifications=json.dumps(list(simplifications)), size=int(size), size_kind=size_kind, **attrs))
+    return archive.annotate(ds)
+
+
+# -- the built-in fidelities -------------------------------------------------------
+def _rigid_model(scene: Scene):
+    from .rigid import RigidTubes
+
+    r_in, r_out = scene.tubes.resolved_radii
+    return RigidTubes(scene.tubes.pair, scene.law_instance(), scene.tubes.resolved_length, scene.rigid.slave,
+                      r_inner=r_in, r_outer=r_out)
+
+
+def _uphi(scene: Scene, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    zeros = np.zeros_like(values)
+    return (values, zeros) if scene.loading.mode == "pullout" else (zeros, values)
+
+
+def _rigid_simplifications(scene: Scene) -> list[str]:
+    out = ["rigid tubes: no deformation, gap uniform along the axis (one axial point times the length)"]
+    if scene.outputs.fields:
+        out.append("no surface fields (rigid fidelities give only integrated force and moment)")
+    else:
+        out.append("no field output (not requested)")
+    return out
+
+
+def run_analytical(scene: Scene) -> xr.Dataset:
+    """Closed form (App. D generalized); needs a law with a Fourier form."""
+    from .analytical import ClosedFormUnavailable, closed_form
+
+    model = _rigid_model(scene)
+    values = scene.path_values()
+    try:
+        res = closed_form(model, *_uphi(scene, values))
+        modes = model.law.fourier_modes(np.asarray(model.gap))
+    except ClosedFormUnavailable as exc:
+        raise FidelityUnavailable(str(exc)) from None
+    simp = _rigid_simplifications(scene) + ["law evaluated once per tube (order 0), no quadrature"]
+    return curve_dataset(scene, values, res[scene.loading.output], "analytical", model.law, simp,
+                         size=len(modes[2]), size_kind="Fourier terms", energy=res["interaction_energy"])
+
+
+def run_rigid(scene: Scene) -> xr.Dataset:
+    """Quadrature over the rigid slave surface (order-1 law evaluations)."""
+    model = _rigid_model(scene)
+    values = scene.path_values()
+    res = model.evaluate(*_uphi(scene, values), n_circ=scene.rigid.n_circ)
+    simp = _rigid_simplifications(scene) + ["law evaluated to order 1 (traction; no tangent needed)"]
+    return curve_dataset(scene, values, res[scene.loading.output], "rigid", model.law, simp,
+                         size=int(res["n_circ"]), size_kind="quadrature points", energy=res["interaction_energy"],
+                         n_circ=int(res["n_circ"]))
+
+
+# -- measurement ----------------------------------------------------------------------
+def run(scene: Scene, fidelity: str, *, isolate: bool = False) -> xr.Dataset:
+    """Run one fidelity and record its cost (``wall_time_s``, ``peak_memory_mib``)."""
+    if isolate:
+        return _run_isolated(scene, fidelity)
+    fn = _runner(fidelity)
+    tracing = tracemalloc.is_tracing()
+    if not tracing:
+        tracemalloc.start()
+    tracemalloc.reset_peak()
+    base = tracemalloc.get_traced_memory()[0]
+    t0 = time.perf_counter()
+    try:
+        ds = fn(scene)
+    finally:
+        wall = time.perf_counter() - t0
+        peak = tracemalloc.get_traced_memory()[1] - base
+        if not tracing:
+            tracemalloc.stop()
+    ds.attrs.update(wall_time_s=wall, peak_memory_mib=peak / 2**20, memory_method="tracemalloc (Python + NumPy)")
+    return ds
+
+
+def _child(scene_json: str, fidelity: str):
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    ds = run(Scene.model_validate_json(scene_json), fidelity)
+    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    ds.attrs.update(peak_memory_mib=after / 1024.0, memory_method="peak RSS of a fresh process (all native memory)",
+                    baseline_memory_mib=before / 1024.0)
+    return ds
+
+
+def _run_isolated(scene: Scene, fidelity: str) -> xr.Dataset:
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn")) as pool:
+        return pool.submit(_child, scene.model_dump_json(), fidelity).result()
+
+
+def _amplitude(y: np.ndarray) -> float:
+    return float(np.nanmax(y) - np.nanmin(y)) if np.any(np.isfinite(y)) else math.nan
+
+
+def compare(scene: Scene, fidelities: Iterable[str] = ("analytical", "rigid"), *, reference: str | None = None,
+            isolate: bool = False, progress: bool = False) -> xr.Dataset:
+    """Run ``fidelities`` on ``scene`` into one dataset along ``fidelity``.
+
+    ``reference`` (default: the most expensive fidelity that succeeded) gives
+    ``error_max`` [nN or nN nm] = max |output - reference| over the path and
+    ``error_rel`` = error_max / reference amplitude (NaN if that amplitude is
+    zero). A fidelity that fails is kept with ``status`` = its error and NaN
+    output: nothing is dropped silently.
+    """
+    fids = list(dict.fromkeys(fidelities))
+    if not fids:
+        raise ValueError("fidelities must name at least one fidelity")
+    for f in fids:
+        if f not in RUNNERS:
+            raise ValueError(f"unknown fidelity {f!r}; known: {', '.join(ORDER)}")
+    values = scene.path_values()
+    var, out = scene.loading.variable, scene.loading.output
+    curves, status, attrs = {}, {}, {}
+    iterator: Iterable[str] = fids
+    if progress:
+        try:
+            from tqdm import tqdm
+
+            iterator = tqdm(fids, desc=scene.name, unit="fidelity")
+        except ImportError:
+            pass
+    for f in iterator:
+        try:
+            ds = run(scene, f, isolate=isolate)
+            curves[f] = np.interp(values, ds[var].values, ds[out].values) if ds.sizes[var] != values.size \
+                or not np.allclose(ds[var].values, values) else ds[out].values
+            status[f], attrs[f] = "ok", ds.attrs
+        except (FidelityUnavailable, ValueError, RuntimeError, ArithmeticError) as exc:
+            curves[f] = np.full(values.size, np.nan)
+            status[f], attrs[f] = f"failed: {type(exc).__name__}: {exc}", {}
+    ok = [f for f in fids if status[f] == "ok"]
+    if reference is None:
+        reference = max(ok, key=ORDER.index) if ok else fids[-1]
+    if reference not in fids:
+        raise ValueError(f"reference {reference!r} is not among the fidelities {fids}")
+    ref = curves[reference]
+    amp_ref = _amplitude(ref)
+    unit = "nN" if scene.loading.mode == "pullout" else "nN nm"
+    err = np.array([np.nanmax(np.abs(curves[f] - ref)) if status[f] == "ok" and status[reference] == "ok"
+                    else math.nan for f in fids])
+    ds = xr.Dataset(
+        {
+            out: (("fidelity", var), np.stack([curves[f] for f in fids])),
+            "amplitude": (("fidelity",), np.array([_amplitude(curves[f]) for f in fids]),
+                          {"units": unit, "long_name": "max - min of the output over the path"}),
+            "error_max": (("fidelity",), err, {"units": unit, "long_name": f"max |output - {reference}| over the path"}),
+            "error_rel": (("fidelity",), err / amp_ref if amp_ref > 0 else np.full(len(fids), math.nan),
+                          {"units": "1", "long_name": f"error_max / amplitude of {reference}"}),
+            "wall_time": (("fidelity",), np.array([attrs[f].get("wall_time_s", math.nan) for f in fids]),
+                          {"units": "s", "long_name": "wall-clock time of the run"}),
+            "peak_memory": (("fidelity",), np.array([attrs[f].get("peak_memory_mib", math.nan) for f in fids]),
+                            {"units": "MiB", "long_name": "peak memory of the run"}),
+            "size": (("fidelity",), np.array([attrs[f].get("size", -1) for f in fids]),
+                     {"units": "1", "long_name": "model size (see size_kind)"}),
+            "size_kind": (("fidelity",), np.array([attrs[f].get("size_kind", "") for f in fids], dtype=object).astype(str),
+                          {"units": "1", "long_name": "what size counts"}),
+            "status": (("fidelity",), np.array([status[f] for f in fids]).astype(str),
+                       {"units": "1", "long_name": "'ok' or the error of the run"}),
+            "simplifications": (("fidelity",), np.array([attrs[f].get("simplifications", "[]") for f in fids]).astype(str),
+                                {"units": "1", "long_name": "JSON list of simplifications applied"}),
+        },
+        coords={"fidelity": ("fidelity", np.array(fids).astype(str), {"units": "1", "long_name": "model fidelity"}),
+                var: values},
+    )
+    law = None
+    try:
+        law = scene.law_instance()
+    except Exception:  # the law itself may be the reason of failures; they are in status
+        pass
+    ds.attrs.update(archive.provenance("comparison", law, scene=scene.name, scene_json=scene.model_dump_json(),
+                                       reference=reference, fidelities=",".join(fids)))
+    return archive.annotate(ds)
+
+
+def auto(scene: Scene, tolerance: float, *, levels: Sequence[Sequence[tuple[str, dict[str, Any]]]] | None = None,
+         max_fe_refinements: int = 3) -> xr.Dataset:
+    """The cheapest model whose output is converged to a relative ``tolerance``.
+
+    ``levels`` are models of increasing richness; each level lists equivalent
+    alternatives in order of cost (the first that can run represents it).
+    Default: rigid tubes (``analytical``, else ``rigid``: the same physics, the
+    closed form is cheaper), then ``fe`` on meshes refined by 2 in each
+    direction up to ``max_fe_refinements`` times. Level *i* is accepted when
+    ``max |out_i - out_{i+1}| <= tolerance * amplitude(out_{i+1})``. The trail
+    of decisions is stored in the attribute ``auto`` (JSON); if no two
+    successive levels agree, the richest result is returned with
+    ``auto_converged = 0``.
+    """
+    if not (tolerance > 0 and math.isfinite(tolerance)):
+        raise ValueError(f"tolerance must be a positive relative tolerance, got {tolerance!r}")
+    if levels is None:
+        levels = [[("analytical", {}), ("rigid", {})]]
+        n_ax, n_c = scene.fe.n_axial, scene.fe.n_circ
+        levels += [[("fe", {"n_axial": n_ax * 2**k, "n_circ": n_c * 2**k})] for k in range(max_fe_refinements + 1)]
+    out = scene.loading.output
+    trail: list[dict[str, Any]] = []
+    previous: tuple[str, xr.Dataset] | None = None
+    for level in levels:
+        ds, label = None, ""
+        for fid, fe_changes in level:
+            sc = scene.with_changes(fe=fe_changes) if fe_changes else scene
+            label = f"{fid}{' ' + json.dumps(fe_changes) if fe_changes else ''}"
+            try:
+                ds = run(sc, fid)
+                break
+            except FidelityUnavailable as exc:
+                trail.append({"candidate": label, "skipped": str(exc)})
+        if ds is None:
+            continue
+        entry: dict[str, Any] = {"candidate": label, "wall_time_s": ds.attrs["wall_time_s"],
+                                 "amplitude": _amplitude(ds[out].values)}
+        trail.append(entry)
+        if previous is not None:
+            prev_label, prev = previous
+            diff = float(np.max(np.abs(prev[out].values - ds[out].values)))
+            scale = _amplitude(ds[out].values)
+            entry["difference_to_previous"] = diff
+            if diff <= tolerance * scale:
+                prev.attrs.update(auto=json.dumps(trail), auto_converged=1,
+                                  auto_reason=f"{prev_label} agrees with {label}: {diff:.3e} <= {tolerance} x {scale:.3e}")
+                return prev
+        previous = (label, ds)
+    if previous is None:
+        raise FidelityUnavailable("no candidate fidelity could run this scene")
+    previous[1].attrs.update(auto=json.dumps(trail), auto_converged=0,
+                             auto_reason="no two successive levels agreed within the tolerance; richest result returned")
+    return previous[1]

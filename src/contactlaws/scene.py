@@ -1,0 +1,239 @@
+"""Scenes: one validated description of a tube pair, its law, loading and outputs.
+
+A scene runs at any fidelity (:mod:`contactlaws.fidelity`); each fidelity reads
+only the sections it needs (``fe`` for the shell engine, ``atomistic`` for
+LAMMPS). Loadable from TOML::
+
+    name = "case1-pullout"
+    [tubes]
+    inner = [26, 0]
+    outer = [35, 0]
+    unit_cells = 24          # or length = 10.0584 (nm)
+    radii = "relaxed"        # "unrelaxed" (chirality), "relaxed" (Table cnt_geo_after_relax) or [r_in, r_out]
+    [law]
+    name = "mgs2024"
+    parameters = "LJ"
+    variants = ["curvature"] # default for tubes
+    [loading]
+    mode = "pullout"         # or "twist"
+    stop = 0.4191            # nm (pullout) or rad (twist); default one period
+    steps = 24
+"""
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .nanotube import PAPER_CASE_DATA, PAPER_CASES, ChiralityError, TubePair
+from .parameters import ParameterError, PositiveFinite
+
+
+class SceneError(ValueError):
+    """An invalid scene description (the message names the field)."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class TubesConfig(_Model):
+    inner: tuple[int, int]
+    outer: tuple[int, int]
+    unit_cells: int | None = Field(default=None, gt=0, description="length in common axial periods")
+    length: PositiveFinite | None = Field(default=None, description="tube length [nm]")
+    radii: Literal["unrelaxed", "relaxed"] | tuple[PositiveFinite, PositiveFinite] = "unrelaxed"
+
+    @model_validator(mode="after")
+    def _check(self) -> "TubesConfig":
+        try:
+            pair = TubePair.from_indices(self.inner, self.outer)
+        except ChiralityError as exc:
+            raise ValueError(str(exc)) from None
+        if self.unit_cells is not None and self.length is not None:
+            raise ValueError("give tubes.unit_cells or tubes.length, not both")
+        if self.unit_cells is not None and pair.axial_period is None:
+            raise ValueError(f"tubes {pair} are incommensurate: give tubes.length in nm")
+        if self.radii == "relaxed" and self.paper_case(pair) is None:
+            raise ValueError("tubes.radii = 'relaxed' uses Table cnt_geo_after_relax: paper cases only; "
+                             "give [r_in, r_out] in nm instead")
+        if isinstance(self.radii, tuple) and self.radii[1] <= self.radii[0]:
+            raise ValueError(f"tubes.radii: r_out {self.radii[1]} nm must exceed r_in {self.radii[0]} nm")
+        return self
+
+    @staticmethod
+    def paper_case(pair: TubePair) -> int | None:
+        return next((k for k, v in PAPER_CASES.items() if v == pair), None)
+
+    @property
+    def pair(self) -> TubePair:
+        return TubePair.from_indices(self.inner, self.outer)
+
+    @property
+    def resolved_length(self) -> float:
+        """Tube length [nm]: given, or unit cells x common period, or the paper's, or ~10 nm."""
+        pair = self.pair
+        if self.length is not None:
+            return float(self.length)
+        case = self.paper_case(pair)
+        period = pair.axial_period
+        if self.unit_cells is not None:
+            return self.unit_cells * period
+        if case is not None:
+            return PAPER_CASE_DATA[case]["unit_cells"] * period
+        if period is None:
+            return 10.0
+        return period * max(1, round(10.0 / period))
+
+    @property
+    def resolved_radii(self) -> tuple[float, float]:
+        """``(r_in, r_out)`` [nm]."""
+        pair = self.pair
+        if self.radii == "unrelaxed":
+            return pair.inner.radius, pair.outer.radius
+        if self.radii == "relaxed":
+            d = PAPER_CASE_DATA[self.paper_case(pair)]
+            return d["r_inner_relaxed"], d["r_outer_relaxed"]
+        return tuple(float(r) for r in self.radii)  # type: ignore[return-value]
+
+
+class LawConfig(_Model):
+    name: str = "mgs2024"
+    parameters: str | dict[str, Any] = "LJ"
+    variants: list[str] | None = Field(default=None, description="default: ['curvature'] for tubes")
+
+    def build(self, default_variants: tuple[str, ...] = ("curvature",), **options: Any):
+        import contactlaws
+
+        variants = tuple(self.variants) if self.variants is not None else default_variants
+        return contactlaws.get_law(self.name, parameters=self.parameters, variants=variants, **options)
+
+
+class LoadingConfig(_Model):
+    mode: Literal["pullout", "twist"] = "pullout"
+    start: float = Field(default=0.0, allow_inf_nan=False, description="first u [nm] or phi [rad]")
+    stop: float | None = Field(default=None, allow_inf_nan=False,
+                               description="last u [nm] or phi [rad]; default start + one period")
+    steps: int = Field(default=24, ge=1, le=100000, description="load steps after the start")
+
+    @property
+    def variable(self) -> str:
+        return "u" if self.mode == "pullout" else "phi"
+
+    @property
+    def output(self) -> str:
+        return "pullout_force" if self.mode == "pullout" else "twisting_moment"
+
+    def values(self, pair: TubePair) -> np.ndarray:
+        """The loading path: ``steps + 1`` values of u [nm] or phi [rad]."""
+        if self.stop is not None:
+            stop = self.stop
+        elif self.mode == "pullout":
+            stop = self.start + (pair.axial_period or 1.0)
+        else:
+            stop = self.start + pair.torque_period
+        if stop == self.start:
+            raise SceneError("loading.stop equals loading.start: the path is empty")
+        return np.linspace(self.start, stop, self.steps + 1)
+
+
+class OutputsConfig(_Model):
+    fields: bool = Field(default=False, description="surface fields p, t1, t2 (shell FE only)")
+    field_steps: list[int] = Field(default_factory=list, description="load steps with field output")
+
+
+class RigidConfig(_Model):
+    slave: Literal["inner", "outer"] = "outer"
+    n_circ: int | None = Field(default=None, ge=4, description="circumferential points (default: adaptive)")
+
+
+class FEConfig(_Model):
+    material: str = "DFT"
+    slave: Literal["inner", "outer"] = "outer"
+    degree: int = Field(default=2, ge=2, le=4)
+    n_axial: int = Field(default=24, ge=2, description="elements along the axis")
+    n_circ: int = Field(default=48, ge=8, description="elements around the circumference")
+    periodic: bool = Field(default=False, description="one axial period with periodic boundary conditions")
+    options: dict[str, Any] = Field(default_factory=dict, description="engine options passed through")
+
+
+class AtomisticConfig(_Model):
+    potential: Literal["LJ", "KC", "Lebedeva"] = "LJ"
+    relax: bool = Field(default=True, description="flexible walls (REBO) with minimization; False: rigid scan")
+    options: dict[str, Any] = Field(default_factory=dict)
+
+
+class Scene(_Model):
+    """A double-walled tube scene (see module docstring)."""
+
+    name: str = Field(default="scene", pattern=r"^[A-Za-z0-9_.+-]+$")
+    tubes: TubesConfig
+    law: LawConfig = LawConfig()
+    loading: LoadingConfig = LoadingConfig()
+    outputs: OutputsConfig = OutputsConfig()
+    rigid: RigidConfig = RigidConfig()
+    fe: FEConfig = FEConfig()
+    atomistic: AtomisticConfig = AtomisticConfig()
+
+    @classmethod
+    def paper_case(cls, case: int, mode: str = "pullout", **kw: Any) -> "Scene":
+        """Case 1-3 of Table cnt_geo with relaxed radii (as the paper's FE)."""
+        if case not in PAPER_CASES:
+            raise SceneError(f"paper case must be 1, 2 or 3, got {case!r}")
+        pair = PAPER_CASES[case]
+        data = {"name": f"case{case}-{mode}",
+                "tubes": {"inner": (pair.inner.n, pair.inner.m), "outer": (pair.outer.n, pair.outer.m),
+                          "radii": "relaxed"},
+                "loading": {"mode": mode}}
+        for key, value in kw.items():
+            data[key] = {**data.get(key, {}), **value} if isinstance(value, dict) else value
+        return cls.from_dict(data)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "Scene":
+        try:
+            return cls.model_validate(data)
+        except ValidationError as exc:
+            lines = []
+            for err in exc.errors():
+                loc = ".".join(str(p) for p in err["loc"]) or "(root)"
+                lines.append(f"{loc}: {err['msg']}")
+            raise SceneError("invalid scene: " + "; ".join(lines)) from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Scene":
+        path = Path(path)
+        if not path.is_file():
+            raise SceneError(f"scene file {str(path)!r} does not exist")
+        try:
+            data = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise SceneError(f"cannot parse scene file {str(path)!r}: {exc}") from None
+        return cls.from_dict(data)
+
+    def with_changes(self, **sections: Any) -> "Scene":
+        """A copy with some sections updated, e.g. ``fe={"n_circ": 96}``."""
+        data = self.model_dump()
+        for key, value in sections.items():
+            data[key] = {**data[key], **value} if isinstance(value, dict) and isinstance(data.get(key), dict) else value
+        return self.from_dict(data)
+
+    def law_instance(self, **options: Any):
+        try:
+            return self.law.build(**options)
+        except ParameterError as exc:
+            raise SceneError(f"law.parameters: {exc}") from None
+
+    def path_values(self) -> np.ndarray:
+        return self.loading.values(self.tubes.pair)
+
+    def describe(self) -> str:
+        r_in, r_out = self.tubes.resolved_radii
+        unit = "nm" if self.loading.mode == "pullout" else "rad"
+        p = self.path_values()
+        return (f"{self.name}: {self.tubes.pair} L={self.tubes.resolved_length:.4f} nm r=({r_in:.4f}, {r_out:.4f}) nm, "
+                f"{self.law.name}:{self.law.parameters if isinstance(self.law.parameters, str) else 'custom'}, "
+                f"{self.loading.mode} {p[0]:.4g}..{p[-1]:.4g} {unit} in {self.loading.steps} steps")

@@ -1,0 +1,176 @@
+"""Studies: sweeps over scenes and fidelities, in process or on dask.distributed.
+
+Each (scene, fidelity) task writes its curve to ``<out>/<scene>__<fidelity>.nc``
+as soon as it finishes (atomically); a rerun skips tasks whose file exists; a
+failed task writes ``<scene>__<fidelity>.error.json`` with its error and does not
+stop the others (a rerun tries it again). :func:`combine` gathers everything
+into one dataset over ``(scene, fidelity)``.
+
+With ``scheduler`` (an address such as ``tcp://host:8786``, or a
+``distributed.Client``) the tasks run on a dask.distributed cluster (extra
+``[dask]``); results come back to this process, which writes the files.
+"""
+from __future__ import annotations
+
+import json
+import math
+import traceback
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from . import archive
+from .scene import Scene
+
+
+@dataclass(frozen=True)
+class TaskOutcome:
+    scene: str
+    fidelity: str
+    status: str          # "done", "skipped" (already on disk) or "failed"
+    path: Path
+    error: str = ""
+
+
+def _paths(out: Path, scene: Scene, fidelity: str) -> tuple[Path, Path]:
+    stem = f"{scene.name}__{fidelity}"
+    return out / f"{stem}.nc", out / f"{stem}.error.json"
+
+
+def _task(scene_json: str, fidelity: str) -> tuple[str, Any]:
+    """Runs on a worker: returns ("ok", dataset) or ("error", message)."""
+    from . import fidelity as fid
+
+    try:
+        return "ok", fid.run(Scene.model_validate_json(scene_json), fidelity)
+    except Exception as exc:  # recorded, never raised: one failure must not stop the study
+        return "error", f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=3)}"
+
+
+def _write_error(path: Path, scene: Scene, fidelity: str, message: str) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps({"scene": scene.name, "fidelity": fidelity, "error": message}, indent=2))
+    tmp.replace(path)
+
+
+def run_study(scenes: Sequence[Scene], fidelities: Sequence[str], out: str | Path, *,
+              scheduler: Any = None, progress: bool = True) -> list[TaskOutcome]:
+    """Run every scene at every fidelity; see the module docstring."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = [s.name for s in scenes]
+    if len(set(names)) != len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise ValueError(f"scene names must be unique within a study (they name the files): {dup}")
+    todo, outcomes = [], []
+    for scene in scenes:
+        for f in fidelities:
+            nc, err = _paths(out, scene, f)
+            if nc.exists():
+                outcomes.append(TaskOutcome(scene.name, f, "skipped", nc))
+            else:
+                todo.append((scene, f))
+
+    def record(scene: Scene, f: str, kind: str, payload: Any) -> None:
+        nc, err = _paths(out, scene, f)
+        if kind == "ok":
+            archive.write(payload, nc)
+            if err.exists():
+                err.unlink()
+            outcomes.append(TaskOutcome(scene.name, f, "done", nc))
+        else:
+            _write_error(err, scene, f, payload)
+            outcomes.append(TaskOutcome(scene.name, f, "failed", err, payload.splitlines()[0]))
+
+    bar = None
+    if progress and todo:
+        try:
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(todo), desc="study", unit="task")
+        except ImportError:
+            pass
+    if scheduler is None:
+        for scene, f in todo:
+            kind, payload = _task(scene.model_dump_json(), f)
+            record(scene, f, kind, payload)
+            if bar is not None:
+                bar.update()
+    else:
+        try:
+            from distributed import Client, as_completed
+        except ImportError:
+            raise ImportError("a scheduler needs dask.distributed: pip install 'graphene-contact[dask]'") from None
+        client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+        try:
+            futures = {client.submit(_task, s.model_dump_json(), f, pure=False): (s, f) for s, f in todo}
+            for fut in as_completed(futures):
+                scene, f = futures[fut]
+                try:
+                    kind, payload = fut.result()
+                except Exception as exc:  # worker lost etc.
+                    kind, payload = "error", f"{type(exc).__name__}: {exc}"
+                record(scene, f, kind, payload)
+                if bar is not None:
+                    bar.update()
+        finally:
+            if client is not scheduler:
+                client.close()
+    if bar is not None:
+        bar.close()
+    return outcomes
+
+
+def combine(out: str | Path, scenes: Iterable[Scene] | None = None,
+            fidelities: Iterable[str] | None = None) -> xr.Dataset:
+    """All results of a study as one dataset over ``(scene, fidelity)``.
+
+    Curves of different length are summarized by ``amplitude`` [nN or nN nm],
+    ``wall_time`` [s], ``peak_memory`` [MiB], ``size`` and ``status``
+    ("ok", "failed: ...", or "missing").
+    """
+    out = Path(out)
+    files = sorted(out.glob("*__*.nc"))
+    errors = sorted(out.glob("*__*.error.json"))
+    found: dict[tuple[str, str], Any] = {}
+    for p in files:
+        s, f = p.stem.split("__", 1)
+        found[(s, f)] = p
+    for p in errors:
+        s, f = p.name[: -len(".error.json")].split("__", 1)
+        found.setdefault((s, f), p)
+    scene_names = [s.name for s in scenes] if scenes is not None else sorted({k[0] for k in found})
+    fids = list(fidelities) if fidelities is not None else sorted({k[1] for k in found})
+    shape = (len(scene_names), len(fids))
+    amp, wall, mem, size = (np.full(shape, math.nan) for _ in range(4))
+    status = np.full(shape, "missing", dtype=object)
+    for i, s in enumerate(scene_names):
+        for j, f in enumerate(fids):
+            p = found.get((s, f))
+            if p is None:
+                continue
+            if p.suffix == ".nc":
+                ds = archive.read(p)
+                var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
+                y = ds[var].values
+                amp[i, j] = float(np.nanmax(y) - np.nanmin(y))
+                wall[i, j] = float(ds.attrs.get("wall_time_s", math.nan))
+                mem[i, j] = float(ds.attrs.get("peak_memory_mib", math.nan))
+                size[i, j] = float(ds.attrs.get("size", math.nan))
+                status[i, j] = "ok"
+            else:
+                status[i, j] = "failed: " + json.loads(p.read_text())["error"].splitlines()[0]
+    ds = xr.Dataset(
+        {"amplitude": (("scene", "fidelity"), amp, {"units": "nN or nN nm", "long_name": "max - min of the curve"}),
+         "wall_time": (("scene", "fidelity"), wall, {"units": "s", "long_name": "wall-clock time"}),
+         "peak_memory": (("scene", "fidelity"), mem, {"units": "MiB", "long_name": "peak memory"}),
+         "size": (("scene", "fidelity"), size, {"units": "1", "long_name": "model size"}),
+         "status": (("scene", "fidelity"), status.astype(str), {"units": "1", "long_name": "ok, failed or missing"})},
+        coords={"scene": ("scene", np.array(scene_names).astype(str), {"units": "1", "long_name": "scene name"}),
+                "fidelity": ("fidelity", np.array(fids).astype(str), {"units": "1", "long_name": "model fidelity"})})
+    ds.attrs.update(archive.provenance("study", None, directory=str(out)))
+    return ds
