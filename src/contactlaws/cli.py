@@ -242,6 +242,71 @@ def cmd_paper(args: argparse.Namespace) -> int:
     return 0 if suite.passed else 1
 
 
+def _scene(args: argparse.Namespace):
+    from .scene import Scene
+
+    if args.scene.lower().startswith("case") and args.scene[4:].isdigit():
+        return Scene.paper_case(int(args.scene[4:]), args.mode or "pullout")
+    return Scene.from_toml(args.scene)
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from . import archive, fidelity
+
+    scene = _scene(args)
+    fids = [f.strip() for f in args.fidelity.split(",") if f.strip()]
+    ds = fidelity.compare(scene, fids, reference=args.reference, isolate=args.isolate, progress=not args.quiet)
+    unit = "nN" if scene.loading.mode == "pullout" else "nN nm"
+    print(f"# {scene.describe()}  reference: {ds.attrs['reference']}")
+    print(f"# {'fidelity':<11} {'amplitude [' + unit + ']':>20} {'error_max [' + unit + ']':>20} {'error_rel':>10} "
+          f"{'time [s]':>9} {'memory [MiB]':>13} {'size':>9} status")
+    for f in ds.fidelity.values:
+        r = ds.sel(fidelity=f)
+        print(f"  {f:<11} {float(r.amplitude):20.6e} {float(r.error_max):20.6e} {float(r.error_rel):10.3e} "
+              f"{float(r.wall_time):9.3f} {float(r.peak_memory):13.2f} {int(r['size']):9d} {str(r.status.item())[:60]}")
+    if args.output:
+        print(f"wrote {archive.write(ds, args.output)}")
+    return 0 if all(str(v) == "ok" for v in ds.status.values) else 1
+
+
+def cmd_auto(args: argparse.Namespace) -> int:
+    from . import archive, fidelity
+
+    scene = _scene(args)
+    ds = fidelity.auto(scene, args.tol)
+    print(f"# {scene.describe()}")
+    print(f"chosen: {ds.attrs['fidelity']} ({ds.attrs['auto_reason']})")
+    for step in json.loads(ds.attrs["auto"]):
+        print("  ", json.dumps(step))
+    if args.output:
+        print(f"wrote {archive.write(ds, args.output)}")
+    return 0 if ds.attrs["auto_converged"] else 1
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    import tomllib
+
+    from .scene import Scene
+    from .study import combine, run_study
+
+    path = Path(args.study)
+    if not path.is_file():
+        raise CLIError(f"study file {str(path)!r} does not exist")
+    data = tomllib.loads(path.read_text())
+    scenes = [Scene.from_dict(s) for s in data.get("scenes", [])]
+    if not scenes:
+        raise CLIError(f"study file {str(path)!r} has no [[scenes]]")
+    fids = data.get("fidelities", ["analytical", "rigid"])
+    outcomes = run_study(scenes, fids, args.output, scheduler=args.scheduler, progress=not args.quiet)
+    for o in outcomes:
+        print(f"  {o.scene:<24} {o.fidelity:<11} {o.status:<8} {o.error}")
+    ds = combine(args.output, scenes, fids)
+    from . import archive
+
+    print(f"wrote {archive.write(ds, Path(args.output) / 'study.nc')}")
+    return 0 if all(o.status != "failed" for o in outcomes) else 1
+
+
 # -- entry point ------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="contactlaws", description="Interlayer contact laws for graphene and nanotubes.")
@@ -281,6 +346,30 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--relaxed", action="store_true", help="radii of Table cnt_geo_after_relax (paper cases)")
     s.add_argument("-o", "--output", default=None, help="netCDF file to write")
     s.set_defaults(func=cmd_rigid, variant_default=("curvature",))
+
+    for name, helptext in (("compare", "run a scene at several fidelities into one comparison dataset"),
+                           ("auto", "the cheapest fidelity that meets a tolerance")):
+        s = sub.add_parser(name, help=helptext)
+        s.add_argument("scene", help="scene TOML file, or case1/case2/case3")
+        s.add_argument("--mode", choices=("pullout", "twist"), help="for case1..3: pull-out (default) or twist")
+        s.add_argument("-o", "--output", default=None, help="netCDF file to write")
+        if name == "compare":
+            s.add_argument("--fidelity", "-f", default="analytical,rigid",
+                           help="comma list of analytical, rigid, fe, fe-both, atomistic (default: %(default)s)")
+            s.add_argument("--reference", default=None, help="fidelity the errors refer to (default: the richest)")
+            s.add_argument("--isolate", action="store_true", help="each fidelity in a fresh process (peak RSS)")
+            s.add_argument("--quiet", action="store_true", help="no progress bar")
+            s.set_defaults(func=cmd_compare)
+        else:
+            s.add_argument("--tol", type=float, default=0.01, help="relative tolerance on the output (default: 0.01)")
+            s.set_defaults(func=cmd_auto)
+
+    s = sub.add_parser("study", help="a sweep over scenes and fidelities (in process or on dask)")
+    s.add_argument("study", help="study TOML: fidelities = [...] and [[scenes]] tables")
+    s.add_argument("-o", "--output", required=True, help="directory for the results (one file per task)")
+    s.add_argument("--scheduler", default=None, help="dask.distributed scheduler address (default: in process)")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.set_defaults(func=cmd_study)
 
     s = sub.add_parser("paper", help="the paper's model-side results (verification, stackings, Cases 1-3)")
     s.add_argument("-o", "--output", default="results", help="directory for the archives (default: %(default)s)")

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import archive
+from . import analytical, archive, rigid  # noqa: F401  (imported here, not inside the timed runs)
 from .scene import Scene
 
 #: The fidelities in order of increasing cost, and where their runners live.
@@ -142,6 +142,10 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False) -> xr.Dataset:
     if isolate:
         return _run_isolated(scene, fidelity)
     fn = _runner(fidelity)
+    # warm up: plugin discovery and first-use imports (xarray loads pandas on its first
+    # Dataset) are not part of a model's cost
+    scene.law_instance()
+    xr.Dataset({"x": ("a", [0.0])}, coords={"a": [0.0]})
     tracing = tracemalloc.is_tracing()
     if not tracing:
         tracemalloc.start()
