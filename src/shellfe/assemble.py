@@ -51,7 +51,8 @@ class ShellModel:
     space: ShellSpace
     material: ShellMaterial
     terms: list = field(default_factory=list)
-    chunk: int = 2048
+    chunk: int = 1024
+    cache_limit_mb: float = 256.0
 
     def __post_init__(self) -> None:
         sp_ = self.space
@@ -67,6 +68,10 @@ class ShellModel:
         r = np.repeat(self.edofs, nloc * 3, axis=1)
         c = np.tile(self.edofs, (1, nloc * 3))
         self._rows, self._cols = r.ravel(), c.ravel()
+        # the kinematic operator depends on the reference only: cache it when it fits
+        self._Bcache = None
+        if ne * nq * 18 * nloc * 3 * 8 / 2 ** 20 <= self.cache_limit_mb:
+            self._Bcache = [self._B_compute(el) for el in self._chunks()]
 
     @property
     def n_dofs(self) -> int:
@@ -78,6 +83,11 @@ class ShellModel:
             yield np.arange(s, min(ne, s + self.chunk))
 
     def _B(self, el: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if getattr(self, "_Bcache", None) is not None:
+            return self._Bcache[el[0] // self.chunk]
+        return self._B_compute(el)
+
+    def _B_compute(self, el: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         sp_, nq = self.space, self.nq
         idx = (el[:, None] * nq + np.arange(nq)).ravel()
         g = sp_.geo
@@ -95,7 +105,7 @@ class ShellModel:
         for el in self._chunks():
             B, idx = self._B(el)
             qe = q[self.edofs[el]]                                       # (nc, nd)
-            Y = self.Yref[idx] + np.einsum("mrd,md->mr", B, np.repeat(qe, self.nq, axis=0))
+            Y = self.Yref[idx] + np.matmul(B, np.repeat(qe, self.nq, axis=0)[:, :, None])[:, :, 0]
             m = len(idx)
             W = np.zeros(m)
             G = np.zeros((m, 18)) if order >= 1 else None
@@ -118,11 +128,14 @@ class ShellModel:
             w = self.w[idx]
             E += float(w @ W)
             if order >= 1:
-                fe = np.einsum("m,mrd,mr->md", w, B, G).reshape(len(el), self.nq, -1).sum(1)
+                fe = np.matmul((G * w[:, None])[:, None, :], B)[:, 0].reshape(len(el), self.nq, -1).sum(1)
                 np.add.at(f, self.edofs[el].ravel(), fe.ravel())
             if order >= 2:
-                DB = np.matmul(D, B) * w[:, None, None]
-                Ke = np.matmul(B.transpose(0, 2, 1), DB).reshape(len(el), self.nq, B.shape[2], B.shape[2]).sum(1)
+                nd = B.shape[2]
+                DB = (np.matmul(D, B) * w[:, None, None]).reshape(len(el), self.nq * 18, nd)
+                Bs = B.reshape(len(el), self.nq * 18, nd)
+                # sum over the element's points inside one product; contiguous B^T keeps matmul on BLAS
+                Ke = np.matmul(np.ascontiguousarray(Bs.transpose(0, 2, 1)), DB)
                 vals.append(Ke.reshape(-1))
         if order < 2:
             return E, f, None
@@ -136,5 +149,5 @@ class ShellModel:
         for el in self._chunks():
             B, idx = self._B(el)
             qe = np.repeat(q[self.edofs[el]], self.nq, axis=0)
-            x[idx] = self.Yref[idx, :3] + np.einsum("mrd,md->mr", B[:, :3], qe)
+            x[idx] = self.Yref[idx, :3] + np.matmul(B[:, :3], qe[:, :, None])[:, :, 0]
         return x

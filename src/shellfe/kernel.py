@@ -102,7 +102,7 @@ def shell_energy(Y: np.ndarray, Aref: np.ndarray, Bref: np.ndarray, Cm: np.ndarr
     G = np.einsum("mki,mk->mi", deps, S) + np.einsum("mki,mk->mi", dkap, M)
     if order == 1:
         return W, G, None
-    D = np.einsum("mki,mkl,mlj->mij", deps, Cm, deps) + np.einsum("mki,mkl,mlj->mij", dkap, Cb, dkap)
+    D = np.matmul(deps.transpose(0, 2, 1), np.matmul(Cm, deps)) + np.matmul(dkap.transpose(0, 2, 1), np.matmul(Cb, dkap))
     I3 = np.eye(3)
     D[:, A1, A1] += S[:, 0, None, None] * I3
     D[:, A2, A2] += S[:, 1, None, None] * I3
@@ -116,9 +116,10 @@ def shell_energy(Y: np.ndarray, Aref: np.ndarray, Bref: np.ndarray, Cm: np.ndarr
           - nve[:, None, None] * I3 + 3 * nve[:, None, None] * n[:, :, None] * n[:, None, :]) / (j ** 2)[:, None, None]
     g = np.einsum("mij,mj->mi", P, veff)
     S1, S2 = -skew(a2), skew(a1)                                 # d(a1 x a2)/da1, /da2
-    D[:, A1, A1] += np.einsum("mki,mkl,mlj->mij", S1, Hf, S1)
-    D[:, A2, A2] += np.einsum("mki,mkl,mlj->mij", S2, Hf, S2)
-    D12 = np.einsum("mki,mkl,mlj->mij", S1, Hf, S2) - skew(g)
+    S1T, S2T = S1.transpose(0, 2, 1), S2.transpose(0, 2, 1)
+    D[:, A1, A1] += S1T @ Hf @ S1
+    D[:, A2, A2] += S2T @ Hf @ S2
+    D12 = S1T @ Hf @ S2 - skew(g)
     D[:, A1, A2] += D12
     D[:, A2, A1] += D12.transpose(0, 2, 1)
     for k, sl in enumerate((A11, A22, A12)):
