@@ -307,6 +307,39 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0 if all(o.status != "failed" for o in outcomes) else 1
 
 
+FIGURES = ("pes", "paths", "sticking", "pressure", "compare", "map")
+
+
+def cmd_figure(args: argparse.Namespace) -> int:
+    from . import plots
+
+    law = _law(argparse.Namespace(law=args.law, parameters=args.parameters, variant=[], below_limit="ignore"))
+    if args.name == "pes":
+        fig = plots.energy_surface(law, g_n=args.gn)
+    elif args.name == "paths":
+        fig = plots.sliding_paths(law, g_n=args.gn)
+    elif args.name == "sticking":
+        fig = plots.sticking_limit(law)
+    elif args.name == "pressure":
+        fig = plots.pressure_curves(law)
+    else:
+        from . import fidelity
+        from .rigid import RigidTubes, surface_fields
+        from .scene import Scene
+
+        case = args.case
+        scene = Scene.paper_case(case, args.mode, law={"name": args.law, "parameters": args.parameters or "LJ"})
+        if args.name == "compare":
+            fids = [f.strip() for f in args.fidelity.split(",")]
+            fig = plots.fidelity_curves(fidelity.compare(scene, fids))
+        else:
+            model = RigidTubes.paper_case(case, scene.law_instance(), relaxed=True)
+            fig = plots.surface_map(surface_fields(model, u=args.u), args.field, radius=model.slave_radius)
+    path = plots.save(fig, args.output or f"{args.name}.png")
+    print(f"wrote {path}")
+    return 0
+
+
 # -- entry point ------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="contactlaws", description="Interlayer contact laws for graphene and nanotubes.")
@@ -370,6 +403,19 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scheduler", default=None, help="dask.distributed scheduler address (default: in process)")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=cmd_study)
+
+    s = sub.add_parser("figure", help="the paper's figures: " + ", ".join(FIGURES))
+    s.add_argument("name", choices=FIGURES)
+    s.add_argument("--law", default="mgs2024")
+    s.add_argument("--parameters", "-p", default=None)
+    s.add_argument("--gn", type=float, default=0.3366, help="normal gap [nm] for pes/paths")
+    s.add_argument("--case", type=int, default=1, choices=(1, 2, 3), help="paper case for compare/map")
+    s.add_argument("--mode", default="pullout", choices=("pullout", "twist"))
+    s.add_argument("--fidelity", default="analytical,rigid", help="fidelities for compare")
+    s.add_argument("--u", type=float, default=0.0, help="axial displacement [nm] for map")
+    s.add_argument("--field", default="pressure", choices=("pressure", "t1", "t2"), help="field for map")
+    s.add_argument("-o", "--output", default=None, help="image file (default: NAME.png)")
+    s.set_defaults(func=cmd_figure)
 
     s = sub.add_parser("paper", help="the paper's model-side results (verification, stackings, Cases 1-3)")
     s.add_argument("-o", "--output", default="results", help="directory for the archives (default: %(default)s)")

@@ -190,6 +190,33 @@ class RigidTubes:
         return {"interaction_energy": energy, "pullout_force": force, "twisting_moment": moment, "n_circ": n}
 
 
+def surface_fields(model: RigidTubes, u: float = 0.0, phi: float = 0.0, n_axial: int = 25,
+                   n_circ: int = 256) -> xr.Dataset:
+    """Pressure ``p``, tractions ``t^1``, ``t^2`` [nN/nm^2] and gaps over the unrolled
+    rigid slave (dims ``z`` [nm], ``theta`` [rad], the physical angle about +e1).
+
+    For rigid tubes the fields do not vary along the axis; ``n_axial`` only sets
+    the plotted extent. (Deformable fields come from the shell engine.)
+    """
+    Rs = model.slave_radius
+    theta = -math.pi + (np.arange(n_circ) + 0.5) * (2.0 * math.pi / n_circ)
+    z = np.linspace(-model.length / 2, model.length / 2, n_axial)
+    Z, TH = np.meshgrid(z, theta, indexing="ij")
+    X = np.stack([Z, Rs * np.cos(TH), Rs * np.sin(TH)], axis=-1)
+    sgn = model.slave_sign
+    master = model.master().moved(u=-sgn * u, rotation=-sgn * phi)
+    cs = master.contact(model.law, X, X, order=1, **model.fields(master, X))
+    dims = ("z", "theta")
+    ds = xr.Dataset({"pressure": (dims, cs.pressure), "t1": (dims, cs.t_cov[..., 0]), "t2": (dims, cs.t_cov[..., 1]),
+                     "energy": (dims, cs.energy), "g_n": (dims, cs.gap[..., 0]), "g_a": (dims, cs.gap[..., 1]),
+                     "g_z": (dims, cs.gap[..., 2])},
+                    coords={"z": ("z", z, {"units": "nm", "long_name": "axial position"}),
+                            "theta": ("theta", theta, {"units": "rad", "long_name": "angle about +e1"})})
+    ds.attrs.update(archive.provenance("rigid", model.law, tube_pair=str(model.pair), slave=model.slave,
+                                       u_nm=float(u), phi_rad=float(phi), slave_radius_nm=Rs))
+    return archive.annotate(ds)
+
+
 def scan(model: RigidTubes, u: Any = 0.0, phi: Any = 0.0, *, method: str = "quadrature",
          **kwargs: Any) -> xr.Dataset:
     """A labeled scan over ``u`` [nm] and ``phi`` [rad] (dims of length 1 are kept).

@@ -1,0 +1,160 @@
+"""Figures users expect from the paper (matplotlib, extra ``[plot]``).
+
+* :func:`energy_surface` -- ``Psi_flat(g_a, g_z)`` at fixed ``g_n`` (Fig. PES)
+* :func:`sliding_paths` -- energy and tangential traction along the armchair
+  path and the two zigzag paths (Figs. energy, F_AB1)
+* :func:`sticking_limit` -- traction amplitude over ``g_n`` (Fig. F_max)
+* :func:`pressure_curves` -- ``p(g_n)`` for AA, AB, SP (Fig. pressure_fit)
+* :func:`fidelity_curves` -- pull-out force / moment of a comparison dataset
+* :func:`surface_map` -- ``p``, ``t^1`` or ``t^2`` on the unrolled tube (Figs. 14-22)
+
+Each returns the matplotlib Figure; :func:`save` writes it atomically.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _plt():
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise ImportError("figures need matplotlib: pip install 'graphene-contact[plot]'") from None
+    return plt
+
+
+def save(fig: Any, path: str | Path, dpi: int = 150) -> Path:
+    """Write a figure atomically (temporary file, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def _periods(law):
+    if law.lattice_periods is None:
+        raise ValueError(f"law {law.name!r} has no lattice periods: no registry to plot")
+    return law.lattice_periods
+
+
+def energy_surface(law: Any, g_n: float = 0.3366, periods: float = 2.0, n: int = 121):
+    """Contour of ``Psi`` [N/m] over ``(g_a, g_z)`` [nm] (Fig. PES)."""
+    plt = _plt()
+    la, lz = _periods(law)
+    ga = np.linspace(0, periods * la, n)
+    gz = np.linspace(0, periods * la, n)   # same extent as g_a (aspect 1)
+    G = np.stack(np.meshgrid(ga, gz, indexing="ij"), axis=-1)
+    gap = np.concatenate([np.full(G.shape[:-1] + (1,), g_n), G], axis=-1)
+    E = law.evaluate(gap, 0).energy
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    cs = ax.contourf(ga, gz, E.T, levels=30, cmap="viridis")
+    fig.colorbar(cs, ax=ax, label=r"$\Psi$ [N/m]")
+    ax.set(xlabel=r"$g_a$ [nm]", ylabel=r"$g_z$ [nm]", aspect="equal",
+           title=f"{law.name}:{law.parameter_set}, $g_n$ = {g_n} nm")
+    return fig
+
+
+def sliding_paths(law: Any, g_n: float = 0.3366, n: int = 241):
+    """Energy and sliding-direction traction along the armchair path (g_z = 0) and the
+    zigzag paths g_a = 0 and g_a = a_cc (Figs. energy, F_AB1)."""
+    plt = _plt()
+    la, lz = _periods(law)
+    a_cc = la / 3.0
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex="col")
+    s_a = np.linspace(0, 2 * la, n)
+    s_z = np.linspace(0, 2 * lz, n)
+    paths = [("armchair, $g_z$ = 0", 0, np.stack([np.full(n, g_n), s_a, np.zeros(n)], -1), 1),
+             ("zigzag Path 1, $g_a$ = 0", 1, np.stack([np.full(n, g_n), np.zeros(n), s_z], -1), 2),
+             ("zigzag Path 2, $g_a$ = $a_{cc}$", 1, np.stack([np.full(n, g_n), np.full(n, a_cc), s_z], -1), 2)]
+    for label, col, gap, comp in paths:
+        ev = law.evaluate(gap, 1)
+        s = gap[:, comp]
+        axes[0, col].plot(s, ev.energy, label=label)
+        axes[1, col].plot(s, ev.traction[:, comp], label=label)
+    for col, name in ((0, "$g_a$"), (1, "$g_z$")):
+        axes[0, col].set(ylabel=r"$\Psi$ [N/m]")
+        axes[1, col].set(xlabel=f"{name} [nm]", ylabel="sliding traction [GPa]")
+        axes[0, col].legend(fontsize=8)
+    fig.suptitle(f"{law.name}:{law.parameter_set} at $g_n$ = {g_n} nm")
+    return fig
+
+
+def sticking_limit(law: Any, g_n: np.ndarray | None = None, n: int = 241):
+    """Traction amplitude ``t_max - t_min`` [GPa] along the three paths over ``g_n`` (Fig. F_max)."""
+    plt = _plt()
+    la, lz = _periods(law)
+    a_cc = la / 3.0
+    gn = np.linspace(0.29, 0.5, 43) if g_n is None else np.asarray(g_n)
+    s_a, s_z = np.linspace(0, la, n), np.linspace(0, lz, n)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for label, ga, gz, comp in (("armchair", s_a, 0 * s_a, 1), ("zigzag Path 1", 0 * s_z, s_z, 2),
+                                ("zigzag Path 2", a_cc + 0 * s_z, s_z, 2)):
+        gap = np.stack(np.broadcast_arrays(gn[:, None], ga[None, :], gz[None, :]), axis=-1)
+        t = law.evaluate(gap, 1).traction[..., comp]
+        ax.semilogy(gn, t.max(axis=1) - t.min(axis=1), label=label)
+    ax.set(xlabel=r"$g_n$ [nm]", ylabel=r"$t_{max} - t_{min}$ [GPa]", title=f"{law.name}:{law.parameter_set}")
+    ax.legend()
+    return fig
+
+
+def pressure_curves(law: Any, g_n: np.ndarray | None = None):
+    """Contact pressure ``p(g_n)`` [GPa] for AA, AB and SP stacking (Fig. pressure_fit)."""
+    plt = _plt()
+    la, _ = _periods(law)
+    a_cc = la / 3.0
+    gn = np.linspace(0.29, 0.6, 125) if g_n is None else np.asarray(g_n)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for name, ga in (("AA", 0.0), ("AB", a_cc), ("SP", 1.5 * a_cc)):
+        gap = np.stack([gn, np.full_like(gn, ga), np.zeros_like(gn)], axis=-1)
+        ax.plot(gn, law.evaluate(gap, 1).traction[:, 0], label=name)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set(xlabel=r"$g_n$ [nm]", ylabel="p [GPa]", ylim=(-2, 15), title=f"{law.name}:{law.parameter_set}")
+    ax.legend()
+    return fig
+
+
+def fidelity_curves(comparison: Any):
+    """The output of :func:`contactlaws.fidelity.compare` for every fidelity."""
+    plt = _plt()
+    out = "pullout_force" if "pullout_force" in comparison else "twisting_moment"
+    var = comparison[out].dims[-1]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for f in comparison.fidelity.values:
+        y = comparison[out].sel(fidelity=f)
+        if np.all(np.isnan(y)):
+            continue
+        ax.plot(comparison[var], y, marker=".", label=str(f))
+    ax.set(xlabel=f"{var} [{comparison[var].attrs.get('units', '')}]",
+           ylabel=f"{out} [{comparison[out].attrs.get('units', '')}]", title=comparison.attrs.get("scene", ""))
+    ax.legend()
+    return fig
+
+
+def surface_map(field: Any, name: str = "pressure", radius: float | None = None):
+    """A field over the unrolled tube: dims ``(z, theta)`` (axial [nm], angle [rad])."""
+    plt = _plt()
+    da = field[name]
+    z, th = da["z"].values, da["theta"].values
+    x = th * radius if radius is not None else th
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    vmax = float(np.nanmax(np.abs(da.values))) or 1.0
+    mesh = ax.pcolormesh(z, x, da.values.T, shading="auto", cmap="RdBu_r",
+                         vmin=-vmax if da.min() < 0 else None, vmax=vmax if da.min() < 0 else None)
+    fig.colorbar(mesh, ax=ax, label=f"{name} [{da.attrs.get('units', '')}]")
+    ax.set(xlabel="z [nm]", ylabel="s [nm]" if radius is not None else r"$\theta$ [rad]")
+    return fig
