@@ -31,6 +31,7 @@ import json
 import math
 import time
 import tracemalloc
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
@@ -53,6 +54,10 @@ ORDER = tuple(RUNNERS)
 
 class FidelityUnavailable(RuntimeError):
     """A fidelity cannot model this scene (or its backend is not installed)."""
+
+
+class FidelityWarning(UserWarning):
+    """A warning raised inside a fidelity run (also recorded in the result's ``warnings``)."""
 
 
 def _runner(fidelity: str) -> Callable[..., xr.Dataset]:
@@ -153,13 +158,19 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False) -> xr.Dataset:
     base = tracemalloc.get_traced_memory()[0]
     t0 = time.perf_counter()
     try:
-        ds = fn(scene)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            ds = fn(scene)
     finally:
         wall = time.perf_counter() - t0
         peak = tracemalloc.get_traced_memory()[1] - base
         if not tracing:
             tracemalloc.stop()
-    ds.attrs.update(wall_time_s=wall, peak_memory_mib=peak / 2**20, memory_method="tracemalloc (Python + NumPy)")
+    messages = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
+    for m in messages:  # recorded in the result and shown to the user: never silent
+        warnings.warn(f"{fidelity}: {m}", FidelityWarning, stacklevel=2)
+    ds.attrs.update(wall_time_s=wall, peak_memory_mib=peak / 2**20, memory_method="tracemalloc (Python + NumPy)",
+                    warnings=json.dumps(messages))
     return ds
 
 

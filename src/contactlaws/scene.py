@@ -104,11 +104,14 @@ class LawConfig(_Model):
     name: str = "mgs2024"
     parameters: str | dict[str, Any] = "LJ"
     variants: list[str] | None = Field(default=None, description="default: ['curvature'] for tubes")
+    below_limit: Literal["warn", "error", "ignore"] = Field(
+        default="warn", description="gaps below the conservative limit 0.29 nm: warn (recorded), error or ignore")
 
     def build(self, default_variants: tuple[str, ...] = ("curvature",), **options: Any):
         import contactlaws
 
         variants = tuple(self.variants) if self.variants is not None else default_variants
+        options.setdefault("below_limit", self.below_limit)
         return contactlaws.get_law(self.name, parameters=self.parameters, variants=variants, **options)
 
 
