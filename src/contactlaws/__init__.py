@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
+from . import forms
 from .hookspecs import ENTRY_POINT_GROUP, hookimpl
 from .interface import (CONSERVATIVE_GAP_MIN, FIELDS, ConservativeRangeWarning, ContactLaw, GapError,
                         LawEvaluation, OrderError, reduce_periodic)
@@ -25,7 +26,7 @@ __all__ = [
     "ContactLaw", "LawEvaluation", "LawParameters", "LawSpec", "VariantSpec", "ParameterSetSpec",
     "Registry", "RegistryError", "LawInterfaceError", "ParameterError", "GapError", "OrderError",
     "ConservativeRangeWarning", "PluginProblem", "FIELDS", "CONSERVATIVE_GAP_MIN", "ENTRY_POINT_GROUP",
-    "hookimpl", "quantity", "PositiveFinite", "Finite", "reduce_periodic", "load_parameter_file",
+    "hookimpl", "quantity", "forms", "PositiveFinite", "Finite", "reduce_periodic", "load_parameter_file",
 ]
 
 _REGISTRY: Registry | None = None

@@ -54,6 +54,15 @@ class ParameterSetSpec:
     plugin: str = field(default="", compare=False)
 
 
+def describe_validation_error(exc: ValidationError, with_input: bool = True) -> str:
+    """``field.path: message (got ...)`` for every error, joined by ``; ``."""
+    lines = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"]) or "(root)"
+        lines.append(f"{loc}: {err['msg']}" + (f" (got {err.get('input')!r})" if with_input else ""))
+    return "; ".join(lines)
+
+
 def validate_parameters(model: type[LawParameters], values: Any, *, where: str) -> LawParameters:
     """Validate ``values`` against ``model``; a clear :class:`ParameterError` names the field."""
     if isinstance(values, model):
@@ -63,11 +72,7 @@ def validate_parameters(model: type[LawParameters], values: Any, *, where: str) 
     try:
         return model.model_validate(values)
     except ValidationError as exc:
-        lines = []
-        for err in exc.errors():
-            loc = ".".join(str(p) for p in err["loc"]) or "(root)"
-            lines.append(f"{loc}: {err['msg']} (got {err.get('input')!r})")
-        raise ParameterError(f"invalid parameters for {where}: " + "; ".join(lines)) from None
+        raise ParameterError(f"invalid parameters for {where}: {describe_validation_error(exc)}") from None
 
 
 def load_parameter_file(path: str | Path) -> ParameterSetSpec:

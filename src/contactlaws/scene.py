@@ -29,7 +29,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .nanotube import PAPER_CASE_DATA, PAPER_CASES, ChiralityError, TubePair
-from .parameters import ParameterError, PositiveFinite
+from .parameters import ParameterError, PositiveFinite, describe_validation_error
 
 
 class SceneError(ValueError):
@@ -200,11 +200,7 @@ class Scene(_Model):
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
-            lines = []
-            for err in exc.errors():
-                loc = ".".join(str(p) for p in err["loc"]) or "(root)"
-                lines.append(f"{loc}: {err['msg']}")
-            raise SceneError("invalid scene: " + "; ".join(lines)) from None
+            raise SceneError(f"invalid scene: {describe_validation_error(exc, with_input=False)}") from None
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Scene":

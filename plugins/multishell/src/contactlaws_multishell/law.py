@@ -25,7 +25,7 @@ from functools import lru_cache
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from contactlaws import (ContactLaw, Finite, LawEvaluation, LawParameters, PositiveFinite, quantity)
+from contactlaws import ContactLaw, Finite, LawEvaluation, LawParameters, PositiveFinite, forms, quantity
 
 
 class ShellTerm(BaseModel):
@@ -119,26 +119,13 @@ class MultiShellLaw(ContactLaw):
         return len(self.decays)
 
     def psi1(self, gn, order=0):
-        P = self.parameters
-        r = P.g01 / gn
-        r4 = r**4
-        r10 = r4 * r4 * r * r
-        out = [P.p01 * P.g01 * (0.1 * r10 - 0.25 * r4)]
-        if order >= 1:
-            out.append(P.p01 * (r10 - r4) * r)
-        if order >= 2:
-            out.append(-(P.p01 / P.g01) * (11.0 * r10 - 5.0 * r4) * r * r)
-        return out
+        """``Psi_1`` (Eq. psi1) and its derivatives, see :func:`contactlaws.forms.lj_10_4`."""
+        return forms.lj_10_4(gn, self.parameters.p01, self.parameters.g01, order)
 
     def psi2(self, gn, order=0):
         """Per-shell ``Psi_2^(k)`` [nN/nm] and its ``-d/dg_n`` [nN/nm^2], ``d^2/dg_n^2``; shape (..., K)."""
-        e = self.amplitudes * np.exp(-np.asarray(gn)[..., None, None] / self.decays)   # (..., K, 2)
-        out = [(e * self.decays).sum(axis=-1)]
-        if order >= 1:
-            out.append(e.sum(axis=-1))
-        if order >= 2:
-            out.append(-(e / self.decays).sum(axis=-1))
-        return out
+        terms = forms.exponential(np.asarray(gn)[..., None, None], self.amplitudes, self.decays, order)
+        return [t.sum(axis=-1) for t in terms]                                        # (..., K, 2) -> (..., K)
 
     def fourier_modes(self, gn):
         gn = np.asarray(gn, dtype=float)

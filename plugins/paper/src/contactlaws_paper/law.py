@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from contactlaws import ContactLaw, LawEvaluation, LawParameters, PositiveFinite, quantity, reduce_periodic
+from contactlaws import ContactLaw, LawEvaluation, LawParameters, PositiveFinite, forms, quantity, reduce_periodic
 
 
 class MGS2024Parameters(LawParameters):
@@ -75,29 +75,12 @@ class MGS2024Law(ContactLaw):
 
     # Normal parts ------------------------------------------------------------
     def psi1(self, gn: np.ndarray, order: int = 0):
-        """``Psi_1`` [nN/nm], ``p_1 = -dPsi_1/dg_n`` [nN/nm^2], ``p_1'`` [nN/nm^3]."""
-        P = self.parameters
-        r = P.g01 / gn
-        r4 = r**4
-        r10 = r4 * r4 * r * r
-        out = [P.p01 * P.g01 * (0.1 * r10 - 0.25 * r4)]
-        if order >= 1:
-            out.append(P.p01 * (r10 - r4) * r)
-        if order >= 2:
-            out.append(-(P.p01 / P.g01) * (11.0 * r10 - 5.0 * r4) * r * r)
-        return out
+        """``Psi_1`` [nN/nm], ``p_1 = -dPsi_1/dg_n`` [nN/nm^2], ``p_1'`` [nN/nm^3] (Eqs. psi1, p1)."""
+        return forms.lj_10_4(gn, self.parameters.p01, self.parameters.g01, order)
 
     def psi2(self, gn: np.ndarray, order: int = 0):
-        """``Psi_2`` [nN/nm], ``p_2 = -dPsi_2/dg_n`` [nN/nm^2], ``p_2'`` [nN/nm^3]."""
-        P = self.parameters
-        e = np.exp(-gn / P.g02)
-        p2 = P.p02 * e
-        out = [P.g02 * p2]
-        if order >= 1:
-            out.append(p2)
-        if order >= 2:
-            out.append(-p2 / P.g02)
-        return out
+        """``Psi_2`` [nN/nm], ``p_2 = -dPsi_2/dg_n`` [nN/nm^2], ``p_2'`` [nN/nm^3] (Eqs. psi2, p2)."""
+        return forms.exponential(gn, self.parameters.p02, self.parameters.g02, order)
 
     def fourier_modes(self, gn):
         """``PsiT = cos(k1.g) + cos(k2.g) + cos(k3.g)`` with the first reciprocal shell
