@@ -65,9 +65,9 @@ class ShellMaterial(BaseModel):
 class Graphene(ShellMaterial):
     """Graphene membrane/bending model (Lame constants in N/m = nN/nm, c_b in nN nm)."""
 
-    lam: float = Field(gt=0, lt=1e4, description="Lame constant lambda [N/m]")
-    mu: float = Field(gt=0, lt=1e4, description="Lame constant mu [N/m]")
-    c_b: float = Field(gt=0, lt=1e3, description="bending stiffness [nN nm]")
+    lam: float = Field(gt=0, lt=1e6, description="Lame constant lambda [N/m]")
+    mu: float = Field(gt=0, lt=1e6, description="Lame constant mu [N/m]")
+    c_b: float = Field(gt=0, lt=1e5, description="bending stiffness [nN nm]")
     nu_b: float = Field(default=0.0, ge=0.0, lt=0.5, description="bending Poisson ratio (trace term)")
 
     def membrane_lame(self) -> tuple[float, float]:

@@ -94,6 +94,8 @@ class SceneConfig(_Strict):
     variants: tuple[str, ...] = ("curvature",)
     material: str = "graphene"
     material_parameters: str = "REBO+LJ"
+    material_overrides: dict[str, float] = Field(default_factory=dict, description="e.g. {c_b = 0.3} [units of "
+                                                 "the material fields]")
     mesh: MeshConfig = MeshConfig()
     loading: LoadingConfig = LoadingConfig()
     newton: NewtonConfig = NewtonConfig()
@@ -190,7 +192,7 @@ def build_scene(cfg: SceneConfig):
     b1 = BSplineBasis1D(m.degree, m.n_axial, -L / 2, L / 2)
     b2 = BSplineBasis1D(m.degree, m.n_circ, 0.0, 2 * np.pi, "periodic")
     space = ShellSpace(b1, b2, Cylinder(geo["slave_radius"]), n_gauss=m.n_gauss)
-    material = get_material(cfg.material, cfg.material_parameters)
+    material = get_material(cfg.material, cfg.material_parameters, **cfg.material_overrides)
     law = contactlaws.get_law(cfg.law, parameters=cfg.law_parameters, variants=tuple(cfg.variants))
     side = "outside" if cfg.slave == "inner" else "inside"
     master = RigidCylinder(radius=geo["master_radius"], side=side, chirality=tuple(geo["master_chirality"]),

@@ -69,3 +69,16 @@ def test_cli_run(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('inner = [26, 0]\n[mesh]\nn_axial = 2\ndegree = 2\n')
     assert main(["run", str(bad), "-o", str(tmp_path / "b.nc")]) == 2
+
+
+def test_case1_stiff_limit_recovers_rigid_analytical_force():
+    """A 100x stiffer slave with the master at its chirality radius: P_max -> 1.7235 nN (App. D)."""
+    from contactlaws.nanotube import TubePair
+
+    pair = TubePair.from_indices((26, 0), (35, 0))
+    cfg = SceneConfig(master_radius=pair.outer.radius, progress=False,
+                      material_overrides=dict(lam=4827.0, mu=13142.0, c_b=3540.0),
+                      mesh=MeshConfig(degree=2, n_axial=3, n_circ=32), loading=LoadingConfig(n_steps=8))
+    P = run_scene(cfg)["pullout_force"].values
+    assert P[1] == pytest.approx(-1.7235, rel=3e-3)       # u = l_a/8: sin(4 pi u / l_a) = 1
+    assert P[3] == pytest.approx(1.7235, rel=3e-3)
