@@ -8,7 +8,7 @@ name            model                                                       size
 ``analytical``  closed form for rigid tubes (:mod:`contactlaws.analytical`)   Fourier terms
 ``rigid``       quadrature over the rigid slave (:mod:`contactlaws.rigid`)    quadrature points
 ``fe``          shell FE slave, rigid master (:mod:`shellfe`)                 degrees of freedom
-``fe-both``     both walls deformable (:mod:`shellfe`)                        degrees of freedom
+``fe-both``     both walls deformable (not implemented yet)                  degrees of freedom
 ``atomistic``   LAMMPS molecular statics (:mod:`contactlaws.atomistic`)        atoms
 ==============  ==========================================================  ============
 
@@ -45,8 +45,8 @@ from .scene import Scene
 RUNNERS: dict[str, str] = {
     "analytical": "contactlaws.fidelity:run_analytical",
     "rigid": "contactlaws.fidelity:run_rigid",
-    "fe": "shellfe.ladder:run_fe",
-    "fe-both": "shellfe.ladder:run_fe_both",
+    "fe": "contactlaws.fidelity:run_fe",
+    "fe-both": "contactlaws.fidelity:run_fe_both",
     "atomistic": "contactlaws.atomistic.ladder:run_atomistic",
 }
 ORDER = tuple(RUNNERS)
@@ -141,9 +141,71 @@ def run_rigid(scene: Scene) -> xr.Dataset:
                          n_circ=int(res["n_circ"]))
 
 
+def fe_config(scene: Scene, **overrides: Any):
+    """The :class:`shellfe.scene.SceneConfig` of a scene (slave deformable, master rigid)."""
+    try:
+        from shellfe.scene import SceneConfig
+    except ImportError as exc:
+        raise FidelityUnavailable(f"fidelity 'fe' needs the shell engine (shellfe): {exc}") from None
+    if scene.loading.start != 0.0:
+        raise FidelityUnavailable("the shell FE load path starts at the relaxed state: loading.start must be 0")
+    fe = scene.fe
+    r_in, r_out = scene.tubes.resolved_radii
+    n_axial = fe.n_axial if (fe.n_axial + fe.degree) % 2 == 1 else fe.n_axial + 1  # a control-point row at the centre
+    params = scene.law.parameters
+    if not isinstance(params, str):
+        raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
+    variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
+    data = dict(name=scene.name, inner=scene.tubes.inner, outer=scene.tubes.outer, slave=fe.slave,
+                length=scene.tubes.resolved_length, master_radius=r_out if fe.slave == "inner" else r_in,
+                reference_gap=scene.tubes.pair.gap, law=scene.law.name, law_parameters=params, variants=variants,
+                material_parameters=fe.material,
+                mesh={"degree": fe.degree, "n_axial": n_axial, "n_circ": fe.n_circ},
+                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
+                         "n_steps": scene.loading.steps},
+                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else (), progress=False)
+    data.update(fe.options)
+    data.update(overrides)
+    return SceneConfig(**data)
+
+
+def run_fe(scene: Scene) -> xr.Dataset:
+    """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`shellfe.scene.run_scene`."""
+    from shellfe.scene import run_scene
+
+    cfg = fe_config(scene)
+    ds = run_scene(cfg, progress=False)
+    if not int(ds.attrs.get("converged", 0)):
+        raise RuntimeError(f"shell FE did not converge: {ds.attrs.get('failure', '')[:300]}")
+    var, out = scene.loading.variable, scene.loading.output
+    simp = ["rigid master at its (relaxed) radius: only the slave wall deforms (the paper's model)",
+            "law evaluated to order 2 (Newton tangent), order 0 in line searches"]
+    simp.append("surface fields at the requested steps" if scene.outputs.fields else "no field output (not requested)")
+    res = curve_dataset(scene, ds[var].values, ds[out].values, "fe", scene.law_instance(), simp,
+                        size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
+                        energy=ds["interaction_energy"].values,
+                        newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
+                        slave_axial_strain=float(ds.attrs.get("slave_axial_strain", math.nan)),
+                        slave_radius_relaxed=float(ds.attrs.get("slave_radius_relaxed", math.nan)))
+    for name in ds.data_vars:
+        if name.startswith(("pressure_step", "t1_step", "t2_step", "g_n_step")):
+            res[name] = ds[name]
+    return res
+
+
+def run_fe_both(scene: Scene) -> xr.Dataset:
+    raise FidelityUnavailable("fidelity 'fe-both' (both walls deformable) is not implemented yet; "
+                              "'fe' with either tube as slave (fe.slave) measures the rigid-master error")
+
+
 # -- measurement ----------------------------------------------------------------------
-def run(scene: Scene, fidelity: str, *, isolate: bool = False) -> xr.Dataset:
-    """Run one fidelity and record its cost (``wall_time_s``, ``peak_memory_mib``)."""
+def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: bool = True) -> xr.Dataset:
+    """Run one fidelity and record its cost (``wall_time_s``, ``peak_memory_mib``).
+
+    ``trace_memory`` uses tracemalloc, which slows allocation-heavy runs (about
+    20 % for the shell FE); ``isolate=True`` runs in a fresh process without
+    tracing and reports the peak resident set instead.
+    """
     if isolate:
         return _run_isolated(scene, fidelity)
     fn = _runner(fidelity)
@@ -152,10 +214,11 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False) -> xr.Dataset:
     scene.law_instance()
     xr.Dataset({"x": ("a", [0.0])}, coords={"a": [0.0]})
     tracing = tracemalloc.is_tracing()
-    if not tracing:
+    if trace_memory and not tracing:
         tracemalloc.start()
-    tracemalloc.reset_peak()
-    base = tracemalloc.get_traced_memory()[0]
+    if trace_memory:
+        tracemalloc.reset_peak()
+    base = tracemalloc.get_traced_memory()[0] if trace_memory else 0
     t0 = time.perf_counter()
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -163,8 +226,8 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False) -> xr.Dataset:
             ds = fn(scene)
     finally:
         wall = time.perf_counter() - t0
-        peak = tracemalloc.get_traced_memory()[1] - base
-        if not tracing:
+        peak = tracemalloc.get_traced_memory()[1] - base if trace_memory else math.nan
+        if trace_memory and not tracing:
             tracemalloc.stop()
     messages = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
     for m in messages:  # recorded in the result and shown to the user: never silent
@@ -178,7 +241,7 @@ def _child(scene_json: str, fidelity: str):
     import resource
 
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    ds = run(Scene.model_validate_json(scene_json), fidelity)
+    ds = run(Scene.model_validate_json(scene_json), fidelity, trace_memory=False)
     after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     ds.attrs.update(peak_memory_mib=after / 1024.0, memory_method="peak RSS of a fresh process (all native memory)",
                     baseline_memory_mib=before / 1024.0)

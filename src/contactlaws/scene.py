@@ -154,11 +154,11 @@ class RigidConfig(_Model):
 
 
 class FEConfig(_Model):
-    material: str = "DFT"
+    material: str = Field(default="REBO+LJ", description="graphene parameter set of Table coil_param: REBO+LJ or DFT")
     slave: Literal["inner", "outer"] = "outer"
-    degree: int = Field(default=2, ge=2, le=4)
-    n_axial: int = Field(default=24, ge=2, description="elements along the axis")
-    n_circ: int = Field(default=48, ge=8, description="elements around the circumference")
+    degree: int = Field(default=3, ge=2, le=4)
+    n_axial: int = Field(default=16, ge=2, description="elements along the axis (n_axial + degree made odd)")
+    n_circ: int = Field(default=96, ge=8, description="elements around the circumference")
     periodic: bool = Field(default=False, description="one axial period with periodic boundary conditions")
     options: dict[str, Any] = Field(default_factory=dict, description="engine options passed through")
 
