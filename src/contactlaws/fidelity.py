@@ -47,7 +47,7 @@ RUNNERS: dict[str, str] = {
     "rigid": "contactlaws.fidelity:run_rigid",
     "fe": "contactlaws.fidelity:run_fe",
     "fe-both": "contactlaws.fidelity:run_fe_both",
-    "atomistic": "contactlaws.atomistic.ladder:run_atomistic",
+    "atomistic": "contactlaws.fidelity:run_atomistic",
 }
 ORDER = tuple(RUNNERS)
 
@@ -198,6 +198,38 @@ def run_fe_both(scene: Scene) -> xr.Dataset:
                               "'fe' with either tube as slave (fe.slave) measures the rigid-master error")
 
 
+def run_atomistic(scene: Scene) -> xr.Dataset:
+    """LAMMPS molecular statics (``atomistic.relax``) or a rigid atomistic scan, extra ``[md]``."""
+    try:
+        from .atomistic.adapter import LammpsUnavailable
+        from .atomistic.tubes import rigid_tube_scan, tube_statics
+    except ImportError as exc:
+        raise FidelityUnavailable(f"fidelity 'atomistic' needs the atomistic backend: {exc}") from None
+    pair = scene.tubes.pair
+    period = pair.axial_period
+    if period is None:
+        raise FidelityUnavailable(f"atomistic tubes need a common axial period; {pair} is incommensurate")
+    cells = max(1, round(scene.tubes.resolved_length / period))
+    opts = dict(scene.atomistic.options)
+    opts.setdefault("periodic", True)
+    fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
+    try:
+        ds = fn(inner=scene.tubes.inner, outer=scene.tubes.outer, cells=cells, potential=scene.atomistic.potential,
+                mode=scene.loading.mode, steps=scene.path_values(), **opts)
+    except LammpsUnavailable as exc:
+        raise FidelityUnavailable(str(exc)) from None
+    var, out = scene.loading.variable, scene.loading.output
+    simp = [f"{cells} common axial periods ({cells * period:.4f} nm)"
+            + (", axially periodic box" if opts["periodic"] else ", finite tubes with open ends"),
+            "flexible walls (REBO) minimized at every step" if scene.atomistic.relax
+            else "rigid ideal tubes, no relaxation (the counterpart of the rigid quadrature)",
+            f"interlayer potential {scene.atomistic.potential}; the scene's continuum law and radii are not used"]
+    atoms = int(ds.attrs.get("atoms", ds.attrs.get("n_atoms", -1)))
+    return curve_dataset(scene, ds[var].values, ds[out].values, "atomistic", None, simp, size=atoms,
+                         size_kind="atoms", energy=ds["interaction_energy"].values if "interaction_energy" in ds else None,
+                         potential=scene.atomistic.potential, relax=int(scene.atomistic.relax))
+
+
 # -- measurement ----------------------------------------------------------------------
 def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: bool = True) -> xr.Dataset:
     """Run one fidelity and record its cost (``wall_time_s``, ``peak_memory_mib``).
@@ -260,22 +292,28 @@ def _amplitude(y: np.ndarray) -> float:
     return float(np.nanmax(y) - np.nanmin(y)) if np.any(np.isfinite(y)) else math.nan
 
 
-def compare(scene: Scene, fidelities: Iterable[str] = ("analytical", "rigid"), *, reference: str | None = None,
-            isolate: bool = False, progress: bool = False) -> xr.Dataset:
+def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[str, Any]]] = ("analytical", "rigid"),
+            *, reference: str | None = None, isolate: bool = False, progress: bool = False) -> xr.Dataset:
     """Run ``fidelities`` on ``scene`` into one dataset along ``fidelity``.
 
+    ``fidelities`` are fidelity names, or a mapping ``label -> (fidelity,
+    scene changes)`` to compare models that differ in more than the fidelity,
+    e.g. ``{"paper law": ("rigid", {}), "multishell": ("rigid", {"law":
+    {"name": "multishell", "parameters": "LJ-scan-K3"}}), "MD rigid":
+    ("atomistic", {"atomistic": {"relax": False}})}``.
     ``reference`` (default: the most expensive fidelity that succeeded) gives
     ``error_max`` [nN or nN nm] = max |output - reference| over the path and
     ``error_rel`` = error_max / reference amplitude (NaN if that amplitude is
     zero). A fidelity that fails is kept with ``status`` = its error and NaN
     output: nothing is dropped silently.
     """
-    fids = list(dict.fromkeys(fidelities))
+    specs = dict(fidelities) if isinstance(fidelities, dict) else {f: (f, {}) for f in dict.fromkeys(fidelities)}
+    fids = list(specs)
     if not fids:
         raise ValueError("fidelities must name at least one fidelity")
-    for f in fids:
+    for label, (f, _) in specs.items():
         if f not in RUNNERS:
-            raise ValueError(f"unknown fidelity {f!r}; known: {', '.join(ORDER)}")
+            raise ValueError(f"unknown fidelity {f!r} (for {label!r}); known: {', '.join(ORDER)}")
     values = scene.path_values()
     var, out = scene.loading.variable, scene.loading.output
     curves, status, attrs = {}, {}, {}
@@ -288,8 +326,9 @@ def compare(scene: Scene, fidelities: Iterable[str] = ("analytical", "rigid"), *
         except ImportError:
             pass
     for f in iterator:
+        fid_name, changes = specs[f]
         try:
-            ds = run(scene, f, isolate=isolate)
+            ds = run(scene.with_changes(**changes) if changes else scene, fid_name, isolate=isolate)
             curves[f] = np.interp(values, ds[var].values, ds[out].values) if ds.sizes[var] != values.size \
                 or not np.allclose(ds[var].values, values) else ds[out].values
             status[f], attrs[f] = "ok", ds.attrs
@@ -298,7 +337,7 @@ def compare(scene: Scene, fidelities: Iterable[str] = ("analytical", "rigid"), *
             status[f], attrs[f] = f"failed: {type(exc).__name__}: {exc}", {}
     ok = [f for f in fids if status[f] == "ok"]
     if reference is None:
-        reference = max(ok, key=ORDER.index) if ok else fids[-1]
+        reference = max(ok, key=lambda f: ORDER.index(specs[f][0])) if ok else fids[-1]
     if reference not in fids:
         raise ValueError(f"reference {reference!r} is not among the fidelities {fids}")
     ref = curves[reference]
