@@ -2,6 +2,8 @@
 
 Run:  python examples/atomistic/tube_cases.py rigid|rigid-finite [LJ|KC] [outdir]
       python examples/atomistic/tube_cases.py statics [LJ|KC] [outdir] [cells_case1 cells_case2] [steps] [rebo|airebo]
+      python examples/atomistic/tube_cases.py statics3 LJ [outdir] [cells] [steps]      (Case 3, AIREBO)
+      python examples/atomistic/tube_cases.py statics-finite LJ [outdir] [case] [mode]  (finite tubes, AIREBO)
 Prints amplitudes (half peak-to-peak) [nN, nN nm], atoms and wall times; writes archives.
 """
 import sys
@@ -36,6 +38,32 @@ if __name__ == "__main__":
                       f"paper MD {PAPER_MD[case][mode == 'twist']:.3g}); "
                       f"atoms {ds.attrs['atoms']}; {ds.attrs['wall_time_per_step_s']:.3f} s/step, "
                       f"{ds.attrs['wall_time_s']:.1f} s/curve ({ds.attrs['steps']} steps)", flush=True)
+    elif what == "statics3":
+        cells = int(sys.argv[4]) if len(sys.argv) > 4 else 1
+        nsteps = int(sys.argv[5]) if len(sys.argv) > 5 else 9
+        for mode, period, ftol in (("pullout", 3.7250, 1e-4), ("twist", 2 * np.pi / 12, 1e-6)):
+            ds = tube_statics(case=3, cells=cells, mode=mode, steps=np.linspace(0, period, nsteps), intralayer="airebo",
+                              ftol=ftol)
+            archive.write(ds, out / f"statics_case3_{mode}_LJ_airebo_cells{cells}.nc")
+            scale = 3 / cells
+            print(f"statics case 3 {mode:7s} LJ/airebo cells {cells}: amplitude {ds.attrs['amplitude']:.4g} "
+                  f"{ds.attrs['amplitude_units']} (x{scale:.3g}: {ds.attrs['amplitude'] * scale:.4g}; energy FD "
+                  f"{ds.attrs['amplitude_from_energy']:.4g}; paper MD {PAPER_MD[3][mode == 'twist']:.3g}); atoms "
+                  f"{ds.attrs['atoms']}; relax {ds.attrs['wall_time_relax_s']:.1f} s, {ds.attrs['wall_time_per_step_s']:.1f}"
+                  f" s/step, {ds.attrs['wall_time_s']:.1f} s/curve", flush=True)
+    elif what == "statics-finite":
+        case = int(sys.argv[4]) if len(sys.argv) > 4 else 2
+        mode = sys.argv[5] if len(sys.argv) > 5 else "twist"
+        nsteps = 9
+        period = {("pullout", 1): 0.4191 / 2, ("pullout", 2): 0.2420, ("twist", 1): 2 * np.pi / 910,
+                  ("twist", 2): 2 * np.pi / 60}[(mode, case)]
+        ds = tube_statics(case=case, mode=mode, steps=np.linspace(0, period, nsteps), intralayer="airebo",
+                          periodic=False, ftol=1e-4 if mode == "pullout" else 1e-6)
+        archive.write(ds, out / f"statics-finite_case{case}_{mode}_LJ_airebo.nc")
+        print(f"finite statics case {case} {mode}: amplitude {ds.attrs['amplitude']:.4g} {ds.attrs['amplitude_units']}"
+              f" (energy FD {ds.attrs['amplitude_from_energy']:.4g}, mean {ds.attrs['mean_load']:.4g}; paper MD "
+              f"{PAPER_MD[case][mode == 'twist']:.3g}); atoms {ds.attrs['atoms']}; relax {ds.attrs['wall_time_relax_s']:.1f}"
+              f" s, {ds.attrs['wall_time_per_step_s']:.1f} s/step, {ds.attrs['wall_time_s']:.1f} s/curve", flush=True)
     else:
         cells = [int(c) for c in sys.argv[4:6]] if len(sys.argv) > 5 else [24, 42]
         nsteps = int(sys.argv[6]) if len(sys.argv) > 6 else 9

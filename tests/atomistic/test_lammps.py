@@ -112,10 +112,12 @@ def test_finite_tube_statics_twist_loads_the_ends():
 
 
 def test_lebedeva_is_refused_for_tubes():
-    from contactlaws.atomistic.tubes import rigid_tube_scan
+    from contactlaws.atomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
 
-    with pytest.raises(ValueError, match="flat sheets only"):
+    with pytest.raises(UnsupportedPotential, match="flat sheets only"):
         rigid_tube_scan(case=1, potential="Lebedeva")
+    with pytest.raises(UnsupportedPotential, match="flat sheets only"):
+        tube_statics(case=1, potential="Lebedeva", steps=[0.0])
 
 
 def test_missing_extra_gives_install_hint(monkeypatch):
@@ -137,3 +139,4 @@ def test_missing_extra_gives_install_hint(monkeypatch):
             adapter.new_lammps()
     finally:
         adapter._import.cache_clear()
+

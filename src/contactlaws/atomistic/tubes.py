@@ -34,14 +34,18 @@ from .structures import A_CC, coaxial_tubes
 PAPER_CASES = {1: ((26, 0), (35, 0), 24), 2: ((15, 15), (20, 20), 42), 3: ((21, 9), (28, 12), 3)}
 
 
+class UnsupportedPotential(ValueError):
+    """The interlayer potential cannot be used for tubes (e.g. Lebedeva: lebedeva/z is flat-only)."""
+
+
 def _potential(potential: str | InterlayerPotential, **options) -> InterlayerPotential:
     pot = potential if isinstance(potential, InterlayerPotential) else interlayer_potential(potential, **options)
     if pot.normals == "z":
-        raise ValueError(f"potential {pot.name!r} ({pot.style}) takes the layer normals along z and is valid for "
+        raise UnsupportedPotential(f"potential {pot.name!r} ({pot.style}) takes the layer normals along z and is valid for "
                          "flat sheets only; LAMMPS has no Lebedeva style with local normals, so it cannot be used "
                          "for tubes (use 'LJ' or 'KC')")
     if pot.whole_system:
-        raise ValueError(f"potential {pot.name!r} contains the intralayer terms; choose 'LJ' or 'KC' for tubes")
+        raise UnsupportedPotential(f"potential {pot.name!r} contains the intralayer terms; choose 'LJ' or 'KC' for tubes")
     return pot
 
 
@@ -169,7 +173,7 @@ def _finish(mode, steps_, energy, Fx, Mx, react, s, pot, wall, setup, method, ca
 def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
                  cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
-                 max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "rebo", periodic: bool = True,
+                 max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "auto", periodic: bool = True,
                  **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
@@ -181,7 +185,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     / ``twisting_moment`` are the interlayer loads on the whole inner tube; ``reaction``
     the load on the prescribed ring (equal at a converged minimum).
 
-    ``intralayer``: "rebo" (REBO within walls, ``potential`` between them; REBO's own
+    ``intralayer``: "auto" (default: "airebo" for LJ, "rebo" otherwise), "rebo" (REBO within walls, ``potential`` between them; REBO's own
     bond length is about 0.142 nm, not the 0.1397 nm of the built tubes, so the walls
     are prestrained in the fixed periodic box) or "airebo" (whole-system AIREBO with its
     LJ at 3 sigma: the paper's REBO+LJ, bond length about 0.1397 nm; the interlayer
@@ -196,8 +200,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         raise ValueError(f"mode must be 'pullout' or 'twist', got {mode!r}")
     if not (ring_width > 0):
         raise ValueError(f"ring_width must be > 0 nm, got {ring_width!r}")
+    if intralayer == "auto":
+        intralayer = "airebo" if potential == "LJ" else "rebo"
     if intralayer not in ("rebo", "airebo"):
-        raise ValueError(f"intralayer must be 'rebo' or 'airebo', got {intralayer!r}")
+        raise ValueError(f"intralayer must be 'auto', 'rebo' or 'airebo', got {intralayer!r}")
     if intralayer == "airebo":
         if potential != "LJ":
             raise ValueError("intralayer='airebo' includes the LJ interlayer; use potential='LJ'")
