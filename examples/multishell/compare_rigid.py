@@ -57,7 +57,8 @@ def main() -> None:
             rows.append(ds.expand_dims(pair=[pname], potential=[pot])[["amplitude", "error_max", "error_rel",
                                                                         "wall_time", "status"]])
             print(f"#   ({time.perf_counter() - t0:.1f} s)")
-    out = xr.combine_nested([[r for r in rows[i:i + 2]] for i in range(0, len(rows), 2)], concat_dim=["pair", "potential"])
+    out = xr.combine_nested([[r for r in rows[i:i + 2]] for i in range(0, len(rows), 2)], concat_dim=["pair", "potential"],
+                            combine_attrs="override")
     out.attrs.update(archive.provenance("comparison", None, description=__doc__.splitlines()[0]))
     for c in ("pair", "potential"):
         out[c].attrs.update(units="1", long_name=c)
