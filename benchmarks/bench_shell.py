@@ -4,7 +4,7 @@ Prints degrees of freedom, time per Newton iteration split into assembly (residu
 + line-search evaluations) and sparse solve, iterations per step, time per pull-out curve and
 peak memory (max RSS of the process).
 
-    python benchmarks/bench_shell.py [n_axial n_circ degree]     # default 16 128 3
+    python benchmarks/bench_shell.py [n_axial n_circ degree]     # default 16 96 3
 """
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from shellfe.scene import LoadingConfig, MeshConfig, SceneConfig, run_scene
 
 
 def main() -> None:
-    n_axial, n_circ, degree = (int(a) for a in (sys.argv[1:4] if len(sys.argv) >= 4 else (16, 128, 3)))
+    n_axial, n_circ, degree = (int(a) for a in (sys.argv[1:4] if len(sys.argv) >= 4 else (16, 96, 3)))
     cfg = SceneConfig(mesh=MeshConfig(degree=degree, n_axial=n_axial, n_circ=n_circ),
                       loading=LoadingConfig(kind="pullout", max=1.5 * 0.1397, n_steps=24), progress=False)
     t0 = time.perf_counter()

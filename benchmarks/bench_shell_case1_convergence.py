@@ -45,9 +45,9 @@ def main() -> None:
     dest = open(sys.argv[1], "a") if len(sys.argv) > 1 else sys.stdout
     quick = len(sys.argv) > 2 and sys.argv[2] == "quick"
     start = int(sys.argv[2]) if len(sys.argv) > 2 and sys.argv[2].isdigit() else 0
-    plan = [("inner", "REBO+LJ", 3, 8, 64), ("inner", "REBO+LJ", 3, 16, 96), ("inner", "REBO+LJ", 3, 16, 128),
-            ("inner", "REBO+LJ", 3, 32, 128), ("inner", "DFT", 3, 16, 128), ("outer", "REBO+LJ", 3, 16, 128),
-            ("outer", "DFT", 3, 16, 128), ("inner", "REBO+LJ", 2, 17, 128)]
+    plan = [("inner", "REBO+LJ", 3, 8, 64), ("inner", "REBO+LJ", 3, 16, 96), ("inner", "DFT", 3, 16, 96),
+            ("outer", "REBO+LJ", 3, 16, 96), ("outer", "DFT", 3, 16, 96), ("inner", "REBO+LJ", 3, 16, 128),
+            ("inner", "REBO+LJ", 3, 32, 128), ("inner", "DFT", 3, 16, 128)]
     if quick:
         plan = plan[:2]
     plan = plan[start:]
