@@ -139,3 +139,17 @@ def test_study_on_a_local_dask_cluster(tmp_path):
     assert sorted(o.status for o in outcomes) == ["done"] * 4
     ds = combine(tmp_path)
     np.testing.assert_allclose(ds.amplitude.sel(fidelity="analytical"), ds.amplitude.sel(fidelity="rigid"), atol=1e-10)
+
+
+def test_labeled_models_compare_laws_on_one_scene():
+    """Models may differ in more than the fidelity: the one-shell multishell law with the
+    paper's LJ row equals the paper's law, the registered 3-shell fit does not."""
+    sc = Scene.paper_case(2, loading={"steps": 8})
+    ms = lambda p: {"law": {"name": "multishell", "parameters": p}}  # noqa: E731
+    ds = fidelity.compare(sc, {"paper": ("rigid", {}), "K1": ("rigid", ms("LJ-K1")),
+                               "K3": ("analytical", ms("LJ-scan-K3"))}, reference="paper")
+    assert list(ds.fidelity.values) == ["paper", "K1", "K3"]
+    assert float(ds.error_max.sel(fidelity="K1")) < 1e-12
+    assert float(ds.amplitude.sel(fidelity="K3")) > 0.1          # the armchair harmonic of shell 2
+    with pytest.raises(ValueError, match="unknown fidelity 'nope'"):
+        fidelity.compare(sc, {"x": ("nope", {})})
