@@ -82,3 +82,24 @@ def test_case1_stiff_limit_recovers_rigid_analytical_force():
     P = run_scene(cfg)["pullout_force"].values
     assert P[1] == pytest.approx(-1.7235, rel=3e-3)       # u = l_a/8: sin(4 pi u / l_a) = 1
     assert P[3] == pytest.approx(1.7235, rel=3e-3)
+
+
+def test_case1_outer_slave_same_sign_convention():
+    """Either tube as slave: P = dPi/du of the inner relative to the outer has the same sign."""
+    cfg = SceneConfig(slave="outer", mesh=MeshConfig(degree=2, n_axial=5, n_circ=48),
+                      loading=LoadingConfig(n_steps=8), progress=False)
+    ds = run_scene(cfg)
+    P = ds["pullout_force"].values
+    assert ds.attrs["converged"] == 1 and P[1] < 0 and 1.5 < -P[1] < 2.5
+    assert np.allclose(P, ds["pullout_force_reaction"].values, atol=1e-5 * abs(P).max())
+    assert 1e-4 < ds.attrs["slave_axial_strain"] < 6e-4           # Sec. 6.2: +3.6e-4 (outer)
+
+
+def test_case1_twist_moment_vanishes():
+    cfg = SceneConfig(mesh=MeshConfig(degree=2, n_axial=5, n_circ=48),
+                      loading=LoadingConfig(kind="twist", n_steps=3), progress=False)
+    ds = run_scene(cfg)
+    M = ds["twisting_moment"].values
+    assert ds.attrs["converged"] == 1 and ds["phi"].values[-1] == pytest.approx(2 * np.pi / 26 / 35 * 1, rel=1e-9)
+    assert np.abs(M).max() < 1e-3                                  # nN nm; the paper's FE gives zero
+    assert np.allclose(M, ds["twisting_moment_reaction"].values, atol=1e-9)
