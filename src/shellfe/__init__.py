@@ -1,1 +1,26 @@
-"""shellfe: nonlinear isogeometric Kirchhoff-Love shell engine with contact (under construction)."""
+"""shellfe: nonlinear isogeometric Kirchhoff-Love shell engine with contact.
+
+Small composable pieces: B-spline bases (:mod:`shellfe.bspline`), exact analytic
+reference surfaces (:mod:`shellfe.geometry`), the displacement space
+(:mod:`shellfe.space`), the KL kernel (:mod:`shellfe.kernel`), materials
+(:mod:`shellfe.materials`), assembly (:mod:`shellfe.assemble`), constraints and
+Newton-Raphson (:mod:`shellfe.constraints`, :mod:`shellfe.solve`), contact with
+a rigid movable cylinder through any registered contact law
+(:mod:`shellfe.contact`), the obstacle course (:mod:`shellfe.obstacle`) and the
+nanotube scenes (:mod:`shellfe.scene`, CLI ``shellfe run SCENE.toml -o out.nc``).
+Specification: Mokhalingam, Gupta & Sauer, PRB 109, 035435 (2024), Secs. 5-6;
+see docs/shellfe.md.
+"""
+from .assemble import GravityLoad, ShellModel
+from .bspline import BSplineBasis1D
+from .constraints import Constraints
+from .contact import CylinderContact
+from .geometry import Cylinder, Plane, Sphere
+from .materials import Graphene, IsotropicKL, available_materials, get_material
+from .problem import ShellProblem, body_load, point_load
+from .solve import NewtonOptions, PathResult, StepInfo, solve_path
+from .space import ShellSpace
+
+__all__ = ["BSplineBasis1D", "Plane", "Cylinder", "Sphere", "ShellSpace", "ShellModel", "GravityLoad",
+           "Graphene", "IsotropicKL", "get_material", "available_materials", "Constraints", "ShellProblem",
+           "point_load", "body_load", "NewtonOptions", "PathResult", "StepInfo", "solve_path", "CylinderContact"]
