@@ -153,3 +153,50 @@ def test_labeled_models_compare_laws_on_one_scene():
     assert float(ds.amplitude.sel(fidelity="K3")) > 0.1          # the armchair harmonic of shell 2
     with pytest.raises(ValueError, match="unknown fidelity 'nope'"):
         fidelity.compare(sc, {"x": ("nope", {})})
+
+
+def _flat(direction="armchair", **kw):
+    data = {"name": "flat", "bilayer": {"direction": direction, "offset": [0.0, 0.0]},
+            "loading": {"mode": "slide", "steps": 24}}
+    data.update(kw)
+    return Scene.from_dict(data)
+
+
+def test_flat_bilayer_scene_is_the_law_along_the_path():
+    import contactlaws as cl
+
+    sc = _flat("armchair")
+    ds = fidelity.run(sc, "analytical")
+    s = ds.s.values
+    law = cl.get_law("mgs2024", "LJ")
+    ev = law.evaluate(np.stack([np.full_like(s, 0.3366), s, 0 * s], -1), 1)
+    np.testing.assert_allclose(ds.sliding_traction.values, ev.traction[:, 1])
+    np.testing.assert_allclose(ds.energy.values, ev.energy)
+    assert s[-1] == pytest.approx(2 * 3 * 0.1397)                     # two armchair periods by default
+    assert any("no curvature correction" in x for x in json.loads(ds.attrs["simplifications"]))
+    assert ds.attrs["variants"] == ""                                  # a flat scene takes the flat law
+    oblique = fidelity.run(_flat(math.pi / 6), "rigid")
+    assert np.all(np.isfinite(oblique.sliding_traction.values))
+
+
+@pytest.mark.parametrize("data, match", [
+    ({"bilayer": {}, "tubes": {"inner": [26, 0], "outer": [35, 0]}, "loading": {"mode": "slide"}}, "exactly one"),
+    ({"bilayer": {}}, "'slide'"),
+    ({"tubes": {"inner": [26, 0], "outer": [35, 0]}, "loading": {"mode": "slide"}}, "bilayer scenes"),
+])
+def test_scene_geometry_errors(data, match):
+    with pytest.raises(SceneError, match=match):
+        Scene.from_dict(data)
+
+
+@pytest.mark.lammps
+def test_flat_bilayer_atomistic_scan_along_zigzag():
+    pytest.importorskip("lammps")
+    from contactlaws.atomistic.adapter import lammps_available
+
+    if not lammps_available()[0]:
+        pytest.skip("LAMMPS extra not usable")
+    sc = _flat("zigzag", loading={"mode": "slide", "steps": 8})
+    ds = fidelity.compare(sc, ["analytical", "atomistic"], reference="atomistic")
+    # the continuum law fits the LJ MD corrugation to a few percent (Sec. 4.3)
+    assert float(ds.error_rel.sel(fidelity="analytical")) < 0.1

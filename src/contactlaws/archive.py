@@ -36,6 +36,8 @@ STANDARD_VARIABLES: dict[str, tuple[str, str]] = {
     "phi": ("rad", "rotation of the inner tube relative to the outer tube about +e1"),
     "pullout_force": ("nN", "axial interlayer force resisting pull-out, P = dPi/du"),
     "twisting_moment": ("nN nm", "axial interlayer moment resisting twist, M = dPi/dphi"),
+    "s": ("nm", "sliding distance along the path"),
+    "sliding_traction": ("nN/nm^2", "tangential traction along the sliding direction"),
     "interaction_energy": ("nN nm", "total interlayer energy Pi"),
     "energy": ("nN/nm", "interlayer energy per reference area Psi"),
     "traction": ("nN/nm^2", "traction t = -dPsi/dg"),

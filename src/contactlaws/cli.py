@@ -256,7 +256,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     scene = _scene(args)
     fids = [f.strip() for f in args.fidelity.split(",") if f.strip()]
     ds = fidelity.compare(scene, fids, reference=args.reference, isolate=args.isolate, progress=not args.quiet)
-    unit = "nN" if scene.loading.mode == "pullout" else "nN nm"
+    unit = scene.output_units
     print(f"# {scene.describe()}  reference: {ds.attrs['reference']}")
     print(f"# {'fidelity':<11} {'amplitude [' + unit + ']':>20} {'error_max [' + unit + ']':>20} {'error_rel':>10} "
           f"{'time [s]':>9} {'memory [MiB]':>13} {'size':>9} status")

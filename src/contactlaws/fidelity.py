@@ -83,12 +83,33 @@ def curve_dataset(scene: Scene, values: np.ndarray, output: np.ndarray, fidelity
     if energy is not None:
         data["interaction_energy"] = ((var,), np.asarray(energy, dtype=float))
     ds = xr.Dataset(data, coords={var: np.asarray(values, dtype=float)})
-    r_in, r_out = scene.tubes.resolved_radii
+    if energy is not None and scene.kind == "bilayer":
+        ds = ds.rename({"interaction_energy": "energy"})
+    geometry: dict[str, Any] = {}
+    if scene.tubes is not None:
+        r_in, r_out = scene.tubes.resolved_radii
+        geometry = dict(tube_pair=str(scene.tubes.pair), length_nm=scene.tubes.resolved_length,
+                        r_inner_nm=r_in, r_outer_nm=r_out)
+    else:
+        geometry = dict(g_n_nm=scene.bilayer.g_n, direction=str(scene.bilayer.direction),
+                        offset_nm=list(scene.bilayer.offset))
     ds.attrs.update(archive.provenance(
-        fidelity, law, scene=scene.name, scene_json=scene.model_dump_json(), tube_pair=str(scene.tubes.pair),
-        length_nm=scene.tubes.resolved_length, r_inner_nm=r_in, r_outer_nm=r_out,
+        fidelity, law, scene=scene.name, scene_json=scene.model_dump_json(), **geometry,
         simplifications=json.dumps(list(simplifications)), size=int(size), size_kind=size_kind, **attrs))
     return archive.annotate(ds)
+
+
+def _run_flat(scene: Scene, fidelity: str) -> xr.Dataset:
+    """A flat rigid bilayer: the law itself along the path is exact (no quadrature needed)."""
+    law = scene.law_instance()
+    s = scene.path_values()
+    b = scene.bilayer
+    ev = law.evaluate(b.gaps(s), 1)
+    t_s = ev.traction[:, 1] * math.cos(b.angle) + ev.traction[:, 2] * math.sin(b.angle)
+    simp = ["flat rigid sheets: the law along the path is exact (no mesh, no quadrature)",
+            "flat scene: no curvature correction", "law evaluated to order 1"]
+    return curve_dataset(scene, s, t_s, fidelity, law, simp, size=s.size, size_kind="law evaluations",
+                         energy=ev.energy)
 
 
 # -- the built-in fidelities -------------------------------------------------------
@@ -118,6 +139,8 @@ def run_analytical(scene: Scene) -> xr.Dataset:
     """Closed form (App. D generalized); needs a law with a Fourier form."""
     from .analytical import ClosedFormUnavailable, closed_form
 
+    if scene.kind == "bilayer":
+        return _run_flat(scene, "analytical")
     model = _rigid_model(scene)
     values = scene.path_values()
     try:
@@ -132,6 +155,8 @@ def run_analytical(scene: Scene) -> xr.Dataset:
 
 def run_rigid(scene: Scene) -> xr.Dataset:
     """Quadrature over the rigid slave surface (order-1 law evaluations)."""
+    if scene.kind == "bilayer":
+        return _run_flat(scene, "rigid")
     model = _rigid_model(scene)
     values = scene.path_values()
     res = model.evaluate(*_uphi(scene, values), n_circ=scene.rigid.n_circ)
@@ -143,6 +168,8 @@ def run_rigid(scene: Scene) -> xr.Dataset:
 
 def fe_config(scene: Scene, **overrides: Any):
     """The :class:`shellfe.scene.SceneConfig` of a scene (slave deformable, master rigid)."""
+    if scene.kind != "tubes":
+        raise FidelityUnavailable("the shell FE models tube pairs; flat bilayer scenes are rigid or atomistic")
     try:
         from shellfe.scene import SceneConfig
     except ImportError as exc:
@@ -205,6 +232,8 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
         from .atomistic.tubes import rigid_tube_scan, tube_statics
     except ImportError as exc:
         raise FidelityUnavailable(f"fidelity 'atomistic' needs the atomistic backend: {exc}") from None
+    if scene.kind == "bilayer":
+        return _run_flat_atomistic(scene)
     pair = scene.tubes.pair
     period = pair.axial_period
     if period is None:
@@ -228,6 +257,30 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     return curve_dataset(scene, ds[var].values, ds[out].values, "atomistic", None, simp, size=atoms,
                          size_kind="atoms", energy=ds["interaction_energy"].values if "interaction_energy" in ds else None,
                          potential=scene.atomistic.potential, relax=int(scene.atomistic.relax))
+
+
+def _run_flat_atomistic(scene: Scene) -> xr.Dataset:
+    """A rigid flat-bilayer LAMMPS scan along an armchair or zigzag path."""
+    from .atomistic.adapter import LammpsUnavailable
+    from .atomistic.scans import flat_scan
+
+    b = scene.bilayer
+    if b.direction not in ("armchair", "zigzag"):
+        raise FidelityUnavailable("atomistic flat scans follow the armchair or zigzag direction only")
+    s = scene.path_values()
+    g = b.gaps(s)
+    along_a = b.direction == "armchair"
+    try:
+        ds = flat_scan(scene.atomistic.potential, g_n=[b.g_n], g_a=g[:, 1] if along_a else [b.offset[0]],
+                       g_z=[b.offset[1]] if along_a else g[:, 2], a_cc=b.a_cc, **scene.atomistic.options)
+    except LammpsUnavailable as exc:
+        raise FidelityUnavailable(str(exc)) from None
+    comp = 1 if along_a else 2
+    t = ds["traction"].values[0, :, :, comp].ravel()
+    e = ds["energy"].values[0].ravel()
+    simp = ["rigid flat sheets (no relaxation), periodic box", f"interlayer potential {scene.atomistic.potential}"]
+    return curve_dataset(scene, s, t, "atomistic", None, simp, size=int(ds.attrs.get("atoms_per_sheet", -1)) * 2,
+                         size_kind="atoms", energy=e, potential=scene.atomistic.potential)
 
 
 # -- measurement ----------------------------------------------------------------------
@@ -342,7 +395,7 @@ def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[
         raise ValueError(f"reference {reference!r} is not among the fidelities {fids}")
     ref = curves[reference]
     amp_ref = _amplitude(ref)
-    unit = "nN" if scene.loading.mode == "pullout" else "nN nm"
+    unit = scene.output_units
     err = np.array([np.nanmax(np.abs(curves[f] - ref)) if status[f] == "ok" and status[reference] == "ok"
                     else math.nan for f in fids])
     ds = xr.Dataset(

@@ -21,6 +21,7 @@ LAMMPS). Loadable from TOML::
 """
 from __future__ import annotations
 
+import math
 import tomllib
 from pathlib import Path
 from typing import Any, Literal
@@ -100,6 +101,35 @@ class TubesConfig(_Model):
         return tuple(float(r) for r in self.radii)  # type: ignore[return-value]
 
 
+class BilayerConfig(_Model):
+    """A flat bilayer sliding along a straight path (paper Sec. 4.3, Figs. energy and F_AB1)."""
+
+    g_n: PositiveFinite = Field(default=0.3366, description="normal gap [nm] (0.3366: AB equilibrium, LJ)")
+    direction: Literal["armchair", "zigzag"] | float = Field(
+        default="armchair", description="sliding direction: armchair, zigzag, or an angle from armchair [rad]")
+    offset: tuple[float, float] = Field(default=(0.0, 0.0), description="start (g_a, g_z) [nm]; (a_cc, 0) is AB")
+    a_cc: PositiveFinite = 0.1397
+
+    @property
+    def angle(self) -> float:
+        """Direction of the path from the armchair axis [rad]."""
+        if self.direction == "armchair":
+            return 0.0
+        if self.direction == "zigzag":
+            return math.pi / 2
+        return float(self.direction)
+
+    @property
+    def period(self) -> float:
+        """Lattice period along armchair (3 a_cc) or zigzag (sqrt(3) a_cc) [nm]; armchair otherwise."""
+        return math.sqrt(3.0) * self.a_cc if self.direction == "zigzag" else 3.0 * self.a_cc
+
+    def gaps(self, s: np.ndarray) -> np.ndarray:
+        """``(g_n, g_a, g_z)`` [nm] along the path at arc lengths ``s`` [nm]."""
+        c, sn = math.cos(self.angle), math.sin(self.angle)
+        return np.stack([np.full_like(s, self.g_n), self.offset[0] + c * s, self.offset[1] + sn * s], axis=-1)
+
+
 class LawConfig(_Model):
     name: str = "mgs2024"
     parameters: str | dict[str, Any] = "LJ"
@@ -116,7 +146,8 @@ class LawConfig(_Model):
 
 
 class LoadingConfig(_Model):
-    mode: Literal["pullout", "twist"] = "pullout"
+    mode: Literal["pullout", "twist", "slide"] = Field(default="pullout",
+                                                       description="tubes: pullout/twist; bilayer: slide")
     start: float = Field(default=0.0, allow_inf_nan=False, description="first u [nm] or phi [rad]")
     stop: float | None = Field(default=None, allow_inf_nan=False,
                                description="last u [nm] or phi [rad]; default start + one period")
@@ -124,20 +155,22 @@ class LoadingConfig(_Model):
 
     @property
     def variable(self) -> str:
-        return "u" if self.mode == "pullout" else "phi"
+        return {"pullout": "u", "twist": "phi", "slide": "s"}[self.mode]
 
     @property
     def output(self) -> str:
-        return "pullout_force" if self.mode == "pullout" else "twisting_moment"
+        return {"pullout": "pullout_force", "twist": "twisting_moment", "slide": "sliding_traction"}[self.mode]
 
-    def values(self, pair: TubePair) -> np.ndarray:
-        """The loading path: ``steps + 1`` values of u [nm] or phi [rad]."""
+    def values(self, pair: TubePair | None, period: float | None = None) -> np.ndarray:
+        """The loading path: ``steps + 1`` values of u [nm], phi [rad] or s [nm]."""
         if self.stop is not None:
             stop = self.stop
         elif self.mode == "pullout":
             stop = self.start + (pair.axial_period or 1.0)
-        else:
+        elif self.mode == "twist":
             stop = self.start + pair.torque_period
+        else:
+            stop = self.start + 2.0 * (period or 1.0)
         if stop == self.start:
             raise SceneError("loading.stop equals loading.start: the path is empty")
         return np.linspace(self.start, stop, self.steps + 1)
@@ -173,13 +206,32 @@ class Scene(_Model):
     """A double-walled tube scene (see module docstring)."""
 
     name: str = Field(default="scene", pattern=r"^[A-Za-z0-9_.+-]+$")
-    tubes: TubesConfig
+    tubes: TubesConfig | None = None
+    bilayer: BilayerConfig | None = None
     law: LawConfig = LawConfig()
     loading: LoadingConfig = LoadingConfig()
     outputs: OutputsConfig = OutputsConfig()
     rigid: RigidConfig = RigidConfig()
     fe: FEConfig = FEConfig()
     atomistic: AtomisticConfig = AtomisticConfig()
+
+    @model_validator(mode="after")
+    def _geometry(self) -> "Scene":
+        if (self.tubes is None) == (self.bilayer is None):
+            raise ValueError("a scene has exactly one of [tubes] or [bilayer]")
+        if self.bilayer is not None and self.loading.mode != "slide":
+            raise ValueError("loading.mode must be 'slide' for a bilayer scene")
+        if self.tubes is not None and self.loading.mode == "slide":
+            raise ValueError("loading.mode 'slide' is for bilayer scenes; tubes take 'pullout' or 'twist'")
+        return self
+
+    @property
+    def output_units(self) -> str:
+        return {"pullout": "nN", "twist": "nN nm", "slide": "nN/nm^2"}[self.loading.mode]
+
+    @property
+    def kind(self) -> str:
+        return "tubes" if self.tubes is not None else "bilayer"
 
     @classmethod
     def paper_case(cls, case: int, mode: str = "pullout", **kw: Any) -> "Scene":
@@ -222,17 +274,24 @@ class Scene(_Model):
 
     def law_instance(self, **options: Any):
         try:
-            return self.law.build(**options)
+            # tubes need the curvature correction (Sec. 3.2); a flat scene does not
+            return self.law.build(("curvature",) if self.kind == "tubes" else (), **options)
         except ParameterError as exc:
             raise SceneError(f"law.parameters: {exc}") from None
 
     def path_values(self) -> np.ndarray:
+        if self.bilayer is not None:
+            return self.loading.values(None, self.bilayer.period)
         return self.loading.values(self.tubes.pair)
 
     def describe(self) -> str:
+        p = self.path_values()
+        if self.bilayer is not None:
+            b = self.bilayer
+            return (f"{self.name}: flat bilayer at g_n = {b.g_n} nm sliding {b.direction} from {b.offset} nm, "
+                    f"{self.law.name}, s {p[0]:.4g}..{p[-1]:.4g} nm in {self.loading.steps} steps")
         r_in, r_out = self.tubes.resolved_radii
         unit = "nm" if self.loading.mode == "pullout" else "rad"
-        p = self.path_values()
         return (f"{self.name}: {self.tubes.pair} L={self.tubes.resolved_length:.4f} nm r=({r_in:.4f}, {r_out:.4f}) nm, "
                 f"{self.law.name}:{self.law.parameters if isinstance(self.law.parameters, str) else 'custom'}, "
                 f"{self.loading.mode} {p[0]:.4g}..{p[-1]:.4g} {unit} in {self.loading.steps} steps")
