@@ -103,3 +103,15 @@ def test_case1_twist_moment_vanishes():
     assert ds.attrs["converged"] == 1 and ds["phi"].values[-1] == pytest.approx(2 * np.pi / 26 / 35 * 1, rel=1e-9)
     assert np.abs(M).max() < 1e-3                                  # nN nm; the paper's FE gives zero
     assert np.allclose(M, ds["twisting_moment_reaction"].values, atol=1e-9)
+
+
+def test_case1_surface_fields_follow_paper_pattern():
+    """Sec. 6.2.2: the pressure is uniform at g_a = l_a/4, it varies circumferentially at g_a = 0."""
+    cfg = SceneConfig(mesh=MeshConfig(degree=2, n_axial=5, n_circ=48), loading=LoadingConfig(n_steps=8),
+                      progress=False, fields_at=(0, 2), field_grid=(5, 64))
+    ds = run_scene(cfg)
+    p0, p2 = ds["pressure_step0"].values, ds["pressure_step2"].values
+    assert np.ptp(p2) < 0.05 * np.ptp(p0)
+    assert p0.mean() < 0                                              # attraction (Table cnt_geo_after_relax)
+    mid = ds["theta1"].size // 2
+    assert np.abs(ds["t1_step0"].values[mid]).max() < 1e-3 * np.abs(ds["t2_step0"].values).max()
