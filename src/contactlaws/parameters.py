@@ -34,6 +34,22 @@ class LawParameters(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
 
+class HexagonalLatticeParameters(LawParameters):
+    """Base of parameter models of laws on the graphene lattice: ``a_cc`` and the periods."""
+
+    a_cc: PositiveFinite = quantity("nm", "C-C bond length", default=0.1397)
+
+    @property
+    def l_a(self) -> float:
+        """Armchair lattice period ``3 a_cc`` [nm] (Table potential_param)."""
+        return 3.0 * self.a_cc
+
+    @property
+    def l_z(self) -> float:
+        """Zigzag lattice period ``sqrt(3) a_cc`` [nm] (Table potential_param)."""
+        return 3.0 ** 0.5 * self.a_cc
+
+
 class ParameterError(ValueError):
     """A parameter set failed validation; the message names the field."""
 

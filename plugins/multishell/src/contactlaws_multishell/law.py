@@ -25,7 +25,8 @@ from functools import lru_cache
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from contactlaws import ContactLaw, Finite, LawEvaluation, LawParameters, PositiveFinite, forms, quantity
+from contactlaws import (ContactLaw, Finite, HexagonalLatticeParameters, LawEvaluation, PositiveFinite, forms,
+                         quantity)
 
 
 class ShellTerm(BaseModel):
@@ -42,20 +43,11 @@ class ShellTerm(BaseModel):
     decay2: PositiveFinite = quantity("nm", "decay length of the optional second exponential", default=0.01)
 
 
-class MultiShellParameters(LawParameters):
+class MultiShellParameters(HexagonalLatticeParameters):
     p01: PositiveFinite = quantity("nN/nm^2", "pressure scale of Psi_1 (Eq. psi1)")
     g01: PositiveFinite = quantity("nm", "length scale of Psi_1 (Eq. psi1)")
     shells: list[ShellTerm] = Field(min_length=1, max_length=12,
                                     description="decay laws of shells 1..K of the reciprocal lattice")
-    a_cc: PositiveFinite = quantity("nm", "C-C bond length", default=0.1397)
-
-    @property
-    def l_a(self) -> float:
-        return 3.0 * self.a_cc
-
-    @property
-    def l_z(self) -> float:
-        return math.sqrt(3.0) * self.a_cc
 
 
 def _rotate60(p: int, q: int) -> tuple[int, int]:

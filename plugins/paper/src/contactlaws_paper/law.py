@@ -16,27 +16,17 @@ import math
 
 import numpy as np
 
-from contactlaws import ContactLaw, LawEvaluation, LawParameters, PositiveFinite, forms, quantity, reduce_periodic
+from contactlaws import (ContactLaw, HexagonalLatticeParameters, LawEvaluation, PositiveFinite, forms, quantity,
+                         reduce_periodic)
 
 
-class MGS2024Parameters(LawParameters):
-    """Parameters of Eqs. (psi1), (psi2) and the lattice (Table fitting_param)."""
+class MGS2024Parameters(HexagonalLatticeParameters):
+    """Parameters of Eqs. (psi1), (psi2) (Table fitting_param); ``a_cc``, ``l_a``, ``l_z`` from the base."""
 
     p01: PositiveFinite = quantity("nN/nm^2", "pressure scale of Psi_1")
     g01: PositiveFinite = quantity("nm", "length scale of Psi_1 (zero of p_1)")
     p02: PositiveFinite = quantity("nN/nm^2", "pressure scale of Psi_2")
     g02: PositiveFinite = quantity("nm", "decay length of Psi_2")
-    a_cc: PositiveFinite = quantity("nm", "C-C bond length", default=0.1397)
-
-    @property
-    def l_a(self) -> float:
-        """Armchair lattice period ``3 a_cc`` [nm]."""
-        return 3.0 * self.a_cc
-
-    @property
-    def l_z(self) -> float:
-        """Zigzag lattice period ``sqrt(3) a_cc`` [nm]."""
-        return math.sqrt(3.0) * self.a_cc
 
 
 def registry_potential(ga: np.ndarray, gz: np.ndarray, l_a: float, l_z: float, order: int):
