@@ -146,10 +146,13 @@ def fidelity_curves(comparison: Any):
 
 
 def surface_map(field: Any, name: str = "pressure", radius: float | None = None):
-    """A field over the unrolled tube: dims ``(z, theta)`` (axial [nm], angle [rad])."""
+    """A field over the unrolled tube: dims ``(z, theta)`` (rigid fields of
+    :func:`contactlaws.rigid.surface_fields`) or ``(theta1, theta2)`` (shell FE
+    fields, e.g. ``pressure_step3``): axial [nm] and angle [rad]."""
     plt = _plt()
     da = field[name]
-    z, th = da["z"].values, da["theta"].values
+    ax_dim, ang_dim = da.dims
+    z, th = da[ax_dim].values, da[ang_dim].values
     x = th * radius if radius is not None else th
     fig, ax = plt.subplots(figsize=(6, 3.5))
     vmax = float(np.nanmax(np.abs(da.values))) or 1.0
