@@ -345,9 +345,9 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
     for k, f in fields:
         for name in ("pressure", "t1", "t2", "g_n"):
             ds[f"{name}_step{k}"] = (("theta1", "theta2"), f[name])
-            ds[f"{name}_step{k}"].attrs.update(archive.STANDARD_VARIABLES.get(name, ("nm", "normal gap")) and {
-                "units": archive.STANDARD_VARIABLES[name][0],
-                "long_name": archive.STANDARD_VARIABLES[name][1] + f" at step {k} ({coord} = {values[k]:.6g})"})
+            units, long_name = archive.STANDARD_VARIABLES[name]
+            ds[f"{name}_step{k}"].attrs.update(units=units,
+                                               long_name=f"{long_name} at step {k} ({coord} = {values[k]:.6g})")
         ds = ds.assign_coords(theta1=f["theta1"], theta2=f["theta2"])
     if fields:
         ds["theta1"].attrs.update(units="nm", long_name="axial reference coordinate of the slave")
