@@ -141,3 +141,15 @@ def test_material_validation():
     iso = IsotropicKL(E=1.0, nu=0.3, thickness=0.1)
     lam, mu = iso.membrane_lame()
     assert lam + 2 * mu == pytest.approx(0.1 / (1 - 0.09))
+
+
+def test_reference_radius_is_exact_and_expansion_stays_exact():
+    """The gap-critical radius: exact at every quadrature point, also after a uniform expansion."""
+    R = 1.0012684069755164
+    mdl = _model(Cylinder(R), ("open", "periodic"), (3, 3), (3, 17), ((-2, 2), (0, 2 * np.pi)))
+    x0 = mdl.positions(np.zeros(mdl.n_dofs))
+    assert np.abs(np.linalg.norm(x0[:, 1:], axis=1) - R).max() < 1e-15
+    q = np.zeros((mdl.space.n_nodes, 3))
+    q[:, 1] = 0.0023
+    x = mdl.positions(q.ravel())
+    assert np.abs(np.linalg.norm(x[:, 1:], axis=1) - (R + 0.0023)).max() < 1e-14
