@@ -229,7 +229,7 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     """LAMMPS molecular statics (``atomistic.relax``) or a rigid atomistic scan, extra ``[md]``."""
     try:
         from .atomistic.adapter import LammpsUnavailable
-        from .atomistic.tubes import rigid_tube_scan, tube_statics
+        from .atomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
     except ImportError as exc:
         raise FidelityUnavailable(f"fidelity 'atomistic' needs the atomistic backend: {exc}") from None
     if scene.kind == "bilayer":
@@ -245,7 +245,7 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     try:
         ds = fn(inner=scene.tubes.inner, outer=scene.tubes.outer, cells=cells, potential=scene.atomistic.potential,
                 mode=scene.loading.mode, steps=scene.path_values(), **opts)
-    except LammpsUnavailable as exc:
+    except (LammpsUnavailable, UnsupportedPotential) as exc:
         raise FidelityUnavailable(str(exc)) from None
     var, out = scene.loading.variable, scene.loading.output
     simp = [f"{cells} common axial periods ({cells * period:.4f} nm)"
