@@ -11,7 +11,6 @@ cost (a Pareto plot). Peak memory is measured by tracemalloc in process.
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
@@ -69,19 +68,8 @@ def main() -> None:
     if args.figure:
         from contactlaws import plots
 
-        plt = plots._plt()
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-        for case in out.case.values:
-            r = out.sel(case=case)
-            ok = r.status == "ok"
-            ax.loglog(r.wall_time.where(ok), r.error_max.where(ok) + 1e-16, "o-", label=f"Case {case}")
-            for f in r.fidelity.values:
-                if r.status.sel(fidelity=f) == "ok" and math.isfinite(float(r.error_max.sel(fidelity=f))):
-                    ax.annotate(str(f), (float(r.wall_time.sel(fidelity=f)), float(r.error_max.sel(fidelity=f)) + 1e-16),
-                                fontsize=7)
-        ax.set(xlabel="wall time [s]", ylabel="max |P - P_ref| [nN]", title="error versus cost")
-        ax.legend()
-        print(f"wrote {plots.save(fig, args.figure)}")
+        out.attrs["reference"] = results[0].attrs.get("reference", "")
+        print(f"wrote {plots.save(plots.pareto(out), args.figure)}")
 
 
 if __name__ == "__main__":

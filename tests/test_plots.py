@@ -41,3 +41,11 @@ def test_figure_command_writes_images(name, tmp_path):
     out = tmp_path / f"{name}.png"
     assert main(["figure", name, "-o", str(out)]) == 0
     assert out.stat().st_size > 10_000
+
+
+def test_pareto_leaves_out_the_reference_and_plots_cost_against_error():
+    ds = fidelity.compare(Scene.paper_case(1, loading={"steps": 6}), ["analytical", "rigid"], reference="rigid")
+    fig = plots.pareto(ds)
+    (line,) = fig.axes[0].get_lines()
+    np.testing.assert_allclose(line.get_xdata(), [float(ds.wall_time.sel(fidelity="analytical"))])
+    np.testing.assert_allclose(line.get_ydata(), [float(ds.error_max.sel(fidelity="analytical"))])

@@ -145,6 +145,28 @@ def fidelity_curves(comparison: Any):
     return fig
 
 
+def pareto(results: Any, cost: str = "wall_time", error: str = "error_max"):
+    """Error against cost per model (a Pareto plot); ``results`` has dims ``(case, fidelity)``
+    or ``(fidelity,)`` with ``status`` and a ``reference`` attribute (left out: its error is 0)."""
+    plt = _plt()
+    ds = results if "case" in results.dims else results.expand_dims(case=[results.attrs.get("scene", "")])
+    ref = results.attrs.get("reference")
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for case in ds.case.values:
+        r = ds.sel(case=case)
+        keep = [f for f in r.fidelity.values if str(r.status.sel(fidelity=f).item()) == "ok" and f != ref]
+        x = np.array([float(r[cost].sel(fidelity=f)) for f in keep])
+        y = np.array([float(r[error].sel(fidelity=f)) for f in keep])
+        order = np.argsort(x)
+        ax.loglog(x[order], y[order], "o", label=f"case {case}")
+        for f, xi, yi in zip(keep, x, y):
+            ax.annotate(str(f), (xi, yi), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.set(xlabel=f"{cost} [{ds[cost].attrs.get('units', '')}]",
+           ylabel=f"{error} [{ds[error].attrs.get('units', '')}]", title=f"error versus cost (reference: {ref})")
+    ax.legend()
+    return fig
+
+
 def surface_map(field: Any, name: str = "pressure", radius: float | None = None):
     """A field over the unrolled tube: dims ``(z, theta)`` (rigid fields of
     :func:`contactlaws.rigid.surface_fields`) or ``(theta1, theta2)`` (shell FE
