@@ -38,6 +38,17 @@ def exponent(x, y) -> float:
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
+def report_exponents(rows: list[dict]) -> None:
+    """Fit only the converged runs (a failed run's timings are not a cost of the model)."""
+    ok = [r for r in rows if r["converged"]]
+    if len(ok) < 2:
+        print("  fewer than two converged runs: no exponent")
+        return
+    d = [r["dofs"] for r in ok]
+    print(f"  exponents vs dofs ({len(ok)} converged runs): assembly "
+          f"{exponent(d, [r['assembly_per_it'] for r in ok]):.2f}, solve {exponent(d, [r['solve_per_it'] for r in ok]):.2f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lengths", type=float, nargs="+", default=[10.0584, 20.1168, 40.2336, 80.4672])
@@ -57,9 +68,7 @@ def main() -> None:
         rows.append(c)
         print(f"  {L:8.2f} {c['dofs']:8d} {c['iterations']:6d} {c['assembly_per_it']:16.4f} {c['solve_per_it']:13.4f} "
               f"{c['wall']:9.2f}{'' if c['converged'] else '  NOT CONVERGED'}")
-    d = [r["dofs"] for r in rows]
-    print(f"  exponents vs dofs: assembly {exponent(d, [r['assembly_per_it'] for r in rows]):.2f}, "
-          f"solve {exponent(d, [r['solve_per_it'] for r in rows]):.2f}")
+    report_exponents(rows)
     print("FE, Case 1 pull-out, paper length, refined circumference")
     rows = []
     for n_c in args.meshes:
@@ -69,9 +78,7 @@ def main() -> None:
         rows.append(c)
         print(f"  n_circ {n_c:5d} {c['dofs']:8d} {c['iterations']:6d} {c['assembly_per_it']:16.4f} "
               f"{c['solve_per_it']:13.4f} {c['wall']:9.2f}")
-    d = [r["dofs"] for r in rows]
-    print(f"  exponents vs dofs: assembly {exponent(d, [r['assembly_per_it'] for r in rows]):.2f}, "
-          f"solve {exponent(d, [r['solve_per_it'] for r in rows]):.2f}")
+    report_exponents(rows)
     print("rigid fidelities, Case 1 (time per 25-point curve)")
     for L in (10.0584, 100.584, 1005.84):
         sc = Scene.paper_case(1, tubes={"length": L, "unit_cells": None})
