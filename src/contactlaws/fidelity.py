@@ -39,6 +39,7 @@ import numpy as np
 import xarray as xr
 
 from . import analytical, archive, rigid  # noqa: F401  (imported here, not inside the timed runs)
+from .interface import GapError
 from .scene import Scene
 
 #: The fidelities in order of increasing cost, and where their runners live.
@@ -200,12 +201,23 @@ def run_fe(scene: Scene) -> xr.Dataset:
     """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`shellfe.scene.run_scene`."""
     from shellfe.scene import run_scene
 
+    from .interface import ConservativeRangeWarning
+
     cfg = fe_config(scene)
-    ds = run_scene(cfg, progress=False)
+    with warnings.catch_warnings():
+        # the engine builds its own law instance: apply the scene's below-limit policy here
+        policy = scene.law.below_limit
+        if policy != "warn":
+            warnings.simplefilter(policy, ConservativeRangeWarning)
+        try:
+            ds = run_scene(cfg, progress=False)
+        except ConservativeRangeWarning as exc:
+            raise GapError(str(exc)) from None
     if not int(ds.attrs.get("converged", 0)):
         raise RuntimeError(f"shell FE did not converge: {ds.attrs.get('failure', '')[:300]}")
     var, out = scene.loading.variable, scene.loading.output
     simp = ["rigid master at its (relaxed) radius: only the slave wall deforms (the paper's model)",
+            "the slave starts at its chirality radius and relaxes; tubes.radii sets the master radius only",
             "law evaluated to order 2 (Newton tangent), order 0 in line searches"]
     simp.append("surface fields at the requested steps" if scene.outputs.fields else "no field output (not requested)")
     res = curve_dataset(scene, ds[var].values, ds[out].values, "fe", scene.law_instance(), simp,

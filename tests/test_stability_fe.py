@@ -1,0 +1,55 @@
+"""The shell FE fidelity at the extremes (coarse meshes; slow: run in CI with -m slow).
+
+Each run converges to a finite, consistent result or stops with a clear message.
+"""
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from contactlaws import fidelity
+from contactlaws.interface import GapError
+from contactlaws.scene import Scene
+
+pytestmark = pytest.mark.slow
+COARSE = {"n_axial": 4, "n_circ": 16, "degree": 3}
+
+
+def _scene(inner, outer, radii="unrelaxed", **kw):
+    data = {"name": "fe-extreme", "tubes": {"inner": inner, "outer": outer, "radii": radii}, "fe": COARSE}
+    data.update(kw)
+    return Scene.from_dict(data)
+
+
+def test_high_curvature_converges_with_the_rigid_period():
+    sc = _scene([9, 0], [18, 0], loading={"steps": 6})   # u = k l_a / 6
+    ds = fidelity.run(sc, "fe")
+    P = ds.pullout_force.values
+    assert np.all(np.isfinite(P)) and np.abs(P).max() > 0.1
+    assert abs(P[3]) < 1e-8 * np.abs(P).max()          # u = l_a / 2: a zero of the l_a/2-periodic force
+    np.testing.assert_allclose(P[1], P[4], rtol=1e-6)  # and the period l_a / 2
+    assert max(json.loads(ds.attrs["newton_iterations"])) <= 6
+
+
+def test_many_small_and_a_few_large_load_steps_agree():
+    small = fidelity.run(_scene([26, 0], [35, 0], loading={"steps": 20, "stop": 0.2095}), "fe")
+    large = fidelity.run(_scene([26, 0], [35, 0], loading={"steps": 2, "stop": 0.2095}), "fe")
+    np.testing.assert_allclose(large.pullout_force.values, small.pullout_force.values[::10], atol=1e-6)
+
+
+def test_compressed_walls_warn_or_refuse():
+    radii = [1.07, 1.3479]          # master r_in 1.07 nm: initial gap 0.278 nm < 0.29 nm
+    with pytest.warns(fidelity.FidelityWarning, match="below 0.29 nm"):
+        ds = fidelity.run(_scene([26, 0], [35, 0], radii, loading={"steps": 2}), "fe")
+    assert "not conservative" in json.loads(ds.attrs["warnings"])[0]
+    with pytest.raises(GapError, match="below 0.29 nm"):
+        fidelity.run(_scene([26, 0], [35, 0], radii, loading={"steps": 2}, law={"below_limit": "error"}), "fe")
+
+
+def test_fe_of_a_flat_scene_is_refused_clearly():
+    sc = Scene.from_dict({"name": "flat", "bilayer": {}, "loading": {"mode": "slide", "steps": 2}})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ds = fidelity.compare(sc, ["analytical", "fe"])
+    assert ds.status.sel(fidelity="fe").item().startswith("failed: FidelityUnavailable")
