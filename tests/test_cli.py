@@ -68,3 +68,14 @@ def test_verify_single_law_json(capsys):
     assert main(["verify", "mgs2024", "-p", "Lebedeva", "-v", "curvature", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["passed"] is True
+
+
+def test_paper_main_job_writes_its_archives(tmp_path, capsys):
+    assert main(["paper", "-o", str(tmp_path), "--no-fe"]) == 0
+    out = capsys.readouterr().out
+    assert "verification kit: PASSED" in out and "0.3394" in out
+    files = sorted(p.name for p in tmp_path.glob("case*.nc"))
+    assert len(files) == 12 and "case1_pullout_analytical.nc" in files
+    ds = archive.read(tmp_path / "case1_pullout_rigid.nc")
+    amp = float(ds.pullout_force.max() - ds.pullout_force.min())
+    assert amp == pytest.approx(2 * 1.7235, rel=2e-3)        # peak-to-peak of App. D.1 (49 samples)

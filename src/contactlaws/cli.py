@@ -238,6 +238,20 @@ def cmd_paper(args: argparse.Namespace) -> int:
             print(f"{str(pair):<18} {fid:<11} {amp_p:17.6e} {amp_m:20.6e} {dt:9.3f}")
             archive.write(ds_u, out / f"case{case}_pullout_{fid}.nc")
             archive.write(ds_phi, out / f"case{case}_twisting_{fid}.nc")
+    if not args.no_fe:
+        from . import fidelity
+        from .scene import Scene
+
+        scene = Scene.paper_case(1, fe={"n_axial": 8, "n_circ": 32, "degree": 3}, loading={"steps": 12})
+        t1 = time.perf_counter()
+        cmp = fidelity.compare(scene, ["analytical", "rigid", "fe"], reference="fe")
+        print(f"Case 1 with relaxed radii, rigid vs shell FE (8 x 32 cubic elements, 12 steps; "
+              f"{time.perf_counter() - t1:.1f} s):")
+        for f in cmp.fidelity.values:
+            r = cmp.sel(fidelity=f)
+            print(f"  {f:<11} amplitude {float(r.amplitude):.4f} nN  time {float(r.wall_time):7.2f} s  "
+                  f"{r.status.item()[:70]}")
+        archive.write(cmp, out / "case1_ladder.nc")
     print(f"wrote {len(list(out.glob('case*.nc')))} archives to {out}/ in {time.perf_counter() - t0:.1f} s")
     return 0 if suite.passed else 1
 
@@ -419,6 +433,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("paper", help="the paper's model-side results (verification, stackings, Cases 1-3)")
     s.add_argument("-o", "--output", default="results", help="directory for the archives (default: %(default)s)")
+    s.add_argument("--no-fe", action="store_true", help="skip the coarse shell FE run of Case 1 (about 10-60 s)")
     s.set_defaults(func=cmd_paper)
     return p
 
