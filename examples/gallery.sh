@@ -17,3 +17,8 @@ for c in 1 2 3; do
 done
 # the multi-shell law gives the armchair Case 2 a rigid pull-out force
 contactlaws figure compare --case 2 --law multishell -p LJ-scan-K3 -o "$out/pullout_case2_multishell.png"
+# shell FE fields on the unrolled tube (Figs. 14-22), coarse mesh
+for c in 1 2; do
+  contactlaws figure femap --case $c --field pressure --step 3 -o "$out/fe_p_case$c.png"
+  contactlaws figure femap --case $c --field t1 --step 1 -o "$out/fe_t1_case$c.png"
+done

@@ -53,3 +53,12 @@ def test_fe_of_a_flat_scene_is_refused_clearly():
         warnings.simplefilter("error")
         ds = fidelity.compare(sc, ["analytical", "fe"])
     assert ds.status.sel(fidelity="fe").item().startswith("failed: FidelityUnavailable")
+
+
+def test_fe_field_map_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    from contactlaws.cli import main
+
+    out = tmp_path / "femap.png"
+    assert main(["figure", "femap", "--case", "1", "--field", "t1", "--step", "1", "-o", str(out)]) == 0
+    assert out.stat().st_size > 10_000

@@ -321,7 +321,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0 if all(o.status != "failed" for o in outcomes) else 1
 
 
-FIGURES = ("pes", "paths", "sticking", "pressure", "compare", "map")
+FIGURES = ("pes", "paths", "sticking", "pressure", "compare", "map", "femap")
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
@@ -346,6 +346,13 @@ def cmd_figure(args: argparse.Namespace) -> int:
         if args.name == "compare":
             fids = [f.strip() for f in args.fidelity.split(",")]
             fig = plots.fidelity_curves(fidelity.compare(scene, fids))
+        elif args.name == "femap":
+            fe_scene = scene.with_changes(fe={"n_axial": 8, "n_circ": 64, "degree": 3},
+                                          loading={"steps": 12}, outputs={"fields": True, "field_steps": [args.step]})
+            res = fidelity.run(fe_scene, "fe")
+            name = f"{args.field}_step{args.step}"
+            fig = plots.surface_map(res, name)
+            fig.axes[0].set_title(f"Case {case} shell FE, {name} (u = {float(res.u[args.step]):.4f} nm)")
         else:
             model = RigidTubes.paper_case(case, scene.law_instance(), relaxed=True)
             fig = plots.surface_map(surface_fields(model, u=args.u), args.field, radius=model.slave_radius)
@@ -427,7 +434,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--mode", default="pullout", choices=("pullout", "twist"))
     s.add_argument("--fidelity", default="analytical,rigid", help="fidelities for compare")
     s.add_argument("--u", type=float, default=0.0, help="axial displacement [nm] for map")
-    s.add_argument("--field", default="pressure", choices=("pressure", "t1", "t2"), help="field for map")
+    s.add_argument("--field", default="pressure", choices=("pressure", "t1", "t2"), help="field for map/femap")
+    s.add_argument("--step", type=int, default=3, help="load step (of 12 over one period) for femap")
     s.add_argument("-o", "--output", default=None, help="image file (default: NAME.png)")
     s.set_defaults(func=cmd_figure)
 
