@@ -247,13 +247,20 @@ def cmd_paper(args: argparse.Namespace) -> int:
         cmp = fidelity.compare(scene, ["analytical", "rigid", "fe"], reference="fe")
         print(f"Case 1 with relaxed radii, rigid vs shell FE (8 x 32 cubic elements, 12 steps; "
               f"{time.perf_counter() - t1:.1f} s):")
-        for f in cmp.fidelity.values:
-            r = cmp.sel(fidelity=f)
-            print(f"  {f:<11} amplitude {float(r.amplitude):.4f} nN  time {float(r.wall_time):7.2f} s  "
-                  f"{r.status.item()[:70]}")
+        print_comparison(cmp, scene.output_units)
         archive.write(cmp, out / "case1_ladder.nc")
     print(f"wrote {len(list(out.glob('case*.nc')))} archives to {out}/ in {time.perf_counter() - t0:.1f} s")
     return 0 if suite.passed else 1
+
+
+def print_comparison(ds: Any, unit: str) -> None:
+    """One row per fidelity of a :func:`contactlaws.fidelity.compare` dataset, units in the header."""
+    print(f"# {'fidelity':<11} {'amplitude [' + unit + ']':>20} {'error_max [' + unit + ']':>20} {'error_rel':>10} "
+          f"{'time [s]':>9} {'memory [MiB]':>13} {'size':>9} status")
+    for f in ds.fidelity.values:
+        r = ds.sel(fidelity=f)
+        print(f"  {f:<11} {float(r.amplitude):20.6e} {float(r.error_max):20.6e} {float(r.error_rel):10.3e} "
+              f"{float(r.wall_time):9.3f} {float(r.peak_memory):13.2f} {int(r['size']):9d} {str(r.status.item())[:60]}")
 
 
 def _scene(args: argparse.Namespace):
@@ -270,14 +277,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     scene = _scene(args)
     fids = [f.strip() for f in args.fidelity.split(",") if f.strip()]
     ds = fidelity.compare(scene, fids, reference=args.reference, isolate=args.isolate, progress=not args.quiet)
-    unit = scene.output_units
     print(f"# {scene.describe()}  reference: {ds.attrs['reference']}")
-    print(f"# {'fidelity':<11} {'amplitude [' + unit + ']':>20} {'error_max [' + unit + ']':>20} {'error_rel':>10} "
-          f"{'time [s]':>9} {'memory [MiB]':>13} {'size':>9} status")
-    for f in ds.fidelity.values:
-        r = ds.sel(fidelity=f)
-        print(f"  {f:<11} {float(r.amplitude):20.6e} {float(r.error_max):20.6e} {float(r.error_rel):10.3e} "
-              f"{float(r.wall_time):9.3f} {float(r.peak_memory):13.2f} {int(r['size']):9d} {str(r.status.item())[:60]}")
+    print_comparison(ds, scene.output_units)
     if args.output:
         print(f"wrote {archive.write(ds, args.output)}")
     return 0 if all(str(v) == "ok" for v in ds.status.values) else 1
