@@ -25,6 +25,19 @@ held cross-section is stored as an equilibrium check.
 
 Control points: the held "central cross-section" is the middle control-point
 row (its Greville abscissa is the centre), which needs ``n_axial + degree`` odd.
+
+Periodic cell (``periodic=True``): an infinitely long tube modelled by a cell of
+``length`` with periodic boundary conditions along the axis (periodic B-splines
+in both directions, no ends). The cell must be a whole number of the pair's
+common axial period (``TubePair.axial_period``; the interaction is periodic
+with it, so the cell repeats exactly); by default it is the smallest multiple
+>= 2 nm (Case 1: 5 x 0.4191 = 2.0955 nm). No ring is held: the mean axial
+displacement and the sum of the circumferential components of the slave's
+control points are tied to zero (rigid translation and rotation removed; the
+reaction of the ties is a uniform load on all control points, as in the
+interior of a long tube). The force reported is that of the whole cell (per
+unit length: divide by the cell length); the mean axial strain is zero by
+construction (fixed cell length).
 """
 from __future__ import annotations
 
@@ -35,7 +48,7 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from .assemble import ShellModel
 from .bspline import BSplineBasis1D
@@ -57,12 +70,31 @@ class MeshConfig(_Strict):
     n_circ: int = Field(96, ge=8, le=4000, description="elements around the circumference (periodic)")
     n_gauss: int | None = Field(None, ge=1, le=10, description="Gauss points per direction (default degree + 1)")
 
-    @model_validator(mode="after")
-    def _centre_row(self) -> "MeshConfig":
-        if (self.n_axial + self.degree) % 2 == 0:
-            raise ValueError(f"n_axial + degree must be odd so that a control-point row sits at the centre "
-                             f"(got n_axial={self.n_axial}, degree={self.degree})")
-        return self
+    @model_validator(mode="before")
+    @classmethod
+    def _centre_row(cls, data, info: ValidationInfo):
+        # A finite tube holds its central control-point row (SceneConfig checks it again when
+        # periodic=False); a periodic cell has no such row: SceneConfig validates the mesh of a
+        # periodic scene with context {"periodic": True}. Raw input only (instances pass through).
+        if isinstance(data, dict) and not (info.context or {}).get("periodic"):
+            try:
+                n = int(data.get("n_axial", cls.model_fields["n_axial"].default))
+                p = int(data.get("degree", cls.model_fields["degree"].default))
+            except (TypeError, ValueError):
+                return data                      # the field validators report it
+            _check_centre_row(n, p)
+        return data
+
+
+def _check_centre_row(n_axial: int, degree: int) -> None:
+    if (n_axial + degree) % 2 == 0:
+        raise ValueError(f"mesh.n_axial + mesh.degree must be odd so that a control-point row sits at the centre "
+                         f"of a finite tube (got n_axial={n_axial}, degree={degree}; periodic=True has "
+                         f"no such rule)")
+
+
+#: default periodic cell: the smallest whole number of axial periods at least this long [nm]
+PERIODIC_MIN_LENGTH = 2.0
 
 
 class LoadingConfig(_Strict):
@@ -84,7 +116,11 @@ class SceneConfig(_Strict):
     inner: tuple[int, int] = (26, 0)
     outer: tuple[int, int] = (35, 0)
     slave: Literal["inner", "outer"] = "inner"
-    length: float | None = Field(None, gt=0, lt=1e4, description="tube length [nm]; default Table cnt_geo")
+    length: float | None = Field(None, gt=0, lt=1e4, description="tube length [nm]; default Table cnt_geo "
+                                 "(periodic: the cell length, a whole number of the pair's axial period; "
+                                 "default the smallest multiple >= 2 nm)")
+    periodic: bool = Field(False, description="infinitely long tube modelled by a cell of `length` with periodic "
+                           "boundary conditions along the axis")
     master_radius: float | None = Field(None, gt=0, lt=1e3, description="rigid master radius [nm]; default the "
                                         "combined-relaxation radius of Table cnt_geo_after_relax (paper cases) "
                                         "or the chirality radius")
@@ -111,6 +147,45 @@ class SceneConfig(_Strict):
             raise ValueError(f"chirality (n, m) needs n, m >= 0 and n + m > 0 (got {v})")
         return v
 
+    @model_validator(mode="before")
+    @classmethod
+    def _periodic_mesh(cls, data):
+        # the centre-row rule of a finite tube does not apply to a periodic cell
+        if isinstance(data, dict) and data.get("periodic") and isinstance(data.get("mesh"), dict):
+            data = {**data, "mesh": MeshConfig.model_validate(data["mesh"], context={"periodic": True})}
+        return data
+
+    @model_validator(mode="after")
+    def _geometry(self) -> "SceneConfig":
+        if not self.periodic:
+            _check_centre_row(self.mesh.n_axial, self.mesh.degree)
+            return self
+        if self.mesh.n_axial <= self.mesh.degree:
+            raise ValueError(f"periodic=True needs mesh.n_axial > mesh.degree (got n_axial={self.mesh.n_axial}, "
+                             f"degree={self.mesh.degree})")
+        self.cell_periods()
+        return self
+
+    def axial_period(self) -> float:
+        """Common axial period of the pair [nm]; a periodic cell must be a whole number of it."""
+        per = self.pair().axial_period
+        if per is None:
+            raise ValueError(f"periodic=True needs a commensurate pair (common axial period); "
+                             f"{self.pair()} has none")
+        return float(per)
+
+    def cell_periods(self) -> int:
+        """Number of axial periods in the periodic cell (``length`` / period, checked to 1e-6)."""
+        per = self.axial_period()
+        if self.length is None:
+            return max(1, int(np.ceil(PERIODIC_MIN_LENGTH / per - 1e-9)))
+        k = self.length / per
+        if round(k) < 1 or abs(k - round(k)) > 1e-6 * max(1.0, k):
+            raise ValueError(f"length = {self.length} nm must be a whole number of the pair's common axial period "
+                             f"{per:.8g} nm when periodic=True (length / period = {k:.6g}; e.g. length = "
+                             f"{max(1, round(k)) * per:.8g})")
+        return int(round(k))
+
     def pair(self):
         from contactlaws.nanotube import TubePair
 
@@ -131,14 +206,19 @@ class SceneConfig(_Strict):
         pair = self.pair()
         case = self.paper_case()
         data = PAPER_CASE_DATA.get(case, {}) if case else {}
-        L = self.length or data.get("length") or 24 * pair.inner.axial_period
+        if self.periodic:
+            L = self.cell_periods() * self.axial_period()       # the exact multiple
+        else:
+            L = self.length or data.get("length") or 24 * pair.inner.axial_period
         slave_t, master_t = (pair.inner, pair.outer) if self.slave == "inner" else (pair.outer, pair.inner)
         key = "r_outer_relaxed" if self.slave == "inner" else "r_inner_relaxed"
         Rm = self.master_radius or data.get(key) or master_t.radius
         per = pair.axial_period if self.loading.kind == "pullout" else pair.torque_period
         if per is None:
             per = pair.inner.axial_period
-        return {"case": case, "length": float(L), "slave_radius": float(slave_t.radius), "master_radius": float(Rm),
+        return {"case": case, "length": float(L), "periodic": self.periodic,
+                "cell_periods": self.cell_periods() if self.periodic else None,
+                "slave_radius": float(slave_t.radius), "master_radius": float(Rm),
                 "master_chirality": [master_t.n, master_t.m], "reference_gap": float(self.reference_gap or pair.gap),
                 "load_max": float(self.loading.max if self.loading.max is not None else per)}
 
@@ -189,7 +269,7 @@ def build_scene(cfg: SceneConfig):
     geo = cfg.resolved()
     L = geo["length"]
     m = cfg.mesh
-    b1 = BSplineBasis1D(m.degree, m.n_axial, -L / 2, L / 2)
+    b1 = BSplineBasis1D(m.degree, m.n_axial, -L / 2, L / 2, "periodic" if cfg.periodic else "open")
     b2 = BSplineBasis1D(m.degree, m.n_circ, 0.0, 2 * np.pi, "periodic")
     space = ShellSpace(b1, b2, Cylinder(geo["slave_radius"]), n_gauss=m.n_gauss)
     material = get_material(cfg.material, cfg.material_parameters, **cfg.material_overrides)
@@ -224,11 +304,29 @@ def twist_constraints(space: ShellSpace, q: np.ndarray) -> Constraints:
     return c
 
 
-def tube_measures(model: ShellModel, q: np.ndarray) -> dict[str, float]:
-    """Area-weighted mean radius [nm] and axial strain (end-to-end, averaged around the circumference)."""
+def periodic_constraints(space: ShellSpace) -> Constraints:
+    """Periodic cell: mean axial displacement and sum of circumferential components of all control points
+    tied to zero (rigid axial translation and rotation removed; radial and lateral motion free).
+
+    The same ties serve relaxation, pull-out and twisting (the master is moved rigidly)."""
+    c = Constraints(space.n_dofs)
+    nodes = np.arange(space.n_nodes)
+    for comp in (0, 2):
+        d = space.dofs(nodes, comp)
+        c.tie(int(d[0]), d[1:], -np.ones(d.size - 1))
+    return c
+
+
+def tube_measures(model: ShellModel, q: np.ndarray, periodic: bool = False) -> dict[str, float]:
+    """Area-weighted mean radius [nm] and axial strain (end-to-end, averaged around the circumference).
+
+    A periodic cell has a fixed length: its mean axial strain is 0 by construction."""
     x = model.positions(q)
     r = np.linalg.norm(x[:, 1:], axis=1)
     sp_ = model.space
+    if periodic:
+        return {"radius": float(np.average(r, weights=model.w)), "radius_min": float(r.min()),
+                "radius_max": float(r.max()), "axial_strain": 0.0}
     th = np.linspace(0, 2 * np.pi, 4 * sp_.basis2.n_elements, endpoint=False)
     a, b = sp_.basis1.a, sp_.basis1.b
     ua = sp_.displacement_at(q, np.stack([np.full_like(th, a), th], -1))[:, 0].mean()
@@ -272,21 +370,24 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
     sign = -1.0 if cfg.slave == "inner" else 1.0
     q0 = np.zeros(model.n_dofs)
     F0 = float(np.linalg.norm(model.evaluate(q0, order=1, shell=False)[1]))
-    prob = NanotubeProblem(model, term, pullout_constraints(sp_), kind, term.master, max(F0, 1e-12))
+    periodic = cfg.periodic
+    cons = periodic_constraints(sp_) if periodic else pullout_constraints(sp_)
+    prob = NanotubeProblem(model, term, cons, kind, term.master, max(F0, 1e-12))
     opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
                         max_cuts=cfg.newton.max_cuts,
                         progress=cfg.progress if progress is None else progress)
     relax = solve_path(prob, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
     attrs_extra = {"scene": cfg.model_dump(mode="json"), "geometry": geo,
                    "material": {"name": cfg.material, "set": cfg.material_parameters, **material.model_dump()},
-                   "n_dofs": model.n_dofs, "mesh": cfg.mesh.model_dump()}
+                   "n_dofs": model.n_dofs, "mesh": cfg.mesh.model_dump(),
+                   "periodic": int(periodic), "cell_length": float(geo["length"])}
     if not relax.converged:
         ds = xr.Dataset(attrs=archive.provenance(fidelity="fe", law=law, converged=0,
                                                  failure=_failure(relax.failure), **attrs_extra))
         return ds
     q_relax = relax.q
-    relaxed = tube_measures(model, q_relax)
-    if kind == "twist":
+    relaxed = tube_measures(model, q_relax, periodic)
+    if kind == "twist" and not periodic:
         prob.set_constraints(twist_constraints(sp_, q_relax))
     smax = geo["load_max"]
     values = smax * np.arange(cfg.loading.n_steps + 1) / cfg.loading.n_steps     # u or phi (relative, inner)
@@ -295,19 +396,22 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
     n_ok = len(res.states)
     force, react, e_c, e_s, iters, rfin, t_asm, t_sol = ([] for _ in range(8))
     hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
-    mid0 = sp_.dofs(_central_nodes(sp_), 0)
     fields = []
     for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
         term.master = prob.master_at(s)
         x = model.positions(q)
         gf = term.master_generalized_forces(x, model.w)
         E_tot, R, _ = model.evaluate(q, order=1)
+        if periodic:
+            # the ties carry the reaction; the shell part of the residual sums to zero over the axial
+            # (circumferential) dofs (translation/rotation invariance), so use the contact gradient
+            R = model.evaluate(q, order=1, shell=False)[1]
+        mid = np.arange(sp_.n_nodes) if periodic else _central_nodes(sp_)
         if kind == "pullout":
             force.append(sign * gf["dPi_du_m"])
-            react.append(-sign * float(R[mid0].sum()))
+            react.append(-sign * float(R[sp_.dofs(mid, 0)].sum()))
         else:
             force.append(sign * gf["dPi_dalpha"])
-            mid = _central_nodes(sp_)
             r_cp = geo["slave_radius"] + q[sp_.dofs(mid, 1)]
             react.append(-sign * float(R[sp_.dofs(mid, 2)] @ r_cp))
         e_c.append(gf["energy"])
@@ -326,8 +430,10 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
     unit = "nN" if kind == "pullout" else "nN nm"
     ds[main] = (coord, np.asarray(force))
     ds[main + "_reaction"] = (coord, np.asarray(react))
-    ds[main + "_reaction"].attrs.update(units=unit, long_name="the same from the reaction at the held central "
-                                        "cross-section (equilibrium check)")
+    ds[main + "_reaction"].attrs.update(
+        units=unit, long_name="the same from the reaction at the held central cross-section (equilibrium check)"
+        if not periodic else "the same from the reaction of the ties: minus the sum of the contact gradient "
+        "over the slave's axial (pull-out) or circumferential x radius (twisting) dofs")
     ds["interaction_energy"] = (coord, np.asarray(e_c))
     ds["strain_energy"] = (coord, np.asarray(e_s))
     ds["strain_energy"].attrs.update(units="nN nm", long_name="shell strain energy of the slave")
@@ -359,6 +465,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
         failure=_failure(res.failure) if res.failure else "",
         slave_tube=cfg.slave, slave_radius_relaxed=relaxed["radius"], slave_radius_min=relaxed["radius_min"],
         slave_radius_max=relaxed["radius_max"], slave_axial_strain=relaxed["axial_strain"],
+        **({"slave_axial_strain_note": "periodic cell of fixed length: mean axial strain is 0"} if periodic else {}),
         relaxation_iterations=relax_info.iterations, relaxation_residuals=relax_info.residuals,
         wall_time=time.perf_counter() - t_start, **attrs_extra))
     return ds
