@@ -101,6 +101,17 @@ class ShellSpace:
         dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(len(t), -1)
         return dofs, M
 
+    def basis_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tensor-product basis rows ``DERIVS`` at parameter points ``t`` (m,2): (nodes (m, nloc),
+        N (m, 6, nloc)); periodic directions wrap, open ones raise outside their interval."""
+        t = np.atleast_2d(np.asarray(t, float))
+        d1, c1 = self.basis1.evaluate(t[:, 0], 2)
+        d2, c2 = self.basis2.evaluate(t[:, 1], 2)
+        pairs = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
+        N = np.stack([np.einsum("ni,nj->nji", d1[:, a], d2[:, b]).reshape(len(t), -1) for a, b in pairs], 1)
+        nodes = (c1[:, None, :] + self.basis1.n_functions * c2[:, :, None]).reshape(len(t), -1)
+        return nodes, N
+
     def displacement_at(self, q: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Cartesian displacement ``x - X`` at parameter points ``t`` (m,2)."""
         dofs, M = self.point_operator(t)

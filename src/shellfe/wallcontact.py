@@ -1,0 +1,297 @@
+"""Contact between two deformable shell walls through any registered law (both walls flexible).
+
+The paper (Sec. 5) lets one tube be a rigid cylinder, which biases the result
+by which tube is rigid ("rigid-master error", 18.42 % in Case 2). Here both
+walls are :class:`~shellfe.assemble.ShellModel` s. One of them is integrated
+(the *slave* of this term); for each of its quadrature points the closest
+point on the *deformed* other wall (the *master*) is found by a vectorized
+Newton projection in the master's parameter space ``xi = (xi^1, xi^2)``
+(axial coordinate [nm], polar angle [rad]),
+
+    r_a(xi) = (x_s - x_m(xi)) . a_a(xi) = 0,   A_ab = dr_a/dxi^b = -a_a.a_b + d.a_ab,
+
+``d = x_s - x_m``. The gap vector is then that of
+:class:`contactlaws.kinematics.RigidCylinder` with the deformed master:
+``g_n = d . n_p`` (``n_p`` the master normal towards the slave),
+``g^1 = xi^1 - X_s^1`` and ``g^2 = -s R_m wrap(xi^2 - psi_s0) - s G_n xibar_0``
+(Eqs. gn, xi1, xi2, g1, g2, with ``xi`` the *reference* coordinates of the
+master's material point, so the master lattice moves and stretches with the
+wall) and ``g_cc = Q g`` (Eq. gcc). For a rigidly moved cylindrical master this
+is exactly the rigid kinematics (tested).
+
+Energy ``Pi_c = sum_qp w Psi(g)`` [nN nm] (per reference slave area, as in
+:mod:`shellfe.contact`). Its gradient is exact: at the projection
+``dg_n/dy = (n, -n, 0, 0)`` for ``y = (x_s, x_m, a_1, a_2)`` and
+``dxi/dy = -A^-1 dr/dy`` (implicit function theorem), so the residual and the
+forces on both walls are consistent and balance. The tangent is
+``J^T (d2Psi/dg2) J``: it omits the curvature terms ``Psi_,g . d2g/dy2``,
+of relative size ``|t|/(R K) ~ 1e-3`` for nanotube walls, so Newton converges
+linearly at that rate instead of quadratically (measured in the tests).
+
+Each wall may be moved rigidly by an axial translation ``u`` [nm] and a
+rotation ``alpha`` [rad] about ``+e1`` applied on top of its elastic
+displacement (``x = Rot(alpha) (X + T N q) + u e1``); only the relative motion
+enters. ``generalized_forces`` returns ``dPi_c/du`` and ``dPi_c/dalpha`` of
+both walls (the pull-out force and the twisting moment).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from .assemble import ShellModel
+
+_E1 = np.array([1.0, 0.0, 0.0])
+
+
+class ProjectionError(RuntimeError):
+    """The closest-point projection onto the master wall failed (no convergence or off its end)."""
+
+
+def _rot(alpha: float) -> np.ndarray:
+    c, s = math.cos(alpha), math.sin(alpha)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _jet_operator(N: np.ndarray, T: np.ndarray, dT: np.ndarray) -> np.ndarray:
+    """Rows of ``(x, a_1, a_2)`` of the kinematic operator: N (m,6,nloc), T (m,3,3), dT (m,2,3,3) -> (m,9,nloc*3)."""
+    m, _, nloc = N.shape
+    N0, N1, N2 = (N[:, i, :, None, None] for i in range(3))
+    t = T[:, None]
+    B = np.empty((m, 3, nloc, 3, 3))
+    B[:, 0] = N0 * t
+    B[:, 1] = N0 * dT[:, 0, None] + N1 * t
+    B[:, 2] = N0 * dT[:, 1, None] + N2 * t
+    return B.transpose(0, 1, 3, 2, 4).reshape(m, 9, nloc * 3)
+
+
+def _surface_jet(model: ShellModel, q: np.ndarray, xi: np.ndarray):
+    """Current x, a_a (m,3) and a_ab (m,3,3 as 11,12,22) of a wall at parameters ``xi`` (own frame)."""
+    sp_ = model.space
+    nodes, N = sp_.basis_at(xi)
+    geo = sp_.surface.evaluate(xi)
+    U = np.asarray(q).reshape(-1, 3)[nodes]                     # (m, nloc, 3) frame components
+    J = np.einsum("mdi,mik->mdk", N, U)                         # U, U_1, U_2, U_11, U_12, U_22
+    T, dT, ddT = geo.T, geo.dT, geo.ddT
+    Tv = lambda M, v: np.einsum("mxk,mk->mx", M, v)             # noqa: E731
+    x = geo.X + Tv(T, J[:, 0])
+    a1 = geo.dX[:, 0] + Tv(dT[:, 0], J[:, 0]) + Tv(T, J[:, 1])
+    a2 = geo.dX[:, 1] + Tv(dT[:, 1], J[:, 0]) + Tv(T, J[:, 2])
+    a11 = geo.ddX[:, 0] + Tv(ddT[:, 0], J[:, 0]) + 2 * Tv(dT[:, 0], J[:, 1]) + Tv(T, J[:, 3])
+    a12 = geo.ddX[:, 1] + Tv(ddT[:, 1], J[:, 0]) + Tv(dT[:, 0], J[:, 2]) + Tv(dT[:, 1], J[:, 1]) + Tv(T, J[:, 4])
+    a22 = geo.ddX[:, 2] + Tv(ddT[:, 2], J[:, 0]) + 2 * Tv(dT[:, 1], J[:, 2]) + Tv(T, J[:, 5])
+    return x, a1, a2, np.stack([a11, a12, a22], 1), nodes, N, geo
+
+
+@dataclass
+class PairState:
+    """Per slave point: projection ``xi`` (m,2), gap (m,3) [nm], normal (m,3), and the law's output."""
+
+    xi: np.ndarray
+    gap: np.ndarray
+    normal: np.ndarray
+    energy: np.ndarray
+    traction: np.ndarray | None = None
+    tangent: np.ndarray | None = None
+    extra: dict = field(default_factory=dict)
+
+
+@dataclass
+class WallPairContact:
+    """Interaction of ``slave`` (integrated) with the deformable ``master`` wall.
+
+    ``master_cylinder`` is a :class:`contactlaws.kinematics.RigidCylinder`
+    describing the master's *reference* surface (radius [nm], side, lattice,
+    ``reference_gap`` G_n [nm]); it supplies ``Q``, the sign ``s`` and the
+    slave fields of the curvature variant. ``weight`` scales the term (1/2 in
+    the symmetric two-half-pass form). ``tol`` [nm] ends the projection.
+    """
+
+    slave: ShellModel
+    master: ShellModel
+    law: Any
+    master_cylinder: Any
+    weight: float = 1.0
+    tol: float = 1e-12
+    max_projection_iter: int = 12
+    fields: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        Xs = self.slave.Yref[:, :3]
+        self.Xs = Xs
+        self.w = self.slave.w * self.weight
+        mc = self.master_cylinder
+        self.s = mc.sign
+        self.Rm = float(mc.radius)
+        self.Q = mc.Q
+        axial0, _, _, psi0 = mc._polar(Xs)
+        self.axial0, self.psi0 = axial0, psi0
+        self.xibar0 = np.mod(-self.s * psi0, 2.0 * math.pi) - math.pi
+        req = tuple(getattr(self.law, "required_fields", ()))
+        if req and not self.fields:
+            avail = mc.slave_fields(Xs)
+            missing = [k for k in req if k not in avail]
+            if missing:
+                raise ValueError(f"law needs fields {missing} that the wall pair cannot provide")
+            self.fields = {k: np.asarray(avail[k], float) for k in req}
+        # slave operator x = X + T N q at its quadrature points (reference only: cached)
+        sp_ = self.slave.space
+        ne, nq = sp_.weights.shape
+        N0 = sp_.N[:, :, 0, :].reshape(ne * nq, -1)
+        T = sp_.geo.T
+        self.Bs = np.einsum("mI,mxk->mxIk", N0, T).reshape(ne * nq, 3, -1)
+        self.sdofs = np.repeat(self.slave.edofs, nq, axis=0)
+        self._xi = None
+        mb = self.master.space.basis1
+        self._master_open = mb.kind == "open"
+        self._master_range = (mb.a, mb.b)
+
+    # -- projection ---------------------------------------------------------------------
+    def _project(self, xl: np.ndarray, qm: np.ndarray) -> tuple:
+        """Closest points on the master (own frame) for slave points ``xl`` expressed in that frame."""
+        if self._xi is not None and self._xi.shape[0] == xl.shape[0]:
+            xi = self._xi.copy()
+        else:
+            xi = np.stack([xl[:, 0], np.arctan2(xl[:, 2], xl[:, 1])], -1)
+        for it in range(self.max_projection_iter + 1):
+            if self._master_open:
+                a, b = self._master_range
+                off = (xi[:, 0] < a) | (xi[:, 0] > b)
+                if np.any(off):
+                    raise ProjectionError(f"{int(off.sum())} slave points project beyond the end of the master wall "
+                                          f"(axial range [{a:.4g}, {b:.4g}] nm): use a periodic cell or a longer "
+                                          "master")
+            x, a1, a2, aab, nodes, N, geo = _surface_jet(self.master, qm, xi)
+            d = xl - x
+            r = np.stack([np.einsum("mi,mi->m", d, a1), np.einsum("mi,mi->m", d, a2)], -1)
+            A = np.empty((len(xi), 2, 2))
+            A[:, 0, 0] = -np.einsum("mi,mi->m", a1, a1) + np.einsum("mi,mi->m", d, aab[:, 0])
+            A[:, 0, 1] = A[:, 1, 0] = -np.einsum("mi,mi->m", a1, a2) + np.einsum("mi,mi->m", d, aab[:, 1])
+            A[:, 1, 1] = -np.einsum("mi,mi->m", a2, a2) + np.einsum("mi,mi->m", d, aab[:, 2])
+            step = -np.linalg.solve(A, r[..., None])[..., 0]
+            size = np.abs(step[:, 0]) + self.Rm * np.abs(step[:, 1])
+            if not np.all(np.isfinite(size)):
+                raise ProjectionError("non-finite closest-point projection onto the master wall")
+            if it > 0 and size.max() <= self.tol:
+                break
+            if it == self.max_projection_iter:
+                raise ProjectionError(f"closest-point projection onto the master wall did not converge in "
+                                      f"{self.max_projection_iter} iterations (max step {size.max():.3g} nm)")
+            xi = xi + step
+        self._xi = xi
+        return xi, x, a1, a2, A, d, nodes, N, geo
+
+    # -- kinematics + law ---------------------------------------------------------------
+    def evaluate(self, qs: np.ndarray, qm: np.ndarray, frame_s: tuple[float, float], frame_m: tuple[float, float],
+                 order: int = 2) -> dict:
+        """Energy [nN nm], gradients w.r.t. slave and master dofs [nN], frame forces, and (order 2) the
+        contact tangent as the factor ``C`` (sparse, 3m x (ns + nm)) with ``K_c = C^T diag(H) C``."""
+        us, als = frame_s
+        um, alm = frame_m
+        Rb = _rot(als - alm)
+        x_own = self.slave.positions(qs)
+        xl = x_own @ Rb.T + (us - um) * _E1                        # slave points in the master's frame
+        xi, xm, a1, a2, A, d, nodes, N, geo = self._project(xl, qm)
+        s = self.s
+        m = np.cross(a1, a2)
+        nrm = -s * m / np.linalg.norm(m, axis=-1, keepdims=True)
+        gn = np.einsum("mi,mi->m", d, nrm)
+        dpsi = np.mod(xi[:, 1] - self.psi0 + math.pi, 2.0 * math.pi) - math.pi
+        g1 = xi[:, 0] - self.axial0
+        g2 = -s * self.Rm * dpsi - s * float(self.master_cylinder.reference_gap) * self.xibar0
+        gcc = np.stack([g1, g2], -1) @ self.Q.T
+        gap = np.concatenate([gn[:, None], gcc], -1)
+        ev = self.law.evaluate(gap, order, **self.fields)
+        out = {"energy": float(self.w @ ev.energy), "gap": gap, "xi": xi, "normal": nrm,
+               "psi": ev.energy}
+        if order == 0:
+            return out
+        # J = dg/dy, y = (x_l, x_m, a_1, a_2): rows g_n, g_cc
+        mpt = len(xi)
+        Ainv = np.linalg.inv(A)
+        D = np.array([1.0, -s * self.Rm])
+        QD = self.Q * D[None, :]                                    # dg_cc/dxi
+        M = -np.einsum("ab,mbc->mac", QD, Ainv)                     # dg_cc/dr (m,2,2)
+        J = np.zeros((mpt, 3, 12))
+        J[:, 0, 0:3] = nrm
+        J[:, 0, 3:6] = -nrm
+        Ra = np.stack([a1, a2], 1)                                  # dr_a/dx_l = a_a, dr_a/dx_m = -a_a
+        J[:, 1:, 0:3] = np.einsum("mab,mbi->mai", M, Ra)
+        J[:, 1:, 3:6] = -J[:, 1:, 0:3]
+        J[:, 1:, 6:9] = M[:, :, 0, None] * d[:, None, :]            # dr_1/da_1 = d
+        J[:, 1:, 9:12] = M[:, :, 1, None] * d[:, None, :]           # dr_2/da_2 = d
+        dPsi_dy = -np.einsum("mk,mky->my", ev.traction, J)          # dPsi/dy (m,12)
+        wd = self.w[:, None] * dPsi_dy
+        gx = wd[:, 0:3]                                            # w dPsi/dx_l
+        Bm = _jet_operator(N, geo.T, geo.dT)                       # (m,9,nd_m) in the master's own frame
+        gs = np.einsum("mx,mxd->md", gx @ Rb, self.Bs)              # x_l = Rb x_own + ...
+        gm = np.einsum("my,myd->md", wd[:, 3:12], Bm)
+        mdofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(mpt, -1)
+        fs = np.zeros(self.slave.n_dofs)
+        fm = np.zeros(self.master.n_dofs)
+        np.add.at(fs, self.sdofs.ravel(), gs.ravel())
+        np.add.at(fm, mdofs.ravel(), gm.ravel())
+        # frame forces: d x_l/du_s = e1 = -d x_l/du_m; d x_l/dalpha_s = e1 x (x_l - axial) = -d/dalpha_m
+        Fu = float(gx[:, 0].sum())
+        Fa = float(np.einsum("mi,mi->", gx, np.cross(_E1, xl)))
+        out.update(grad_slave=fs, grad_master=fm, traction=ev.traction,
+                   frame_slave=(Fu, Fa), frame_master=(-Fu, -Fa))
+        if order < 2:
+            return out
+        Cs = np.einsum("mky,yz,mzd->mkd", J[:, :, 0:3], Rb, self.Bs)     # (m,3,nd_s)
+        Cm = np.einsum("mky,myd->mkd", J[:, :, 3:12], Bm)                # (m,3,nd_m)
+        H = -ev.tangent * self.w[:, None, None]                          # d2(w Psi)/dg2
+        nq = self.slave.nq
+        ne_s = self.slave.space.n_elements
+        b1, b2 = self.master.space.basis1, self.master.space.basis2
+        e_m = b1.element_of(xi[:, 0]) + b1.n_elements * b2.element_of(xi[:, 1])
+        HCs = np.matmul(H, Cs)
+        HCm = np.matmul(H, Cm)
+        nd = Cs.shape[2]
+        # slave-slave: the points of a slave element are contiguous
+        Kss = np.matmul(np.ascontiguousarray(Cs.reshape(ne_s, nq * 3, nd).transpose(0, 2, 1)),
+                        HCs.reshape(ne_s, nq * 3, nd))
+        sedofs, medofs = self.slave.edofs, self.master.edofs
+        blocks = [("ss", sedofs, sedofs, Kss)]
+        km, Kmm = segment_sums(Cm, HCm, e_m)
+        blocks.append(("mm", medofs[km], medofs[km], Kmm))
+        e_s = np.arange(mpt) // nq
+        ksm, Ksm = segment_sums(Cs, HCm, e_s * (b1.n_elements * b2.n_elements) + e_m)
+        es_k, em_k = np.divmod(ksm, b1.n_elements * b2.n_elements)
+        blocks.append(("sm", sedofs[es_k], medofs[em_k], Ksm))
+        out.update(blocks=blocks)
+        return out
+
+
+def segment_sums(A: np.ndarray, B: np.ndarray, keys: np.ndarray, chunk: int = 2048):
+    """``sum_{j: keys_j = k} A_j^T B_j`` for A (m,r,da), B (m,r,db): (keys (nk,), blocks (nk,da,db)).
+
+    Points are sorted by key and reduced in chunks (bounded memory); a key split
+    across chunks appears twice, which a COO assembly sums.
+    """
+    order = np.argsort(keys, kind="stable")
+    ks, out = [], []
+    for c0 in range(0, len(order), chunk):
+        idx = order[c0:c0 + chunk]
+        k = keys[idx]
+        P = np.matmul(np.ascontiguousarray(A[idx].transpose(0, 2, 1)), B[idx])
+        seg = np.concatenate([[0], np.cumsum(np.diff(k) != 0)])
+        S = sp.csr_matrix((np.ones(len(k)), (seg, np.arange(len(k)))), shape=(seg[-1] + 1, len(k)))
+        out.append((S @ P.reshape(len(k), -1)).reshape(-1, *P.shape[1:]))
+        ks.append(k[np.concatenate([[0], np.flatnonzero(np.diff(k)) + 1])])
+    return np.concatenate(ks), np.concatenate(out)
+
+
+def assemble_blocks(entries: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n: int) -> sp.csr_matrix:
+    """Sparse (n x n) sum of dense blocks (row dofs (nb,da), col dofs (nb,db), values (nb,da,db))."""
+    rows, cols, vals = [], [], []
+    for rd, cd, V in entries:
+        rows.append(np.broadcast_to(rd[:, :, None], V.shape).ravel())
+        cols.append(np.broadcast_to(cd[:, None, :], V.shape).ravel())
+        vals.append(V.ravel())
+    return sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(n, n)).tocsr()

@@ -1,0 +1,396 @@
+"""Multi-walled nanotubes with every wall deformable (fidelity ``fe-both``; 2 or more coaxial walls).
+
+Each wall is its own :class:`~shellfe.assemble.ShellModel` on its reference
+cylinder (chirality radius); neighbouring walls interact through
+:class:`~shellfe.wallcontact.WallPairContact`, so no wall is rigid and the
+rigid-master error of the paper's model (Sec. 6.2: 2.82 % in Case 1, 18.42 %
+in Case 2) is removed. Which wall of a pair is integrated is a choice of
+quadrature, not of physics: ``integration = "inner"``, ``"outer"`` or
+``"both"`` (the symmetric two-half-pass form: each wall is the slave of the
+other with weight 1/2, within one solve). The tests check that the choices
+agree.
+
+Loading moves wall 0 (the innermost) rigidly by ``u`` [nm] (pull-out) or
+``phi`` [rad] (twisting) relative to all other walls; the rigid motion is
+applied to the wall's frame, so the elastic displacement of every wall has
+its mean axial and circumferential components tied to zero, and the joint
+lateral translation is tied on the outermost wall. ``pullout_force = dPi/du``
+[nN] and ``twisting_moment = dPi/dphi`` [nN nm] are the analytic derivatives
+of the interaction energy with respect to the frame motion.
+
+``periodic = true`` (default) models infinitely long walls by a cell of a
+whole number of common axial periods with periodic B-splines along the axis:
+no ends, and the cell length is fixed (mean axial strain zero). Finite walls
+(``periodic = false``) need every integrated wall to project inside its
+partner (give the partner a longer ``lengths`` entry).
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+import tomllib
+from fractions import Fraction
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from .assemble import ShellModel
+from .bspline import BSplineBasis1D
+from .constraints import Constraints
+from .geometry import Cylinder
+from .materials import get_material
+from .solve import NewtonOptions, solve_path
+from .space import ShellSpace
+from .wallcontact import WallPairContact, assemble_blocks
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class WallMesh(_Strict):
+    degree: int = Field(3, ge=2, le=4, description="B-spline degree (both directions)")
+    n_axial: int = Field(8, ge=2, le=4000, description="elements along the axis per wall")
+    n_circ: int = Field(64, ge=8, le=4000, description="elements around the circumference per wall")
+    n_gauss: int | None = Field(None, ge=1, le=10, description="Gauss points per direction (default degree + 1)")
+
+
+class WallLoading(_Strict):
+    kind: Literal["pullout", "twist"] = "pullout"
+    max: float | None = Field(None, description="u_max [nm] or phi_max [rad]; default one common axial period of "
+                                                 "walls 0 and 1 / one torque period")
+    n_steps: int = Field(12, ge=1, le=10000)
+
+
+class WallNewton(_Strict):
+    rtol: float = Field(1e-8, gt=0, lt=1)
+    atol: float = Field(1e-12, ge=0)
+    max_iter: int = Field(30, ge=1, le=500)
+    max_cuts: int = Field(6, ge=0, le=30)
+
+
+class WallsConfig(_Strict):
+    """A multi-walled tube with all walls deformable. Lengths in nm, angles in rad."""
+
+    name: str = ""
+    walls: tuple[tuple[int, int], ...] = ((26, 0), (35, 0))
+    periodic: bool = True
+    length: float | None = Field(None, gt=0, lt=1e4, description="periodic cell or wall length [nm]; default the "
+                                 "smallest multiple of the common axial period >= 2 nm (periodic) or Table cnt_geo")
+    lengths: tuple[float, ...] | None = Field(None, description="finite walls: one length per wall [nm]")
+    integration: Literal["inner", "outer", "both"] = "both"
+    law: str = "mgs2024"
+    law_parameters: str = "LJ"
+    variants: tuple[str, ...] = ("curvature",)
+    material: str = "graphene"
+    material_parameters: str = "REBO+LJ"
+    material_overrides: dict[str, float] = Field(default_factory=dict)
+    wall_overrides: dict[int, dict[str, float]] = Field(default_factory=dict, description="material overrides "
+                                                        "of single walls, e.g. {1 = {c_m = 3.4e4}} (a stiff wall)")
+    mesh: WallMesh = WallMesh()
+    loading: WallLoading = WallLoading()
+    newton: WallNewton = WallNewton()
+    progress: bool = False
+
+    @field_validator("walls")
+    @classmethod
+    def _walls(cls, v):
+        if len(v) < 2:
+            raise ValueError(f"walls needs at least two chiralities (n, m), got {len(v)}")
+        for n, m in v:
+            if n < 0 or m < 0 or n + m == 0:
+                raise ValueError(f"chirality (n, m) needs n, m >= 0 and n + m > 0 (got {(n, m)})")
+        return v
+
+    @model_validator(mode="after")
+    def _geometry(self) -> "WallsConfig":
+        from contactlaws.nanotube import Nanotube
+
+        r = [Nanotube(*w).radius for w in self.walls]
+        if any(b <= a for a, b in zip(r, r[1:])):
+            raise ValueError(f"walls must be listed from the inside out with growing radii (got radii "
+                             f"{[round(x, 4) for x in r]} nm)")
+        if self.lengths is not None:
+            if self.periodic:
+                raise ValueError("lengths (one per wall) are for finite walls: set periodic = false")
+            if len(self.lengths) != len(self.walls) or min(self.lengths) <= 0:
+                raise ValueError(f"lengths needs one positive length per wall ({len(self.walls)}), got {self.lengths}")
+        if self.periodic:
+            per = common_axial_period(self.walls)
+            if per is None:
+                raise ValueError(f"walls {self.walls} have no common axial period: a periodic cell cannot hold them")
+            if self.length is not None:
+                k = self.length / per
+                if abs(k - round(k)) > 1e-6 * max(1.0, k) or round(k) < 1:
+                    raise ValueError(f"length = {self.length} nm is not a whole number of the common axial period "
+                                     f"{per:.6f} nm of the walls (periodic cell)")
+            if self.mesh.n_axial <= self.mesh.degree:
+                raise ValueError(f"a periodic cell needs mesh.n_axial > degree ({self.mesh.n_axial} <= "
+                                 f"{self.mesh.degree})")
+        return self
+
+    def tubes(self):
+        from contactlaws.nanotube import Nanotube
+
+        return [Nanotube(*w) for w in self.walls]
+
+    def resolved(self) -> dict:
+        """Cell/wall lengths [nm], radii [nm], gaps [nm] and load range actually used."""
+        from contactlaws.nanotube import PAPER_CASE_DATA, PAPER_CASES, TubePair
+
+        tubes = self.tubes()
+        pair01 = TubePair(tubes[0], tubes[1])
+        if self.periodic:
+            per = common_axial_period(self.walls)
+            L = self.length or per * max(1, math.ceil(2.0 / per - 1e-9))
+            lengths = [L] * len(tubes)
+        elif self.lengths is not None:
+            lengths = list(self.lengths)
+        else:
+            case = next((k for k, p in PAPER_CASES.items() if len(tubes) == 2 and
+                         (p.inner.n, p.inner.m, p.outer.n, p.outer.m) == (*self.walls[0], *self.walls[1])), None)
+            L = self.length or PAPER_CASE_DATA.get(case, {}).get("length") or 24 * tubes[0].axial_period
+            lengths = [L] * len(tubes)
+        per01 = pair01.axial_period if self.loading.kind == "pullout" else pair01.torque_period
+        if per01 is None:
+            per01 = tubes[0].axial_period
+        return {"lengths": [float(x) for x in lengths], "radii": [t.radius for t in tubes],
+                "gaps": [b.radius - a.radius for a, b in zip(tubes, tubes[1:])],
+                "load_max": float(self.loading.max if self.loading.max is not None else per01),
+                "common_axial_period": common_axial_period(self.walls)}
+
+
+def common_axial_period(walls) -> float | None:
+    """Least common multiple of the walls' axial unit cells [nm]; None if incommensurate."""
+    from contactlaws.nanotube import Nanotube
+
+    tubes = [Nanotube(*w) for w in walls]
+    exact = [t._axial_period_exact() for t in tubes]
+    if len({s for _, s in exact}) != 1:
+        return None
+    num = math.lcm(*(q.numerator for q, _ in exact))
+    den = math.gcd(*(q.denominator for q, _ in exact))
+    return 3.0 * tubes[0].a_cc * math.sqrt(exact[0][1]) * float(Fraction(num, den))
+
+
+def load_walls(path: str | Path) -> WallsConfig:
+    """Read and validate a multi-wall scene TOML file."""
+    with open(path, "rb") as fh:
+        return WallsConfig.model_validate(tomllib.load(fh))
+
+
+def _tie_rows(c: Constraints, rows: np.ndarray, dofs: np.ndarray) -> None:
+    """Impose ``rows @ q[dofs] = 0`` (k independent rows) by expressing k pivot dofs through the others."""
+    _, _, piv = sla.qr(rows, mode="economic", pivoting=True)
+    k = rows.shape[0]
+    dep, rest = piv[:k], piv[k:]
+    coef = -np.linalg.solve(rows[:, dep], rows[:, rest])          # q_dep = coef @ q_rest
+    for i in range(k):
+        nz = np.flatnonzero(np.abs(coef[i]) > 1e-14)
+        c.tie(int(dofs[dep[i]]), dofs[rest[nz]], coef[i, nz])
+
+
+class WallSystem:
+    """All walls, their contact pairs and constraints; ``evaluate(q, s, order)`` for :func:`solve_path`."""
+
+    def __init__(self, cfg: WallsConfig) -> None:
+        import contactlaws
+        from contactlaws.kinematics import RigidCylinder
+
+        self.cfg = cfg
+        geo = cfg.resolved()
+        self.geo = geo
+        m = cfg.mesh
+        self.models: list[ShellModel] = []
+        self.offsets = [0]
+        self.materials = []
+        for k, (R, L) in enumerate(zip(geo["radii"], geo["lengths"])):
+            kind = "periodic" if cfg.periodic else "open"
+            b1 = BSplineBasis1D(m.degree, m.n_axial, -L / 2, L / 2, kind)
+            b2 = BSplineBasis1D(m.degree, m.n_circ, 0.0, 2 * np.pi, "periodic")
+            space = ShellSpace(b1, b2, Cylinder(R), n_gauss=m.n_gauss)
+            over = {**cfg.material_overrides, **cfg.wall_overrides.get(k, {})}
+            mat = get_material(cfg.material, cfg.material_parameters, **over)
+            self.materials.append(mat)
+            self.models.append(ShellModel(space, mat))
+            self.offsets.append(self.offsets[-1] + space.n_dofs)
+        self.n_dofs = self.offsets[-1]
+        self.law = contactlaws.get_law(cfg.law, parameters=cfg.law_parameters, variants=tuple(cfg.variants))
+        tubes = cfg.tubes()
+        self.terms: list[tuple[int, int, WallPairContact]] = []
+        for k in range(len(tubes) - 1):
+            G = tubes[k + 1].radius - tubes[k].radius
+            halves = {"inner": [(k, k + 1, 1.0)], "outer": [(k + 1, k, 1.0)],
+                      "both": [(k, k + 1, 0.5), (k + 1, k, 0.5)]}[cfg.integration]
+            for i, j, w in halves:
+                side = "outside" if j > i else "inside"
+                cyl = RigidCylinder(radius=tubes[j].radius, side=side, chirality=(tubes[j].n, tubes[j].m),
+                                    reference_gap=G)
+                self.terms.append((i, j, WallPairContact(self.models[i], self.models[j], self.law, cyl, weight=w)))
+        self._constraints = self._build_constraints()
+        self.scale = 1.0
+
+    def sl(self, k: int) -> slice:
+        return slice(self.offsets[k], self.offsets[k + 1])
+
+    def _build_constraints(self):
+        c = Constraints(self.n_dofs)
+        last = len(self.models) - 1
+        for k, model in enumerate(self.models):
+            sp_ = model.space
+            n = sp_.n_nodes
+            nodes = np.arange(n)
+            base = self.offsets[k]
+            ax = base + sp_.dofs(nodes, 0)
+            _tie_rows(c, np.ones((1, n)), ax)                                # mean axial displacement 0
+            th = sp_.basis2.greville()[nodes // sp_.basis1.n_functions]
+            ring = base + np.concatenate([sp_.dofs(nodes, 1), sp_.dofs(nodes, 2)])
+            rows = [np.concatenate([np.zeros(n), np.ones(n)])]              # mean circumferential 0
+            if k == last:                                                    # joint lateral translation
+                rows.append(np.concatenate([np.cos(th), -np.sin(th)]))
+                rows.append(np.concatenate([np.sin(th), np.cos(th)]))
+            _tie_rows(c, np.array(rows), ring)
+        P, g = c.build()
+        return P, g, c.free()
+
+    def constraints(self, s: float):
+        return self._constraints
+
+    def reference_force(self, s: float) -> float:
+        return self.scale
+
+    def frames(self, s: float) -> list[tuple[float, float]]:
+        f = [(0.0, 0.0) for _ in self.models]
+        f[0] = (s, 0.0) if self.cfg.loading.kind == "pullout" else (0.0, s)
+        return f
+
+    def evaluate(self, q: np.ndarray, s: float, order: int, *, shell: bool = True, details: bool = False):
+        q = np.asarray(q, float)
+        E = 0.0
+        f = np.zeros(self.n_dofs) if order >= 1 else None
+        blocks = []
+        for k, model in enumerate(self.models):
+            Ek, fk, Kk = model.evaluate(q[self.sl(k)], order, shell=shell)
+            E += Ek
+            if order >= 1:
+                f[self.sl(k)] += fk
+            blocks.append(Kk)
+        frames = self.frames(s)
+        gen = np.zeros((len(self.models), 2))
+        entries = []
+        e_c = 0.0
+        for i, j, term in self.terms:
+            out = term.evaluate(q[self.sl(i)], q[self.sl(j)], frames[i], frames[j], order)
+            e_c += out["energy"]
+            if order >= 1:
+                f[self.sl(i)] += out["grad_slave"]
+                f[self.sl(j)] += out["grad_master"]
+                gen[i] += out["frame_slave"]
+                gen[j] += out["frame_master"]
+            if order >= 2:
+                oi, oj = self.offsets[i], self.offsets[j]
+                for kind, rd, cd, V in out["blocks"]:
+                    ro, co = {"ss": (oi, oi), "mm": (oj, oj), "sm": (oi, oj)}[kind]
+                    entries.append((rd + ro, cd + co, V))
+                    if kind == "sm":
+                        entries.append((cd + co, rd + ro, V.transpose(0, 2, 1)))
+        E += e_c
+        K = None
+        if order >= 2:
+            K = sp.block_diag(blocks, format="csr")
+            if entries:
+                K = (K + assemble_blocks(entries, self.n_dofs)).tocsr()
+        if details:
+            return E, f, K, {"interaction_energy": e_c, "frame_forces": gen}
+        return E, f, K
+
+
+def run_walls(cfg: WallsConfig, progress: bool | None = None):
+    """Relax all walls, then walk the load path; an archive-schema :class:`xarray.Dataset`.
+
+    A non-converged step ends the path: the dataset keeps the converged steps
+    and records ``converged = 0`` and ``failure``.
+    """
+    import xarray as xr
+    from contactlaws import archive
+
+    t0 = time.perf_counter()
+    system = WallSystem(cfg)
+    kind = cfg.loading.kind
+    q0 = np.zeros(system.n_dofs)
+    F0 = float(np.linalg.norm(system.evaluate(q0, 0.0, 1, shell=False)[1]))
+    system.scale = max(F0, 1e-12)
+    opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
+                        max_cuts=cfg.newton.max_cuts, progress=cfg.progress if progress is None else progress)
+    relax = solve_path(system, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
+    geo = system.geo
+    attrs = {"scene": cfg.model_dump(mode="json"), "geometry": geo, "n_dofs": system.n_dofs,
+             "n_walls": len(system.models), "integration": cfg.integration, "periodic": int(cfg.periodic),
+             "mesh": cfg.mesh.model_dump(),
+             "material": {"name": cfg.material, "set": cfg.material_parameters, **system.materials[0].model_dump()}}
+    if not relax.converged:
+        return xr.Dataset(attrs=archive.provenance(fidelity="fe-both", law=system.law, converged=0,
+                                                   failure=_failure(relax.failure), **attrs))
+    values = geo["load_max"] * np.arange(cfg.loading.n_steps + 1) / cfg.loading.n_steps
+    res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
+    n_ok = len(res.states)
+    coord = "u" if kind == "pullout" else "phi"
+    main = "pullout_force" if kind == "pullout" else "twisting_moment"
+    comp = 0 if kind == "pullout" else 1
+    out, e_c, e_s, iters, rfin, t_asm, t_sol = ([] for _ in range(7))
+    radius = np.full((max(n_ok, 1), len(system.models)), np.nan)
+    hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
+    for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
+        E, _, _, d = system.evaluate(q, s, 1, details=True)
+        out.append(float(d["frame_forces"][0, comp]))
+        e_c.append(d["interaction_energy"])
+        e_s.append(E - d["interaction_energy"])
+        iters.append(info.iterations)
+        rfin.append(info.residuals[-1])
+        t_asm.append(info.time_assembly)
+        t_sol.append(info.time_solve)
+        hist[k, :len(info.residuals)] = info.residuals
+        for w, model in enumerate(system.models):
+            x = model.positions(q[system.sl(w)])
+            radius[k, w] = float(np.average(np.linalg.norm(x[:, 1:], axis=1), weights=model.w))
+    ds = xr.Dataset(coords={coord: values[:n_ok], "iteration": np.arange(opt.max_iter + 1),
+                            "wall": np.arange(len(system.models))})
+    ds[main] = (coord, np.asarray(out))
+    ds["interaction_energy"] = (coord, np.asarray(e_c))
+    ds["strain_energy"] = (coord, np.asarray(e_s))
+    ds["strain_energy"].attrs.update(units="nN nm", long_name="shell strain energy of all walls")
+    ds["mean_radius"] = ((coord, "wall"), radius[:n_ok])
+    ds["mean_radius"].attrs.update(units="nm", long_name="area-weighted mean radius of each wall")
+    ds["wall"].attrs.update(units="1", long_name="wall index from the inside out")
+    ds["wall_chirality"] = ("wall", [f"({n},{m})" for n, m in cfg.walls])
+    ds["wall_chirality"].attrs.update(units="1", long_name="chirality (n, m) of each wall")
+    ds["newton_iterations"] = (coord, np.asarray(iters, int))
+    ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
+    ds["final_residual"] = (coord, np.asarray(rfin))
+    ds["final_residual"].attrs.update(units="nN", long_name="norm of the free-dof residual at convergence")
+    ds["residual_history"] = ((coord, "iteration"), hist[:n_ok])
+    ds["residual_history"].attrs.update(units="nN", long_name="free-dof residual norm per Newton iteration")
+    ds["time_assembly"] = (coord, np.asarray(t_asm))
+    ds["time_assembly"].attrs.update(units="s", long_name="wall time in assembly per step")
+    ds["time_solve"] = (coord, np.asarray(t_sol))
+    ds["time_solve"].attrs.update(units="s", long_name="wall time in the sparse solve per step")
+    ds["iteration"].attrs.update(units="1", long_name="Newton iteration")
+    ds = archive.annotate(ds)
+    r_relaxed = radius[0] if n_ok else np.full(len(system.models), np.nan)
+    ds.attrs.update(archive.provenance(
+        fidelity="fe-both", law=system.law, converged=int(res.converged),
+        failure=_failure(res.failure) if res.failure else "",
+        relaxed_radii=[float(r) for r in r_relaxed],
+        relaxation_iterations=relax.steps[0].iterations, relaxation_residuals=relax.steps[0].residuals,
+        wall_time=time.perf_counter() - t0, **attrs))
+    return ds
+
+
+def _failure(info) -> str:
+    return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,
+                       "step_lengths": info.step_lengths})

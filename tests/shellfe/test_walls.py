@@ -1,0 +1,143 @@
+"""Both walls deformable (fidelity fe-both): exact gradients, rigid limits, balance, clear errors."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import contactlaws
+from contactlaws.kinematics import RigidCylinder
+from contactlaws.nanotube import PAPER_CASES
+from contactlaws.rigid import RigidTubes
+from shellfe.walls import WallsConfig, WallSystem, common_axial_period, run_walls
+from shellfe.wallcontact import ProjectionError
+
+COARSE = {"n_axial": 4, "n_circ": 24}
+NOMINAL = {"lam": 48.27, "mu": 131.42, "c_b": 0.354}     # REBO+LJ of Table coil_param
+
+
+def _state(system: WallSystem, amplitude: float, seed: int = 0) -> np.ndarray:
+    return amplitude * np.random.default_rng(seed).standard_normal(system.n_dofs)
+
+
+@pytest.fixture(scope="module")
+def case1_both():
+    return WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh=COARSE, integration="both"))
+
+
+def test_residual_is_the_exact_energy_gradient(case1_both):
+    system = case1_both
+    q = _state(system, 2e-3)
+    rng = np.random.default_rng(1)
+    E, f, _ = system.evaluate(q, 0.07, 1)
+    for _ in range(3):
+        v = rng.standard_normal(system.n_dofs)
+        h = 1e-6
+        fd = (system.evaluate(q + h * v, 0.07, 0)[0] - system.evaluate(q - h * v, 0.07, 0)[0]) / (2 * h)
+        assert f @ v == pytest.approx(fd, rel=1e-6)
+
+
+def test_pullout_force_and_moment_are_energy_derivatives(case1_both):
+    system = case1_both
+    q = _state(system, 1e-3, seed=2)
+    _, _, _, d = system.evaluate(q, 0.05, 1, details=True)
+    h = 1e-6
+    dE = (system.evaluate(q, 0.05 + h, 0)[0] - system.evaluate(q, 0.05 - h, 0)[0]) / (2 * h)
+    assert d["frame_forces"][0, 0] == pytest.approx(dE, rel=1e-6)
+    assert d["frame_forces"][1, 0] == pytest.approx(-dE, rel=1e-9)          # action = reaction
+    twist = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh=COARSE, integration="inner",
+                                   loading={"kind": "twist"}))
+    q = _state(twist, 1e-2, seed=3)
+    _, _, _, d = twist.evaluate(q, 0.01, 1, details=True)
+    h = 1e-4
+    dE = (twist.evaluate(q, 0.01 + h, 0)[0] - twist.evaluate(q, 0.01 - h, 0)[0]) / (2 * h)
+    assert abs(d["frame_forces"][0, 1]) > 1e-3
+    assert d["frame_forces"][0, 1] == pytest.approx(dE, rel=1e-6)
+
+
+def test_contact_gradient_balances_a_joint_translation(case1_both):
+    """Moving both walls together does not change the interaction: slave and master forces cancel."""
+    system = case1_both
+    q = _state(system, 2e-3, seed=4)
+    _, f, _ = system.evaluate(q, 0.03, 1, shell=False)
+    axial = np.concatenate([system.offsets[k] + system.models[k].space.dofs(np.arange(m.space.n_nodes), 0)
+                            for k, m in enumerate(system.models)])
+    per_wall = [f[system.offsets[k] + m.space.dofs(np.arange(m.space.n_nodes), 0)].sum()
+                for k, m in enumerate(system.models)]
+    assert abs(f[axial].sum()) < 1e-10 * max(abs(per_wall[0]), 1e-3)
+    assert abs(per_wall[0]) > 1e-3                                         # a real force is being balanced
+
+
+def test_tangent_symmetric_and_close_to_the_exact_hessian(case1_both):
+    """Only the curvature terms Psi_,g . d2g/dy2 are left out: a relative error ~1e-3 of the full tangent."""
+    system = case1_both
+    q = _state(system, 1e-3, seed=5)
+    _, _, K = system.evaluate(q, 0.05, 2)
+    assert abs(K - K.T).max() <= 1e-12 * abs(K).max()
+    rng = np.random.default_rng(6)
+    h = 1e-6
+    for _ in range(2):
+        v = rng.standard_normal(system.n_dofs)
+        kd = (system.evaluate(q + h * v, 0.05, 1)[1] - system.evaluate(q - h * v, 0.05, 1)[1]) / (2 * h)
+        err = np.linalg.norm(K @ v - kd) / np.linalg.norm(kd)
+        assert 1e-6 < err < 5e-3
+
+
+def test_undeformed_master_gives_the_rigid_cylinder_kinematics():
+    """With the master wall at rest, the projection and gaps are those of RigidCylinder (any slave state)."""
+    for integration, side in (("inner", "outside"), ("outer", "inside")):
+        system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh=COARSE, integration=integration))
+        i, j, term = system.terms[0]
+        qs = _state(system, 5e-3, seed=7)[system.sl(i)]
+        qm = np.zeros(system.models[j].n_dofs)
+        out = term.evaluate(qs, qm, (0.11, 0.02), (0.0, 0.0), order=0)
+        R = system.geo["radii"][j]
+        tube = PAPER_CASES[1].outer if j == 1 else PAPER_CASES[1].inner
+        cyl = RigidCylinder(radius=R, side=side, chirality=(tube.n, tube.m), reference_gap=system.geo["gaps"][0])
+        x = system.models[i].positions(qs)
+        c, s = np.cos(0.02), np.sin(0.02)
+        x = x @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]]).T + np.array([0.11, 0, 0])
+        X = system.models[i].Yref[:, :3]
+        ref = cyl.project(x, X)
+        # the rigid description measures the slave's motion against its own reference: add the frame motion
+        assert np.allclose(out["gap"][:, 0], ref["gap"][:, 0], atol=1e-12)
+        assert np.allclose(out["gap"][:, 1:], ref["gap"][:, 1:], atol=1e-10)
+
+
+def test_stiff_walls_converge_to_rigid_tubes():
+    """Scaling the wall stiffness by k, fe-both tends to the rigid quadrature like 1/k (Case 1, chirality radii)."""
+    law = contactlaws.get_law("mgs2024", parameters="LJ", variants=("curvature",))
+    errors = []
+    for k in (100.0, 1000.0):
+        cfg = WallsConfig(walls=((26, 0), (35, 0)), mesh=COARSE, integration="inner",
+                          material_overrides={n: v * k for n, v in NOMINAL.items()},
+                          loading={"max": 3 * 0.1397 / 8, "n_steps": 1})      # u = 0 and the peak
+        ds = run_walls(cfg)
+        assert ds.attrs["converged"] == 1
+        L = cfg.resolved()["lengths"][0]
+        rigid = RigidTubes(PAPER_CASES[1], law, length=L, slave="inner").evaluate(u=ds.u.values)["pullout_force"]
+        errors.append(np.abs(ds.pullout_force.values - rigid).max() / np.abs(rigid).max())
+    assert errors[1] < 1e-3
+    assert 5.0 < errors[0] / errors[1] < 20.0
+
+
+def test_configuration_errors_are_specific():
+    with pytest.raises(ValueError, match="at least two"):
+        WallsConfig(walls=((26, 0),))
+    with pytest.raises(ValueError, match="inside out"):
+        WallsConfig(walls=((35, 0), (26, 0)))
+    with pytest.raises(ValueError, match="whole number of the common axial period"):
+        WallsConfig(walls=((26, 0), (35, 0)), length=1.0)
+    with pytest.raises(ValueError, match="no common axial period"):
+        WallsConfig(walls=((10, 0), (10, 10)))
+    assert common_axial_period(((26, 0), (35, 0))) == pytest.approx(3 * 0.1397, rel=1e-12)
+
+
+def test_finite_walls_that_leave_their_partner_stop_with_a_reason():
+    cfg = WallsConfig(walls=((26, 0), (35, 0)), periodic=False, lengths=(4.0, 4.0), mesh=COARSE,
+                      integration="inner", loading={"n_steps": 2})
+    system = WallSystem(cfg)
+    with pytest.raises(ProjectionError, match="beyond the end"):
+        system.evaluate(np.zeros(system.n_dofs), 0.2, 1)
+    ok = WallSystem(cfg.model_copy(update={"lengths": (4.0, 5.0)}))
+    E, f, _ = ok.evaluate(np.zeros(ok.n_dofs), 0.2, 1)
+    assert np.isfinite(E) and np.all(np.isfinite(f))
