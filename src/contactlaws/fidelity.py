@@ -8,7 +8,7 @@ name            model                                                       size
 ``analytical``  closed form for rigid tubes (:mod:`contactlaws.analytical`)   Fourier terms
 ``rigid``       quadrature over the rigid slave (:mod:`contactlaws.rigid`)    quadrature points
 ``fe``          shell FE slave, rigid master (:mod:`shellfe`)                 degrees of freedom
-``fe-both``     both walls deformable (not implemented yet)                  degrees of freedom
+``fe-both``     every wall a shell FE, no rigid master (:mod:`shellfe.walls`) degrees of freedom
 ``atomistic``   LAMMPS molecular statics (:mod:`contactlaws.atomistic`)        atoms
 ==============  ==========================================================  ============
 
@@ -192,9 +192,25 @@ def fe_config(scene: Scene, **overrides: Any):
                 loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
                          "n_steps": scene.loading.steps},
                 fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else (), progress=False)
+    if fe.periodic:
+        data.update(periodic=True, length=periodic_cell(scene), mesh={**data["mesh"], "n_axial": fe.n_axial})
     data.update(fe.options)
     data.update(overrides)
     return SceneConfig(**data)
+
+
+def periodic_cell(scene: Scene) -> float:
+    """Periodic cell length [nm]: ``fe.cell_length`` or the smallest whole number of common periods >= 2 nm."""
+    per = scene.tubes.pair.axial_period
+    if per is None:
+        raise FidelityUnavailable(f"a periodic cell needs a common axial period; {scene.tubes.pair} is incommensurate")
+    if scene.fe.cell_length is not None:
+        k = scene.fe.cell_length / per
+        if abs(k - round(k)) > 1e-6 * max(k, 1.0) or round(k) < 1:
+            raise FidelityUnavailable(f"fe.cell_length = {scene.fe.cell_length} nm is not a whole number of the "
+                                      f"common axial period {per:.6f} nm")
+        return round(k) * per
+    return per * max(1, math.ceil(2.0 / per - 1e-9))
 
 
 def run_fe(scene: Scene) -> xr.Dataset:
@@ -216,13 +232,16 @@ def run_fe(scene: Scene) -> xr.Dataset:
     if not int(ds.attrs.get("converged", 0)):
         raise RuntimeError(f"shell FE did not converge: {ds.attrs.get('failure', '')[:300]}")
     var, out = scene.loading.variable, scene.loading.output
+    scale, cell_note = _cell_scale(scene, cfg.resolved()["length"])
     simp = ["rigid master at its (relaxed) radius: only the slave wall deforms (the paper's model)",
             "the slave starts at its chirality radius and relaxes; tubes.radii sets the master radius only",
             "law evaluated to order 2 (Newton tangent), order 0 in line searches"]
     simp.append("surface fields at the requested steps" if scene.outputs.fields else "no field output (not requested)")
-    res = curve_dataset(scene, ds[var].values, ds[out].values, "fe", scene.law_instance(), simp,
+    if cell_note:
+        simp.append(cell_note)
+    res = curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe", scene.law_instance(), simp,
                         size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
-                        energy=ds["interaction_energy"].values,
+                        energy=scale * ds["interaction_energy"].values,
                         newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
                         slave_axial_strain=float(ds.attrs.get("slave_axial_strain", math.nan)),
                         slave_radius_relaxed=float(ds.attrs.get("slave_radius_relaxed", math.nan)))
@@ -232,9 +251,95 @@ def run_fe(scene: Scene) -> xr.Dataset:
     return res
 
 
+def _cell_scale(scene: Scene, cell: float) -> tuple[float, str]:
+    """Factor from a periodic cell to the scene's tube length, and the note saying so."""
+    if not scene.fe.periodic:
+        return 1.0, ""
+    L = scene.tubes.resolved_length
+    return L / cell, (f"axially periodic cell of {cell:.4f} nm (infinitely long tubes, no ends, mean axial strain 0); "
+                      f"force, moment and energy scaled to the tube length {L:.4f} nm")
+
+
+def fe_both_config(scene: Scene, **overrides: Any):
+    """The :class:`shellfe.walls.WallsConfig` of a scene: both tubes deformable shells.
+
+    Periodic scenes use a cell (:func:`periodic_cell`); finite ones put the
+    inner tube (length ``tubes.length``) inside an outer wall longer by
+    ``2 (u_max + 1 nm)``, so that every integrated point keeps a partner (the
+    finite analogue of the paper's infinite rigid master); the inner wall is
+    then the integrated one.
+    """
+    if scene.kind != "tubes":
+        raise FidelityUnavailable("the shell FE models tube pairs; flat bilayer scenes are rigid or atomistic")
+    try:
+        from shellfe.walls import WallsConfig
+    except ImportError as exc:
+        raise FidelityUnavailable(f"fidelity 'fe-both' needs the shell engine (shellfe): {exc}") from None
+    if scene.loading.start != 0.0:
+        raise FidelityUnavailable("the shell FE load path starts at the relaxed state: loading.start must be 0")
+    params = scene.law.parameters
+    if not isinstance(params, str):
+        raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
+    fe = scene.fe
+    variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
+    u_max = float(np.max(np.abs(scene.path_values())))
+    data = dict(name=scene.name, walls=(scene.tubes.inner, scene.tubes.outer), law=scene.law.name,
+                law_parameters=params, variants=variants, material_parameters=fe.material,
+                mesh={"degree": fe.degree, "n_axial": fe.n_axial, "n_circ": fe.n_circ},
+                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
+                         "n_steps": scene.loading.steps}, integration=fe.integration, progress=False)
+    if fe.periodic:
+        data.update(periodic=True, length=periodic_cell(scene))
+    else:
+        L = scene.tubes.resolved_length
+        extra = 2.0 * ((u_max if scene.loading.mode == "pullout" else 0.0) + 1.0)
+        data.update(periodic=False, lengths=(L, L + extra), integration="inner")
+    data.update(fe.options)
+    data.update(overrides)
+    try:
+        return WallsConfig(**data)
+    except ValueError as exc:
+        raise FidelityUnavailable(f"fe-both cannot model this scene: {exc}") from None
+
+
 def run_fe_both(scene: Scene) -> xr.Dataset:
-    raise FidelityUnavailable("fidelity 'fe-both' (both walls deformable) is not implemented yet; "
-                              "'fe' with either tube as slave (fe.slave) measures the rigid-master error")
+    """Both tubes deformable (no rigid master, no rigid-master error), via :func:`shellfe.walls.run_walls`."""
+    from shellfe.walls import run_walls
+
+    from .interface import ConservativeRangeWarning
+
+    cfg = fe_both_config(scene)
+    with warnings.catch_warnings():
+        policy = scene.law.below_limit
+        if policy != "warn":
+            warnings.simplefilter(policy, ConservativeRangeWarning)
+        try:
+            ds = run_walls(cfg, progress=False)
+        except ConservativeRangeWarning as exc:
+            raise GapError(str(exc)) from None
+    if not int(ds.attrs.get("converged", 0)):
+        raise RuntimeError(f"shell FE (both walls) did not converge: {ds.attrs.get('failure', '')[:300]}")
+    var, out = scene.loading.variable, scene.loading.output
+    geo = cfg.resolved()
+    scale, cell_note = _cell_scale(scene, geo["lengths"][0])
+    simp = ["both walls deformable shells at their chirality radii, relaxed together (no rigid master)",
+            f"integration over the {cfg.integration} wall" + (" (symmetric two-half-pass)" if cfg.integration ==
+                                                               "both" else ""),
+            "contact tangent without the curvature terms Psi_,g d2g/dy2 (exact residual; Newton converges "
+            "linearly at ~1e-3 per iteration)",
+            "no field output (not offered by fe-both)"]
+    if cell_note:
+        simp.append(cell_note)
+    else:
+        simp.append(f"finite inner tube inside an outer wall {geo['lengths'][1] - geo['lengths'][0]:.3f} nm longer")
+    radii = ds.attrs.get("relaxed_radii", "[NaN, NaN]")
+    radii = json.loads(radii) if isinstance(radii, str) else radii
+    return curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe-both", scene.law_instance(), simp,
+                         size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
+                         energy=scale * ds["interaction_energy"].values,
+                         newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
+                         integration=cfg.integration, r_inner_relaxed=float(radii[0]),
+                         r_outer_relaxed=float(radii[1]))
 
 
 def run_atomistic(scene: Scene) -> xr.Dataset:

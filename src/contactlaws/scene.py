@@ -192,7 +192,12 @@ class FEConfig(_Model):
     degree: int = Field(default=3, ge=2, le=4)
     n_axial: int = Field(default=16, ge=2, description="elements along the axis (n_axial + degree made odd)")
     n_circ: int = Field(default=96, ge=8, description="elements around the circumference")
-    periodic: bool = Field(default=False, description="one axial period with periodic boundary conditions")
+    periodic: bool = Field(default=False, description="infinitely long tubes: a periodic cell of whole axial periods, "
+                           "results scaled to tubes.length")
+    cell_length: float | None = Field(default=None, gt=0, description="periodic cell [nm]; default the smallest "
+                                      "whole number of common axial periods >= 2 nm")
+    integration: Literal["inner", "outer", "both"] = Field(default="both", description="fe-both: which wall of a pair "
+                                                           "is integrated; both = symmetric two-half-pass")
     options: dict[str, Any] = Field(default_factory=dict, description="engine options passed through")
 
 

@@ -94,8 +94,12 @@ class ShellModel:
         N = sp_.N[el].reshape(len(idx), 6, -1)
         return kinematic_operator(N, g.T[idx], g.dT[idx], g.ddT[idx]), idx
 
-    def evaluate(self, q: np.ndarray, order: int = 2, shell: bool = True, terms: bool = True):
-        """Energy (float), gradient (n,) and tangent (csr) of the internal + term energies at dofs ``q``."""
+    def evaluate(self, q: np.ndarray, order: int = 2, shell: bool = True, terms: bool = True,
+                 element_blocks: np.ndarray | None = None):
+        """Energy (float), gradient (n,) and tangent (csr) of the internal + term energies at dofs ``q``.
+
+        ``element_blocks`` (n_elements, nd, nd), if given, is added to the element tangents
+        (e.g. coupling terms that live on this model's elements), sharing its sparsity pattern."""
         q = np.asarray(q, float)
         if q.shape != (self.n_dofs,):
             raise ValueError(f"q must have shape ({self.n_dofs},), got {q.shape}")
@@ -136,6 +140,8 @@ class ShellModel:
                 Bs = B.reshape(len(el), self.nq * 18, nd)
                 # sum over the element's points inside one product; contiguous B^T keeps matmul on BLAS
                 Ke = np.matmul(np.ascontiguousarray(Bs.transpose(0, 2, 1)), DB)
+                if element_blocks is not None:
+                    Ke += element_blocks[el]
                 vals.append(Ke.reshape(-1))
         if order < 2:
             return E, f, None

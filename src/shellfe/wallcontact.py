@@ -24,7 +24,8 @@ Energy ``Pi_c = sum_qp w Psi(g)`` [nN nm] (per reference slave area, as in
 ``dg_n/dy = (n, -n, 0, 0)`` for ``y = (x_s, x_m, a_1, a_2)`` and
 ``dxi/dy = -A^-1 dr/dy`` (implicit function theorem), so the residual and the
 forces on both walls are consistent and balance. The tangent is
-``J^T (d2Psi/dg2) J``: it omits the curvature terms ``Psi_,g . d2g/dy2``,
+``J^T (d2Psi/dg2) J``, assembled as element blocks on each wall plus slave-master
+coupling blocks; it omits the curvature terms ``Psi_,g . d2g/dy2``,
 of relative size ``|t|/(R K) ~ 1e-3`` for nanotube walls, so Newton converges
 linearly at that rate instead of quadratically (measured in the tests).
 
@@ -256,14 +257,15 @@ class WallPairContact:
         Kss = np.matmul(np.ascontiguousarray(Cs.reshape(ne_s, nq * 3, nd).transpose(0, 2, 1)),
                         HCs.reshape(ne_s, nq * 3, nd))
         sedofs, medofs = self.slave.edofs, self.master.edofs
-        blocks = [("ss", sedofs, sedofs, Kss)]
         km, Kmm = segment_sums(Cm, HCm, e_m)
-        blocks.append(("mm", medofs[km], medofs[km], Kmm))
+        Kmm_el = np.zeros((self.master.space.n_elements, nd, nd))
+        np.add.at(Kmm_el, km, Kmm)
         e_s = np.arange(mpt) // nq
         ksm, Ksm = segment_sums(Cs, HCm, e_s * (b1.n_elements * b2.n_elements) + e_m)
         es_k, em_k = np.divmod(ksm, b1.n_elements * b2.n_elements)
-        blocks.append(("sm", sedofs[es_k], medofs[em_k], Ksm))
-        out.update(blocks=blocks)
+        # slave-slave and master-master blocks live on the walls' own elements; slave-master is a coupling
+        out.update(element_blocks_slave=Kss, element_blocks_master=Kmm_el,
+                   coupling=(sedofs[es_k], medofs[em_k], Ksm))
         return out
 
 

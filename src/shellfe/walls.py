@@ -271,18 +271,12 @@ class WallSystem:
 
     def evaluate(self, q: np.ndarray, s: float, order: int, *, shell: bool = True, details: bool = False):
         q = np.asarray(q, float)
-        E = 0.0
-        f = np.zeros(self.n_dofs) if order >= 1 else None
-        blocks = []
-        for k, model in enumerate(self.models):
-            Ek, fk, Kk = model.evaluate(q[self.sl(k)], order, shell=shell)
-            E += Ek
-            if order >= 1:
-                f[self.sl(k)] += fk
-            blocks.append(Kk)
         frames = self.frames(s)
-        gen = np.zeros((len(self.models), 2))
-        entries = []
+        n_w = len(self.models)
+        gen = np.zeros((n_w, 2))
+        f = np.zeros(self.n_dofs) if order >= 1 else None
+        extra: list = [None] * n_w
+        coupling = []
         e_c = 0.0
         for i, j, term in self.terms:
             out = term.evaluate(q[self.sl(i)], q[self.sl(j)], frames[i], frames[j], order)
@@ -293,18 +287,24 @@ class WallSystem:
                 gen[i] += out["frame_slave"]
                 gen[j] += out["frame_master"]
             if order >= 2:
+                for k, blk in ((i, out["element_blocks_slave"]), (j, out["element_blocks_master"])):
+                    extra[k] = blk if extra[k] is None else extra[k] + blk
+                rd, cd, V = out["coupling"]
                 oi, oj = self.offsets[i], self.offsets[j]
-                for kind, rd, cd, V in out["blocks"]:
-                    ro, co = {"ss": (oi, oi), "mm": (oj, oj), "sm": (oi, oj)}[kind]
-                    entries.append((rd + ro, cd + co, V))
-                    if kind == "sm":
-                        entries.append((cd + co, rd + ro, V.transpose(0, 2, 1)))
-        E += e_c
+                coupling += [(rd + oi, cd + oj, V), (cd + oj, rd + oi, V.transpose(0, 2, 1))]
+        E = e_c
+        blocks = []
+        for k, model in enumerate(self.models):
+            Ek, fk, Kk = model.evaluate(q[self.sl(k)], order, shell=shell, element_blocks=extra[k])
+            E += Ek
+            if order >= 1:
+                f[self.sl(k)] += fk
+            blocks.append(Kk)
         K = None
         if order >= 2:
             K = sp.block_diag(blocks, format="csr")
-            if entries:
-                K = (K + assemble_blocks(entries, self.n_dofs)).tocsr()
+            if coupling:
+                K = (K + assemble_blocks(coupling, self.n_dofs)).tocsr()
         if details:
             return E, f, K, {"interaction_energy": e_c, "frame_forces": gen}
         return E, f, K
