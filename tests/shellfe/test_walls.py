@@ -141,3 +141,31 @@ def test_finite_walls_that_leave_their_partner_stop_with_a_reason():
     ok = WallSystem(cfg.model_copy(update={"lengths": (4.0, 5.0)}))
     E, f, _ = ok.evaluate(np.zeros(ok.n_dofs), 0.2, 1)
     assert np.isfinite(E) and np.all(np.isfinite(f))
+
+
+def test_three_walls_relax_and_pull_out_the_core():
+    """(9,0)@(18,0)@(27,0): high curvature, two contact pairs; the core's force has the pair period."""
+    cfg = WallsConfig(walls=((9, 0), (18, 0), (27, 0)), mesh={"n_axial": 4, "n_circ": 16}, integration="inner",
+                      loading={"max": 3 * 0.1397 / 4, "n_steps": 2})             # u = 0, l/8 (peak), l/4 (zero)
+    ds = run_walls(cfg)
+    assert ds.attrs["converged"] == 1 and ds.attrs["n_walls"] == 3
+    P = ds.pullout_force.values
+    assert np.all(np.isfinite(P))
+    assert abs(P[1]) > 1e3 * max(abs(P[0]), abs(P[2]))                        # zeros at u = 0 and l/4
+    r = ds.mean_radius.values[0]
+    r0 = cfg.resolved()["radii"]
+    assert np.all(np.abs(r - r0) < 0.01) and np.all(np.diff(r) > 0.3)         # relaxed, still ordered
+
+
+def test_fe_both_fidelity_in_the_ladder():
+    from contactlaws import fidelity
+    from contactlaws.scene import Scene
+
+    sc = Scene.paper_case(1).with_changes(fe={"periodic": True, "n_axial": 4, "n_circ": 24},
+                                          loading={"stop": 3 * 0.1397 / 8, "steps": 1})
+    ds = fidelity.run(sc, "fe-both")
+    assert ds.attrs["fidelity"] == "fe-both" and ds.attrs["size_kind"] == "degrees of freedom"
+    simp = " ".join(__import__("json").loads(ds.attrs["simplifications"]))
+    assert "no rigid master" in simp and "scaled to the tube length" in simp
+    # periodic cell (5 periods) scaled to the 24-period tube: the peak force of a 10 nm tube, ~4 nN p-p
+    assert 1.5 < abs(ds.pullout_force.values[-1]) < 2.5
