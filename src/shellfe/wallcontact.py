@@ -23,11 +23,15 @@ Energy ``Pi_c = sum_qp w Psi(g)`` [nN nm] (per reference slave area, as in
 :mod:`shellfe.contact`). Its gradient is exact: at the projection
 ``dg_n/dy = (n, -n, 0, 0)`` for ``y = (x_s, x_m, a_1, a_2)`` and
 ``dxi/dy = -A^-1 dr/dy`` (implicit function theorem), so the residual and the
-forces on both walls are consistent and balance. The tangent is
-``J^T (d2Psi/dg2) J``, assembled as element blocks on each wall plus slave-master
-coupling blocks; it omits the curvature terms ``Psi_,g . d2g/dy2``,
-of relative size ``|t|/(R K) ~ 1e-3`` for nanotube walls, so Newton converges
-linearly at that rate instead of quadratically (measured in the tests).
+forces on both walls are consistent and balance. The tangent is the Hessian
+in ``z = (x_s, x_m, a_1, a_2, a_11, a_12, a_22)`` of the master's second-order
+Taylor surface at the projection (:func:`_hessian_z`: law tangent, curvature
+of the normal gap by the envelope theorem, second derivatives of the
+projection), mapped to the dofs with the kinematic operators of both walls
+and assembled as element blocks of each wall plus slave-master coupling
+blocks. Only the third derivatives ``d . a_abc`` of the master are left out:
+relative error ~1e-5 of the contact tangent, quadratic Newton convergence in
+practice (``tangent="gauss-newton"`` keeps ``J^T Psi_gg J`` only, 2-3 %).
 
 Each wall may be moved rigidly by an axial translation ``u`` [nm] and a
 rotation ``alpha`` [rad] about ``+e1`` applied on top of its elastic
@@ -119,9 +123,12 @@ class WallPairContact:
     weight: float = 1.0
     tol: float = 1e-12
     max_projection_iter: int = 12
+    tangent: str = "full"
     fields: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if self.tangent not in ("full", "gauss-newton"):
+            raise ValueError(f"tangent must be 'full' or 'gauss-newton', got {self.tangent!r}")
         Xs = self.slave.Yref[:, :3]
         self.Xs = Xs
         self.w = self.slave.w * self.weight
@@ -184,19 +191,19 @@ class WallPairContact:
                                       f"{self.max_projection_iter} iterations (max step {size.max():.3g} nm)")
             xi = xi + step
         self._xi = xi
-        return xi, x, a1, a2, A, d, nodes, N, geo
+        return xi, x, a1, a2, aab, A, d, nodes, N, geo
 
     # -- kinematics + law ---------------------------------------------------------------
     def evaluate(self, qs: np.ndarray, qm: np.ndarray, frame_s: tuple[float, float], frame_m: tuple[float, float],
                  order: int = 2) -> dict:
-        """Energy [nN nm], gradients w.r.t. slave and master dofs [nN], frame forces, and (order 2) the
-        contact tangent as the factor ``C`` (sparse, 3m x (ns + nm)) with ``K_c = C^T diag(H) C``."""
+        """Energy [nN nm], gradients w.r.t. slave and master dofs [nN], frame forces [nN, nN nm] and
+        (order 2) the contact tangent [nN/nm] as element blocks of each wall plus slave-master coupling blocks."""
         us, als = frame_s
         um, alm = frame_m
         Rb = _rot(als - alm)
         x_own = self.slave.positions(qs)
         xl = x_own @ Rb.T + (us - um) * _E1                        # slave points in the master's frame
-        xi, xm, a1, a2, A, d, nodes, N, geo = self._project(xl, qm)
+        xi, xm, a1, a2, aab, A, d, nodes, N, geo = self._project(xl, qm)
         s = self.s
         m = np.cross(a1, a2)
         nrm = -s * m / np.linalg.norm(m, axis=-1, keepdims=True)
@@ -243,30 +250,107 @@ class WallPairContact:
                    frame_slave=(Fu, Fa), frame_master=(-Fu, -Fa))
         if order < 2:
             return out
-        Cs = np.einsum("mky,yz,mzd->mkd", J[:, :, 0:3], Rb, self.Bs)     # (m,3,nd_s)
-        Cm = np.einsum("mky,myd->mkd", J[:, :, 3:12], Bm)                # (m,3,nd_m)
-        H = -ev.tangent * self.w[:, None, None]                          # d2(w Psi)/dg2
+        Hz = _hessian_z(d, gn, nrm, a1, a2, aab, Ainv, QD, -ev.traction, -ev.tangent,
+                        full=self.tangent == "full") * self.w[:, None, None]      # d2(w Psi)/dz2 (m,21,21)
+        from .kernel import kinematic_operator
+
+        Ws = np.einsum("xy,myd->mxd", Rb, self.Bs)                        # dx_l/dq_s (m,3,nd_s)
+        Wm = kinematic_operator(N, geo.T, geo.dT, geo.ddT)               # d(x,a_a,a_ab)_m/dq_m (m,18,nd_m)
         nq = self.slave.nq
         ne_s = self.slave.space.n_elements
         b1, b2 = self.master.space.basis1, self.master.space.basis2
         e_m = b1.element_of(xi[:, 0]) + b1.n_elements * b2.element_of(xi[:, 1])
-        HCs = np.matmul(H, Cs)
-        HCm = np.matmul(H, Cm)
-        nd = Cs.shape[2]
+        nd = Ws.shape[2]
+        HWs = np.matmul(Hz[:, 0:3, 0:3], Ws)
         # slave-slave: the points of a slave element are contiguous
-        Kss = np.matmul(np.ascontiguousarray(Cs.reshape(ne_s, nq * 3, nd).transpose(0, 2, 1)),
-                        HCs.reshape(ne_s, nq * 3, nd))
+        Kss = np.matmul(np.ascontiguousarray(Ws.reshape(ne_s, nq * 3, nd).transpose(0, 2, 1)),
+                        HWs.reshape(ne_s, nq * 3, nd))
         sedofs, medofs = self.slave.edofs, self.master.edofs
-        km, Kmm = segment_sums(Cm, HCm, e_m)
+        km, Kmm = segment_sums(Wm, np.matmul(Hz[:, 3:, 3:], Wm), e_m)
         Kmm_el = np.zeros((self.master.space.n_elements, nd, nd))
         np.add.at(Kmm_el, km, Kmm)
         e_s = np.arange(mpt) // nq
-        ksm, Ksm = segment_sums(Cs, HCm, e_s * (b1.n_elements * b2.n_elements) + e_m)
+        ksm, Ksm = segment_sums(Ws, np.matmul(Hz[:, 0:3, 3:], Wm), e_s * (b1.n_elements * b2.n_elements) + e_m)
         es_k, em_k = np.divmod(ksm, b1.n_elements * b2.n_elements)
         # slave-slave and master-master blocks live on the walls' own elements; slave-master is a coupling
         out.update(element_blocks_slave=Kss, element_blocks_master=Kmm_el,
                    coupling=(sedofs[es_k], medofs[em_k], Ksm))
         return out
+
+
+#: positions of (x_l, x_m, a_1, a_2, a_11, a_12, a_22) in the local vector z (21,)
+_XL, _XM = slice(0, 3), slice(3, 6)
+_A = (slice(6, 9), slice(9, 12))
+_AA = {(0, 0): slice(12, 15), (0, 1): slice(15, 18), (1, 0): slice(15, 18), (1, 1): slice(18, 21)}
+_AAI = {(0, 0): 0, (0, 1): 1, (1, 0): 1, (1, 1): 2}                 # rows of aab = (a_11, a_12, a_22)
+
+
+def _hessian_z(d, g, nrm, a1, a2, aab, Ainv, QD, dPsi, d2Psi, full: bool = True) -> np.ndarray:
+    """Hessian of ``Psi(g(z))`` in ``z = (x_l, x_m, a_1, a_2, a_11, a_12, a_22)`` at the projection (m,21,21).
+
+    The master near the projection is its second-order Taylor surface in ``z``
+    (third derivatives ``d . a_abc`` are left out). With ``r_a = d . a_a``,
+    ``A = dr/deta``, ``eta_z = -A^-1 r_z`` and ``D = |d|^2/2``:
+
+    * ``d2g_n/dz2 = (D_zz + r_z^T A^-1 r_z)/g - D_z D_z^T/g^3`` (envelope theorem),
+    * ``d2g_cc/dz2 = QD eta_zz`` with ``A eta_zz = -(r_ee(eta_z, eta_z) + r_ez eta_z + (r_ez eta_z)^T + r_zz)``,
+
+    so ``H = J^T Psi_gg J + Psi_n d2g_n + mu . (...)``, ``mu = -A^-1 (QD^T Psi_c)``.
+    ``full=False`` keeps ``J^T Psi_gg J`` only (Gauss-Newton).
+    """
+    m = len(g)
+    a = (a1, a2)
+    rz = np.zeros((m, 2, 21))
+    for al in range(2):
+        rz[:, al, _XL] = a[al]
+        rz[:, al, _XM] = -a[al]
+        rz[:, al, _A[al]] = d
+    eta = -np.matmul(Ainv, rz)                                        # (m,2,21)
+    J = np.zeros((m, 3, 21))
+    J[:, 0, _XL] = nrm
+    J[:, 0, _XM] = -nrm
+    J[:, 1:] = np.einsum("ca,mak->mck", QD, eta)
+    H = np.einsum("mci,mcd,mdj->mij", J, d2Psi, J)
+    if not full:
+        return H
+    # normal gap
+    Dz = np.zeros((m, 21))
+    Dz[:, _XL], Dz[:, _XM] = d, -d
+    Hg = np.einsum("mai,mab,mbj->mij", rz, Ainv, rz)
+    eye = np.eye(3)
+    Hg[:, _XL, _XL] += eye
+    Hg[:, _XM, _XM] += eye
+    Hg[:, _XL, _XM] -= eye
+    Hg[:, _XM, _XL] -= eye
+    Hg = Hg / g[:, None, None] - Dz[:, :, None] * Dz[:, None, :] / g[:, None, None] ** 3
+    H += dPsi[:, 0, None, None] * Hg
+    # tangential gaps: mu . second derivatives of the projection equations
+    lam = np.einsum("mc,ca->ma", dPsi[:, 1:], QD)
+    mu = -np.einsum("mab,mb->ma", Ainv, lam)
+    dot = lambda u, v: np.einsum("mi,mi->m", u, v)                     # noqa: E731
+    aa = lambda b, c: aab[:, _AAI[(b, c)]]                            # noqa: E731
+    T = np.zeros((m, 21, 21))
+    for b in range(2):
+        for c in range(2):
+            Sbc = sum(mu[:, al] * (-dot(aa(b, c), a[al]) - dot(a[b], aa(al, c)) - dot(a[c], aa(al, b)))
+                      for al in range(2))
+            T += Sbc[:, None, None] * eta[:, b, :, None] * eta[:, c, None, :]
+    T2 = np.zeros((m, 21, 21))
+    for al in range(2):
+        for b in range(2):
+            rho = np.zeros((m, 21))
+            rho[:, _XL] = aa(al, b)
+            rho[:, _XM] = -aa(al, b)
+            rho[:, _A[b]] -= a[al]
+            rho[:, _A[al]] -= a[b]
+            rho[:, _AA[(al, b)]] += d
+            T2 += mu[:, al, None, None] * rho[:, :, None] * eta[:, b, None, :]
+    T += T2 + T2.transpose(0, 2, 1)
+    for al in range(2):
+        for blk, sgn in ((_XL, 1.0), (_XM, -1.0)):
+            T[:, blk, _A[al]] += sgn * mu[:, al, None, None] * eye
+            T[:, _A[al], blk] += sgn * mu[:, al, None, None] * eye
+    return H + T
 
 
 def segment_sums(A: np.ndarray, B: np.ndarray, keys: np.ndarray, chunk: int = 2048):

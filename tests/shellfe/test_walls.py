@@ -67,19 +67,36 @@ def test_contact_gradient_balances_a_joint_translation(case1_both):
     assert abs(per_wall[0]) > 1e-3                                         # a real force is being balanced
 
 
-def test_tangent_symmetric_and_close_to_the_exact_hessian(case1_both):
-    """Only the curvature terms Psi_,g . d2g/dy2 are left out: a relative error ~1e-3 of the full tangent."""
-    system = case1_both
-    q = _state(system, 1e-3, seed=5)
-    _, _, K = system.evaluate(q, 0.05, 2)
-    assert abs(K - K.T).max() <= 1e-12 * abs(K).max()
+def test_contact_tangent_is_the_hessian_of_the_contact_energy():
+    """Exact up to the master's third derivatives (~1e-5); Gauss-Newton (law tangent only) is off by ~1e-2."""
+    from shellfe.solve import NewtonOptions, solve_path
+
+    system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh=COARSE, integration="inner"))
+    q = solve_path(system, [0.0, 0.05], options=NewtonOptions(progress=False)).q     # an equilibrium state
     rng = np.random.default_rng(6)
     h = 1e-6
-    for _ in range(2):
+    errors = {}
+    for mode in ("full", "gauss-newton"):
+        for _, _, term in system.terms:
+            term.tangent = mode
+        _, _, K = system.evaluate(q, 0.05, 2, shell=False)
+        assert abs(K - K.T).max() <= 1e-12 * abs(K).max()
         v = rng.standard_normal(system.n_dofs)
-        kd = (system.evaluate(q + h * v, 0.05, 1)[1] - system.evaluate(q - h * v, 0.05, 1)[1]) / (2 * h)
-        err = np.linalg.norm(K @ v - kd) / np.linalg.norm(kd)
-        assert 1e-6 < err < 5e-3
+        kd = (system.evaluate(q + h * v, 0.05, 1, shell=False)[1]
+              - system.evaluate(q - h * v, 0.05, 1, shell=False)[1]) / (2 * h)
+        errors[mode] = np.linalg.norm(K @ v - kd) / np.linalg.norm(kd)
+    assert errors["full"] < 1e-4
+    assert errors["gauss-newton"] > 30 * errors["full"]
+
+
+def test_newton_converges_quadratically_on_the_path():
+    cfg = WallsConfig(walls=((26, 0), (35, 0)), mesh=COARSE, integration="inner", loading={"max": 0.1, "n_steps": 2})
+    ds = run_walls(cfg)
+    assert ds.attrs["converged"] == 1
+    assert ds.newton_iterations.values[1:].max() <= 3
+    h = ds.residual_history.values[1]
+    h = h[np.isfinite(h)]
+    assert h[2] < 1e-3 * h[1]            # quadratic here; the Gauss-Newton tangent contracts by only ~1e-2
 
 
 def test_undeformed_master_gives_the_rigid_cylinder_kinematics():
