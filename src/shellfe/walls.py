@@ -56,7 +56,9 @@ class _Strict(BaseModel):
 class WallMesh(_Strict):
     degree: int = Field(3, ge=2, le=4, description="B-spline degree (both directions)")
     n_axial: int = Field(8, ge=2, le=4000, description="elements along the axis per wall")
-    n_circ: int = Field(64, ge=8, le=4000, description="elements around the circumference per wall")
+    n_circ: int = Field(64, ge=8, le=4000, description="elements around the circumference (of the innermost wall "
+                        "if same_element_size)")
+    same_element_size: bool = Field(False, description="scale n_circ with the wall radius (outer walls finer)")
     n_gauss: int | None = Field(None, ge=1, le=10, description="Gauss points per direction (default degree + 1)")
 
 
@@ -212,7 +214,8 @@ class WallSystem:
         for k, (R, L) in enumerate(zip(geo["radii"], geo["lengths"])):
             kind = "periodic" if cfg.periodic else "open"
             b1 = BSplineBasis1D(m.degree, m.n_axial, -L / 2, L / 2, kind)
-            b2 = BSplineBasis1D(m.degree, m.n_circ, 0.0, 2 * np.pi, "periodic")
+            nc = math.ceil(m.n_circ * R / geo["radii"][0] - 1e-9) if m.same_element_size else m.n_circ
+            b2 = BSplineBasis1D(m.degree, nc, 0.0, 2 * np.pi, "periodic")
             space = ShellSpace(b1, b2, Cylinder(R), n_gauss=m.n_gauss)
             over = {**cfg.material_overrides, **cfg.wall_overrides.get(k, {})}
             mat = get_material(cfg.material, cfg.material_parameters, **over)
