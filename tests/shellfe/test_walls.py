@@ -186,3 +186,18 @@ def test_fe_both_fidelity_in_the_ladder():
     assert "no rigid master" in simp and "scaled to the tube length" in simp
     # periodic cell (5 periods) scaled to the 24-period tube: the peak force of a 10 nm tube, ~4 nN p-p
     assert 1.5 < abs(ds.pullout_force.values[-1]) < 2.5
+
+
+def test_compressed_walls_warn_then_push_apart():
+    """(10,0)@(17,0): 0.2696 nm initial gap, below the law's conservative limit 0.29 nm. The law warns,
+    the walls relax apart to a gap above the limit, and nothing is NaN."""
+    from contactlaws.interface import ConservativeRangeWarning
+
+    cfg = WallsConfig(walls=((10, 0), (17, 0)), mesh={"n_axial": 4, "n_circ": 16}, integration="inner",
+                      loading={"max": 3 * 0.1397 / 8, "n_steps": 1})
+    with pytest.warns(ConservativeRangeWarning):
+        ds = run_walls(cfg)
+    assert ds.attrs["converged"] == 1
+    r = ds.mean_radius.values
+    assert np.all(np.isfinite(r)) and np.all(np.isfinite(ds.pullout_force.values))
+    assert (r[0, 1] - r[0, 0]) > 0.29 > cfg.resolved()["gaps"][0]
