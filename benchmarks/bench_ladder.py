@@ -16,14 +16,16 @@ FidelityUnavailable, and run as soon as it works), ``md rigid`` (LAMMPS, rigid i
 Printed per case and mode: the amplitude (peak-to-peak, max - min over the path, as the paper
 defines it) [nN or nN nm], its relative difference to the md statics amplitude, the curve error
 max |y - y_ref| over the path against the md statics and against the finest FE that ran, wall
-time [s], peak memory [MiB] and model size. Memory: the peak resident set of the process during
-the run above the resident set before it (``/proc/self/status`` VmHWM, reset per run through
-``/proc/self/clear_refs``; counts LAMMPS and all native memory), and the tracemalloc peak
-(Python + NumPy) as a second number where available.
+time [s], peak memory [MiB] and model size. Memory: two measurements, the table shows the larger: the
+peak resident set of the process during the run above the resident set before it ("rss":
+``/proc/self/status`` VmHWM, reset per run through ``/proc/self/clear_refs``; counts LAMMPS and
+all native memory, but misses memory that an earlier run left reserved in the allocator) and the
+tracemalloc peak ("tm": Python + NumPy allocations only).
 
 Every run is written as it finishes to ``<results>/case<c>-<mode>--<model>.json`` (the curve,
 the cost, the status, the atomistic diagnostics), so ``--from-results`` regenerates the table and
-the figure without running anything and ``--resume`` skips models already there.
+the figure without running anything and ``--resume`` skips models that already ran successfully
+(an unavailable or failed model is tried again: ``fe-both`` is picked up once it works).
 
 Load path: one force period. For the achiral Cases 1 and 2 the interlayer energy of the
 double-walled tube has half the common axial period T (and, in twisting, half the rotational
@@ -204,7 +206,6 @@ def run_model(scene, label: str, fidelity_name: str, changes: dict[str, Any], ca
               scale: float = 1.0, cells: int | None = None) -> dict[str, Any]:
     """Run one model and return its record (never raises for a model that cannot run)."""
     from contactlaws import fidelity
-    from contactlaws.interface import GapError
 
     sc = scene.with_changes(**changes) if changes else scene
     var, out = scene.loading.variable, scene.loading.output
@@ -229,7 +230,7 @@ def run_model(scene, label: str, fidelity_name: str, changes: dict[str, Any], ca
     except fidelity.FidelityUnavailable as exc:
         rec.update(status=f"unavailable: {exc}", wall_time_s=time.perf_counter() - t0)
         return rec
-    except (ValueError, RuntimeError, ArithmeticError, GapError, TypeError, KeyError) as exc:
+    except Exception as exc:  # noqa: BLE001  (recorded: the benchmark goes on with the other models)
         rec.update(status=f"failed: {type(exc).__name__}: {exc}", wall_time_s=time.perf_counter() - t0)
         return rec
     y = np.asarray(ds[out].values, float)
@@ -327,6 +328,17 @@ def _f(v: float, fmt: str = ".4g") -> str:
     return "-" if v is None or not np.isfinite(v) else format(v, fmt)
 
 
+def memory_text(row) -> str:
+    """The larger of the two measurements, marked rss (resident-set increase, sees LAMMPS) or tm
+    (tracemalloc peak; the resident set can miss memory that an earlier run left reserved)."""
+    rss, tm = row["rss_peak_mib"], row["tracemalloc_peak_mib"]
+    rss = rss if rss is not None and np.isfinite(rss) else -1.0
+    tm = tm if tm is not None and np.isfinite(tm) else -1.0
+    if max(rss, tm) < 0:
+        return "-"
+    return f"{rss:.0f} rss" if rss >= tm else f"{tm:.3g} tm"
+
+
 def _note(row) -> str:
     notes = []
     if row["status"] != "ok":
@@ -353,9 +365,7 @@ def format_tables(summary, markdown: bool = False) -> str:
                 "time [s]", "memory [MiB]", "size", "note"]
         rows = []
         for r in s["rows"]:
-            mem = _f(r["rss_peak_mib"], ".0f")
-            if np.isfinite(r["tracemalloc_peak_mib"]):
-                mem += f" ({r['tracemalloc_peak_mib']:.1f})"
+            mem = memory_text(r)
             ok = r["status"] == "ok"
             rows.append([r["model"], _f(r["amplitude"]), _f(r["amp_rel_md"] * 100, "+.1f") + (" %" if np.isfinite(r["amp_rel_md"]) else ""),
                          _f(r["err_md"], ".3g"), _f(r["err_fe"], ".3g"),
@@ -408,7 +418,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--twist", action="store_true", help="also twisting (same as --modes pullout twist)")
     ap.add_argument("--meshes", nargs="+", type=parse_mesh, default=None, help="FE meshes NAXIALxNCIRC")
     ap.add_argument("--fe-both-meshes", nargs="*", type=parse_mesh, default=None,
-                    help="meshes of fe-both (default: the FE meshes)")
+                    help="meshes of fe-both (default: the FE meshes but the finest)")
     ap.add_argument("--steps", type=int, default=None, help="load steps over the path (default 8, quick 4)")
     ap.add_argument("--full-period", action="store_true", help="path over the full period in every case")
     ap.add_argument("--no-md", action="store_true", help="no LAMMPS models")
@@ -417,7 +427,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true",
                     help="a few minutes: steps 4, meshes 4x16 8x32, no md statics")
     ap.add_argument("--results", default=str(DEFAULT_RESULTS), help="directory of the per-run records")
-    ap.add_argument("--resume", action="store_true", help="skip models whose record is in --results")
+    ap.add_argument("--resume", action="store_true",
+                    help="skip models with a successful record in --results (unavailable or failed ones run again)")
     ap.add_argument("--from-results", action="store_true", help="no runs: print the table from --results")
     ap.add_argument("--only", nargs="*", default=None, help="run only these model labels (e.g. 'md statics')")
     ap.add_argument("--figure", default=None, help="write the Pareto figure (PNG)")
@@ -434,7 +445,8 @@ def main(argv: list[str] | None = None) -> int:
         meshes = args.meshes or [(4, 16), (8, 32), (16, 64)]
         md_statics = not args.no_md_statics
         results = Path(args.results)
-    fe_both = meshes if args.fe_both_meshes is None else args.fe_both_meshes
+    # fe-both costs about 8x the fe at the same mesh: by default all FE meshes but the finest
+    fe_both = (meshes[:-1] or meshes) if args.fe_both_meshes is None else args.fe_both_meshes
     cells = parse_cells(args.md_cells)
     if not args.from_results:
         spec = models(meshes, fe_both, md=not args.no_md, md_statics=md_statics)
@@ -445,7 +457,7 @@ def main(argv: list[str] | None = None) -> int:
                     if args.only is not None and label not in args.only:
                         continue
                     path = record_path(results, case, mode, label)
-                    if args.resume and path.exists():
+                    if args.resume and path.exists() and json.loads(path.read_text())["status"] == "ok":
                         print(f"case {case} {mode} {label}: kept {path.name}", flush=True)
                         continue
                     scale, n_cells = 1.0, None

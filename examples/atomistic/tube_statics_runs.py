@@ -2,7 +2,8 @@
 
 Run:  python examples/atomistic/tube_statics_runs.py [outdir] [run names...]
 Runs (serial, minutes each on a shared 2-core machine): c1-pull-24, c2-pull-42, c3-pull-1, c2-twist-14,
-c1-twist-4, c2-twist-finite-42.
+c1-twist-4, c2-twist-finite-42, and the benchmark references bench-c1-pull-24, bench-c2-pull-42,
+bench-c3-pull-1, bench-c2-twist-14 (the same settings as ``benchmarks/bench_ladder.py``'s md statics).
 """
 import sys
 import time
@@ -21,6 +22,14 @@ RUNS = {
     "c1-twist-4": dict(case=1, cells=4, mode="twist", steps=np.linspace(0, 2 * np.pi / 910, 5), ftol=1e-6),
     "c2-twist-finite-42": dict(case=2, cells=42, mode="twist", steps=np.linspace(0, 2 * np.pi / 60, 9), ftol=1e-5,
                                periodic=False),
+    # the md statics references of benchmarks/bench_ladder.py (docs/fidelity-benchmark.md): one force
+    # period, 8 steps (half the axial / rotational period for the achiral Cases 1, 2, the full one for
+    # Case 3); the benchmark runs them through the fidelity ladder, these give the full datasets
+    "bench-c1-pull-24": dict(case=1, cells=24, mode="pullout", steps=np.linspace(0, 0.4191 / 2, 9), ftol=1e-4),
+    "bench-c2-pull-42": dict(case=2, cells=42, mode="pullout", steps=np.linspace(0, 0.24196749781737215 / 2, 9),
+                             ftol=1e-4),
+    "bench-c3-pull-1": dict(case=3, cells=1, mode="pullout", steps=np.linspace(0, 3.725042280296963, 9), ftol=1e-4),
+    "bench-c2-twist-14": dict(case=2, cells=14, mode="twist", steps=np.linspace(0, np.pi / 60, 9), ftol=1e-5),
 }
 PAPER_CELLS = {1: 24, 2: 42, 3: 3}
 
