@@ -287,7 +287,8 @@ def fe_both_config(scene: Scene, **overrides: Any):
                 law_parameters=params, variants=variants, material_parameters=fe.material,
                 mesh={"degree": fe.degree, "n_axial": fe.n_axial, "n_circ": fe.n_circ},
                 loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
-                         "n_steps": scene.loading.steps}, integration=fe.integration, progress=False)
+                         "n_steps": scene.loading.steps}, integration=fe.integration, progress=False,
+                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else ())
     if fe.periodic:
         data.update(periodic=True, length=periodic_cell(scene))
     else:
@@ -327,19 +328,24 @@ def run_fe_both(scene: Scene) -> xr.Dataset:
                                                                "both" else ""),
             "contact tangent without the curvature terms Psi_,g d2g/dy2 (exact residual; Newton converges "
             "linearly at ~1e-3 per iteration)",
-            "no field output (not offered by fe-both)"]
+            "surface fields on the integrated wall's quadrature grid at the requested steps" if scene.outputs.fields
+            else "no field output (not requested)"]
     if cell_note:
         simp.append(cell_note)
     else:
         simp.append(f"finite inner tube inside an outer wall {geo['lengths'][1] - geo['lengths'][0]:.3f} nm longer")
     radii = ds.attrs.get("relaxed_radii", "[NaN, NaN]")
     radii = json.loads(radii) if isinstance(radii, str) else radii
-    return curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe-both", scene.law_instance(), simp,
+    res = curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe-both", scene.law_instance(), simp,
                          size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
                          energy=scale * ds["interaction_energy"].values,
                          newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
                          integration=cfg.integration, r_inner_relaxed=float(radii[0]),
                          r_outer_relaxed=float(radii[1]))
+    for name in ds.data_vars:
+        if name.startswith(("pressure_step", "t1_step", "t2_step", "g_n_step")):
+            res[name] = ds[name]
+    return res
 
 
 def run_atomistic(scene: Scene) -> xr.Dataset:

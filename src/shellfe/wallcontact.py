@@ -246,7 +246,8 @@ class WallPairContact:
         # frame forces: d x_l/du_s = e1 = -d x_l/du_m; d x_l/dalpha_s = e1 x (x_l - axial) = -d/dalpha_m
         Fu = float(gx[:, 0].sum())
         Fa = float(np.einsum("mi,mi->", gx, np.cross(_E1, xl)))
-        out.update(grad_slave=fs, grad_master=fm, traction=ev.traction,
+        out.update(grad_slave=fs, grad_master=fm, traction=ev.traction, tangent_1=a1,
+                   slave_traction=-dPsi_dy[:, 0:3],        # t_s = -dPsi/dx_s [nN/nm^2] (master frame)
                    frame_slave=(Fu, Fa), frame_master=(-Fu, -Fa))
         if order < 2:
             return out

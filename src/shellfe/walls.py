@@ -97,6 +97,8 @@ class WallsConfig(_Strict):
     mesh: WallMesh = WallMesh()
     loading: WallLoading = WallLoading()
     newton: WallNewton = WallNewton()
+    fields_at: tuple[int, ...] = Field((), description="step indices (0 = relaxed) at which p, t1, t2, g_n of the "
+                                       "first pair are stored on its integrated wall's quadrature grid")
     progress: bool = False
 
     @field_validator("walls")
@@ -313,6 +315,32 @@ class WallSystem:
         return E, f, K
 
 
+def pair_fields(system: WallSystem, q: np.ndarray, s: float, pair: int = 0) -> dict:
+    """Contact fields of term ``pair`` on the quadrature grid of its integrated wall.
+
+    ``pressure`` p = t_s . n_p and ``t1``, ``t2`` = t_s . a^_1, t_s . a^_2 [nN/nm^2] (the traction on
+    the integrated wall in the orthonormal basis of the master at the projection, a^_1 along the
+    axis, a^_2 = n_p x a^_1, as in Eq. ts) and ``g_n`` [nm], with the grid's ``theta1`` [nm] and
+    ``theta2`` [rad] (reference coordinates of the integrated wall).
+    """
+    i, j, term = system.terms[pair]
+    frames = system.frames(s)
+    out = term.evaluate(q[system.sl(i)], q[system.sl(j)], frames[i], frames[j], order=1)
+    sp_ = system.models[i].space
+    ng = sp_.n_gauss
+    ne1, ne2 = sp_.basis1.n_elements, sp_.basis2.n_elements
+    n = out["normal"]
+    a1 = out["tangent_1"]
+    a1 = a1 / np.linalg.norm(a1, axis=-1, keepdims=True)
+    a2 = np.cross(n, a1)
+    t = out["slave_traction"]
+    grid = lambda v: v.reshape(ne2, ne1, ng, ng).transpose(1, 2, 0, 3).reshape(ne1 * ng, ne2 * ng)  # noqa: E731
+    pts = sp_.points.reshape(-1, 2)
+    return {"theta1": grid(pts[:, 0])[:, 0], "theta2": grid(pts[:, 1])[0],
+            "pressure": grid(np.einsum("mi,mi->m", t, n)), "t1": grid(np.einsum("mi,mi->m", t, a1)),
+            "t2": grid(np.einsum("mi,mi->m", t, a2)), "g_n": grid(out["gap"][:, 0])}
+
+
 def run_walls(cfg: WallsConfig, progress: bool | None = None):
     """Relax all walls, then walk the load path; an archive-schema :class:`xarray.Dataset`.
 
@@ -347,6 +375,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     comp = 0 if kind == "pullout" else 1
     out, e_c, e_s, iters, rfin, t_asm, t_sol = ([] for _ in range(7))
     radius = np.full((max(n_ok, 1), len(system.models)), np.nan)
+    fields = []
     hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
     for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
         E, _, _, d = system.evaluate(q, s, 1, details=True)
@@ -361,6 +390,8 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
         for w, model in enumerate(system.models):
             x = model.positions(q[system.sl(w)])
             radius[k, w] = float(np.average(np.linalg.norm(x[:, 1:], axis=1), weights=model.w))
+        if k in cfg.fields_at:
+            fields.append((k, pair_fields(system, q, s)))
     ds = xr.Dataset(coords={coord: values[:n_ok], "iteration": np.arange(opt.max_iter + 1),
                             "wall": np.arange(len(system.models))})
     ds[main] = (coord, np.asarray(out))
@@ -383,6 +414,16 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     ds["time_solve"] = (coord, np.asarray(t_sol))
     ds["time_solve"].attrs.update(units="s", long_name="wall time in the sparse solve per step")
     ds["iteration"].attrs.update(units="1", long_name="Newton iteration")
+    for k, f in fields:
+        for name in ("pressure", "t1", "t2", "g_n"):
+            ds[f"{name}_step{k}"] = (("theta1", "theta2"), f[name])
+            units, long_name = archive.STANDARD_VARIABLES[name]
+            ds[f"{name}_step{k}"].attrs.update(units=units, long_name=f"{long_name} on the integrated wall of pair 0 "
+                                               f"at step {k} ({coord} = {values[k]:.6g})")
+        ds = ds.assign_coords(theta1=f["theta1"], theta2=f["theta2"])
+    if fields:
+        ds["theta1"].attrs.update(units="nm", long_name="axial reference coordinate (quadrature grid)")
+        ds["theta2"].attrs.update(units="rad", long_name="polar reference angle about +e1 (quadrature grid)")
     ds = archive.annotate(ds)
     r_relaxed = radius[0] if n_ok else np.full(len(system.models), np.nan)
     ds.attrs.update(archive.provenance(

@@ -201,3 +201,21 @@ def test_compressed_walls_warn_then_push_apart():
     r = ds.mean_radius.values
     assert np.all(np.isfinite(r)) and np.all(np.isfinite(ds.pullout_force.values))
     assert (r[0, 1] - r[0, 0]) > 0.29 > cfg.resolved()["gaps"][0]
+
+
+def test_fields_on_the_integrated_wall_carry_the_pullout_force():
+    """-int t1 dA over the integrated (inner) wall is the pull-out force (t1 along the master's axis)."""
+    cfg = WallsConfig(walls=((26, 0), (35, 0)), mesh=COARSE, integration="inner",
+                      loading={"max": 3 * 0.1397 / 8, "n_steps": 1}, fields_at=(1,))
+    ds = run_walls(cfg)
+    system = WallSystem(cfg)
+    sp_ = system.models[0].space
+    ng = sp_.n_gauss
+    assert ds["t1_step1"].shape == (COARSE["n_axial"] * ng, COARSE["n_circ"] * ng)
+    assert ds["t1_step1"].attrs["units"] == "nN/nm^2"
+    w = system.models[0].w.reshape(sp_.basis2.n_elements, sp_.basis1.n_elements, ng, ng).transpose(1, 2, 0, 3)
+    w = w.reshape(ds["t1_step1"].shape)
+    P = float(ds.pullout_force.values[1])
+    assert abs(P) > 0.1
+    assert -float((w * ds["t1_step1"].values).sum()) == pytest.approx(P, rel=1e-4)
+    assert np.all(ds["g_n_step1"].values > 0.3) and np.all(np.diff(ds["theta1"].values) > 0)
