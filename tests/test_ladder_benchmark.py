@@ -52,20 +52,29 @@ def test_md_box_reduction_scales_to_paper_length():
     assert scale == 1.0 and cells == 3 and "tubes" not in ch
 
 
-def test_unavailable_fidelity_is_recorded_and_the_rest_runs(tmp_path):
+def test_unavailable_or_failing_fidelity_is_recorded_and_the_rest_runs(tmp_path, monkeypatch):
+    from contactlaws import fidelity
+
+    def unavailable(scene):
+        raise fidelity.FidelityUnavailable("not implemented yet")
+
+    def out_of_memory(scene):
+        raise MemoryError("Not enough memory to perform factorization.")
+
     scene = bench.scene_for(2, "pullout", 4)
+    monkeypatch.setattr(fidelity, "run_fe_both", unavailable)
     rec = bench.run_model(scene, "fe-both 4x16", "fe-both", {"fe": {"n_axial": 4, "n_circ": 16}}, 2, "pullout")
-    if rec["status"] == "ok":  # fe-both implemented: then it is a curve like any other
-        assert len(rec["curve"]) == 5
-    else:
-        assert rec["status"].startswith(("unavailable: ", "failed: "))
+    assert rec["status"] == "unavailable: not implemented yet"
+    monkeypatch.setattr(fidelity, "run_fe_both", out_of_memory)
+    rec2 = bench.run_model(scene, "fe-both 8x32", "fe-both", {"fe": {"n_axial": 8, "n_circ": 32}}, 2, "pullout")
+    assert rec2["status"].startswith("failed: MemoryError")
     ok = bench.run_model(scene, "rigid", "rigid", {}, 2, "pullout")
     assert ok["status"] == "ok" and len(ok["curve"]) == 5 and ok["size_kind"] == "quadrature points"
-    for r in (rec, ok):
+    for r in (rec, rec2, ok):
         bench.write_record(tmp_path, r)
-    assert {r["model"] for r in bench.load_records(tmp_path)} == {"fe-both 4x16", "rigid"}
+    assert {r["model"] for r in bench.load_records(tmp_path)} == {"fe-both 4x16", "fe-both 8x32", "rigid"}
     table = bench.format_tables(bench.summarize(bench.load_records(tmp_path)))
-    assert "rigid" in table and "fe-both 4x16" in table
+    assert "unavailable: not implemented yet" in table and "failed: MemoryError" in table
 
 
 def _rec(model, fid, curve, size=1, case=2, mode="pullout", status="ok", **kw):
