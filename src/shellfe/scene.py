@@ -109,6 +109,8 @@ class NewtonConfig(_Strict):
     atol: float = Field(1e-12, ge=0)
     max_iter: int = Field(25, ge=1, le=500)
     max_cuts: int = Field(6, ge=0, le=30)
+    stabilize: bool = Field(True, description="shift an indefinite tangent so that Newton descends to a stable "
+                            "state (see shellfe.solve); False: plain Newton")
 
 
 class SceneConfig(_Strict):
@@ -261,8 +263,11 @@ class NanotubeProblem:
         return self.model.evaluate(q, order)
 
 
-def build_scene(cfg: SceneConfig):
-    """Model, contact term, law and resolved geometry of a scene."""
+def build_scene(cfg: SceneConfig, model_options: dict | None = None):
+    """Model, contact term, law and resolved geometry of a scene.
+
+    ``model_options`` go to :class:`~shellfe.assemble.ShellModel` (e.g. ``cache_limit_mb``, ``chunk``:
+    memory/time trade of the assembly, no effect on the results)."""
     import contactlaws
     from contactlaws.kinematics import RigidCylinder
 
@@ -277,7 +282,7 @@ def build_scene(cfg: SceneConfig):
     side = "outside" if cfg.slave == "inner" else "inside"
     master = RigidCylinder(radius=geo["master_radius"], side=side, chirality=tuple(geo["master_chirality"]),
                            reference_gap=geo["reference_gap"])
-    model = ShellModel(space, material)
+    model = ShellModel(space, material, **(model_options or {}))
     term = CylinderContact(master, law, model.Yref[:, :3])
     model.terms.append(term)
     return model, term, law, material, geo
@@ -352,8 +357,10 @@ def surface_fields(model: ShellModel, term: CylinderContact, q: np.ndarray, grid
             "g_n": cs.gap[:, 0].reshape(shape)}
 
 
-def run_scene(cfg: SceneConfig, progress: bool | None = None):
+def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dict | None = None):
     """Relax, then walk the load path; returns an archive-schema :class:`xarray.Dataset`.
+
+    ``model_options``: see :func:`build_scene` (performance only).
 
     Raises nothing on a non-converged step: the dataset then holds the converged
     steps only and its attributes ``converged = 0`` and ``failure`` (message and
@@ -363,7 +370,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
     from contactlaws import archive
 
     t_start = time.perf_counter()
-    model, term, law, material, geo = build_scene(cfg)
+    model, term, law, material, geo = build_scene(cfg, model_options)
     sp_ = model.space
     kind = cfg.loading.kind
     # u = inner relative to outer = -u_m if the master is the outer tube
@@ -374,7 +381,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
     cons = periodic_constraints(sp_) if periodic else pullout_constraints(sp_)
     prob = NanotubeProblem(model, term, cons, kind, term.master, max(F0, 1e-12))
     opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
-                        max_cuts=cfg.newton.max_cuts,
+                        max_cuts=cfg.newton.max_cuts, stabilize=cfg.newton.stabilize,
                         progress=cfg.progress if progress is None else progress)
     relax = solve_path(prob, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
     attrs_extra = {"scene": cfg.model_dump(mode="json"), "geometry": geo,
@@ -394,7 +401,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
     loads = sign * values                                                         # master u_m or alpha
     res: PathResult = solve_path(prob, loads, q0=q_relax, options=opt, s0=0.0)
     n_ok = len(res.states)
-    force, react, e_c, e_s, iters, rfin, t_asm, t_sol = ([] for _ in range(8))
+    force, react, e_c, e_s, iters, rfin, t_asm, t_sol, nneg, nshift, nfac = ([] for _ in range(11))
     hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
     fields = []
     for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
@@ -417,6 +424,9 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
         e_c.append(gf["energy"])
         e_s.append(E_tot - gf["energy"])
         iters.append(info.iterations)
+        nneg.append(info.negative_pivots)
+        nshift.append(len(info.shifts))
+        nfac.append(info.factorizations)
         rfin.append(info.residuals[-1])
         t_asm.append(info.time_assembly)
         t_sol.append(info.time_solve)
@@ -439,6 +449,14 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
     ds["strain_energy"].attrs.update(units="nN nm", long_name="shell strain energy of the slave")
     ds["newton_iterations"] = (coord, np.asarray(iters, int))
     ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
+    ds["negative_pivots"] = (coord, np.asarray(nneg, int))
+    ds["negative_pivots"].attrs.update(units="1", long_name="negative eigenvalues of the last reduced tangent "
+                                       "factorized in the step (0: stable; -1: unknown or no iteration)")
+    ds["tangent_shifts"] = (coord, np.asarray(nshift, int))
+    ds["tangent_shifts"].attrs.update(units="1", long_name="Newton iterations with a shifted (indefinite) tangent")
+    ds["factorizations"] = (coord, np.asarray(nfac, int))
+    ds["factorizations"].attrs.update(units="1", long_name="sparse LU factorizations in the step (shift search "
+                                      "included)")
     ds["final_residual"] = (coord, np.asarray(rfin))
     ds["final_residual"].attrs.update(units="nN", long_name="norm of the free-dof residual at convergence")
     ds["residual_history"] = ((coord, "iteration"), hist[:n_ok] if n_ok else hist[:0])
@@ -467,10 +485,14 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None):
         slave_radius_max=relaxed["radius_max"], slave_axial_strain=relaxed["axial_strain"],
         **({"slave_axial_strain_note": "periodic cell of fixed length: mean axial strain is 0"} if periodic else {}),
         relaxation_iterations=relax_info.iterations, relaxation_residuals=relax_info.residuals,
+        relaxation_negative_pivots=relax_info.negative_pivots, relaxation_shifts=relax_info.shifts,
+        relaxation_factorizations=relax_info.factorizations, relaxation_time_assembly=relax_info.time_assembly,
+        relaxation_time_solve=relax_info.time_solve,
         wall_time=time.perf_counter() - t_start, **attrs_extra))
     return ds
 
 
 def _failure(info) -> str:
     return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,
-                       "step_lengths": info.step_lengths})
+                       "step_lengths": info.step_lengths, "shifts": info.shifts,
+                       "negative_pivots": info.negative_pivots})

@@ -20,7 +20,21 @@ steps; each step is solved by Newton's method on the free dofs ``z``:
   ``dz . r(alpha)`` (halved on law errors; at most ``max_backtracks``);
 * step cutting: a step that fails (``max_iter`` reached, non-finite values or a
   law error such as a GapError) is retried from the last converged state with
-  half the increment, down to ``min_increment``.
+  half the increment, down to ``min_increment``;
+* stability (``stabilize=True``, default): the tangent is factorized with
+  diagonal pivoting, an ``L D L^T`` of the symmetric tangent, so the number of
+  negative pivots is its number of negative eigenvalues (Sylvester's law of
+  inertia; ``StepInfo.negative_pivots``, -1 where SuperLU had to pivot off the
+  diagonal). Where the tangent is indefinite (or the Newton direction is not a
+  descent direction of the energy) the direction is computed from the shifted
+  tangent ``K + mu diag|K|`` with the smallest ``mu`` of ``shift_start * 10^k``
+  that makes it positive definite (``StepInfo.shifts``), and ``mu`` grows
+  tenfold when the line search fails. Newton's method otherwise walks to the
+  nearest equilibrium whatever its stability, and from an unstable one (e.g. a
+  long nanotube at an energy maximum of the interlayer corrugation) its
+  direction climbs the energy and the line search fails; the shifted direction
+  descends to a stable state (a quasi-static snap), and near a stable state
+  the shift is off, so the quadratic convergence is kept.
 
 Only converged steps are stored in :class:`PathResult`; a step that finally
 fails is reported in ``PathResult.failure`` with its residual history, and
@@ -56,6 +70,9 @@ class StepInfo:
     time_assembly: float = 0.0
     time_solve: float = 0.0
     message: str = ""
+    negative_pivots: int = -1
+    shifts: list[float] = field(default_factory=list)
+    factorizations: int = 0
 
 
 @dataclass
@@ -87,8 +104,13 @@ class NewtonOptions:
     min_increment: float = 1e-4
     max_cuts: int = 8
     progress: bool = False
+    stabilize: bool = True
+    shift_start: float = 1e-8
+    shift_max: float = 1e2
 
     def __post_init__(self) -> None:
+        if not 0 < self.shift_start <= self.shift_max:
+            raise ValueError(f"need 0 < shift_start <= shift_max (got {self.shift_start}, {self.shift_max})")
         for name in ("rtol", "atol", "min_increment"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0 (got {getattr(self, name)})")
@@ -96,14 +118,52 @@ class NewtonOptions:
             raise ValueError(f"max_iter must be >= 1 (got {self.max_iter})")
 
 
-def _linsolve(A: sp.spmatrix, b: np.ndarray) -> np.ndarray:
-    """Sparse LU (SuperLU); minimum-degree ordering on A^T + A with symmetric pivoting first
-    (about 10x faster than COLAMD for shell tangents), COLAMD as fallback."""
+def _solve_inertia(A: sp.spmatrix, b: np.ndarray) -> tuple[np.ndarray, int]:
+    """Solve ``A x = b`` for a symmetric sparse ``A``; returns (x, number of negative eigenvalues of A or -1).
+
+    SuperLU with minimum-degree ordering on A^T + A (about 10x faster than COLAMD for shell tangents)
+    and diagonal pivoting: for symmetric A this is ``L D L^T`` (``perm_r == perm_c``), whose negative
+    pivots count the negative eigenvalues (law of inertia). If that factorization fails or is
+    inaccurate (relative residual > 1e-8, possible for indefinite A), threshold pivoting (symmetric
+    mode first, then COLAMD) is used and the inertia is unknown (-1)."""
     A = sp.csc_matrix(A)
     try:
-        return spla.splu(A, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)).solve(b)
+        lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+        x = lu.solve(b)
+        bn = float(np.linalg.norm(b))
+        if np.all(np.isfinite(x)) and float(np.linalg.norm(A @ x - b)) <= 1e-8 * max(bn, 1e-300):
+            n_neg = int((lu.U.diagonal() < 0).sum()) if np.array_equal(lu.perm_r, lu.perm_c) else -1
+            return x, n_neg
     except RuntimeError:
-        return spla.splu(A, permc_spec="COLAMD").solve(b)
+        pass
+    try:
+        return spla.splu(A, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)).solve(b), -1
+    except RuntimeError:
+        return spla.splu(A, permc_spec="COLAMD").solve(b), -1
+
+
+def _linsolve(A: sp.spmatrix, b: np.ndarray) -> np.ndarray:
+    """Sparse LU solve of ``A x = b`` (see :func:`_solve_inertia`)."""
+    return _solve_inertia(A, b)[0]
+
+
+def _shifted_direction(K: sp.csc_matrix, r: np.ndarray, mu: float, opt: "NewtonOptions", info: "StepInfo"):
+    """Descent direction from ``K + mu diag|K|`` with the smallest ``mu = shift_start * 10^k >= mu``
+    that is positive definite (known inertia 0) and gives ``dz . r < 0``; (dz, mu) or (None, mu)."""
+    d = np.abs(K.diagonal())
+    d[d == 0] = d.max() if d.max() > 0 else 1.0
+    D = sp.diags(d, format="csc")
+    mu = max(mu, opt.shift_start)
+    while mu <= opt.shift_max * (1 + 1e-12):
+        info.factorizations += 1
+        try:
+            dz, n_neg = _solve_inertia(K + mu * D, -r)
+        except RuntimeError:
+            dz, n_neg = None, 1
+        if dz is not None and n_neg <= 0 and float(dz @ r) < 0:    # inertia 0, or unknown and descent
+            return dz, mu
+        mu *= 10.0
+    return None, mu
 
 
 def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOptions) -> tuple[np.ndarray, StepInfo]:
@@ -114,6 +174,7 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
     info = StepInfo(s, False, 0, [], [], [])
     q = P @ z + g
     r_ref = None
+    mu_last = 0.0
     scale = float(problem.reference_force(s)) if hasattr(problem, "reference_force") else 0.0
     for it in range(opt.max_iter + 1):
         t0 = time.perf_counter()
@@ -139,44 +200,70 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             break
         t0 = time.perf_counter()
         Kr = (PT @ K @ P).tocsc()
+        info.factorizations += 1
         try:
-            dz = -_linsolve(Kr, r)
+            dz, n_neg = _solve_inertia(Kr, -r)
         except RuntimeError as exc:
             info.message = f"singular tangent: {exc}"
             return q, info
+        info.negative_pivots = n_neg
+        mu = 0.0
+        if opt.stabilize and (n_neg > 0 or not float(dz @ r) < 0):
+            dz, mu = _shifted_direction(Kr, r, mu_last / 10, opt, info)
         info.time_solve += time.perf_counter() - t0
-        info.energy_norms.append(abs(float(dz @ r)))
-        alpha, phi0 = 1.0, float(dz @ r)
-        for _ in range(opt.max_backtracks + 1):
-            qt = P @ (z + alpha * dz) + g
-            try:
-                Et, Rt, _ = problem.evaluate(qt, s, 1)
-                rt_vec = PT @ Rt
-                rt = float(np.linalg.norm(rt_vec))
-                phi = float(dz @ rt_vec)
-                finite = np.isfinite(rt) and np.isfinite(Et)
-            except (ValueError, FloatingPointError, ArithmeticError):
-                finite = False
-            if not finite:
-                alpha *= 0.5
-                continue
-            # accept: the directional derivative dropped enough (or the residual decreased and the
-            # energy did not rise); otherwise the secant zero of phi(alpha) = dz . r(alpha)
-            if abs(phi) <= opt.eta * abs(phi0) or (rt < rn and Et <= E + 1e-4 * alpha * phi0):
+        while True:
+            if dz is None:
+                info.message = f"no descent direction (tangent shift up to {opt.shift_max:g})"
+                return q, info
+            alpha, ok = _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted=mu > 0)
+            if ok or not opt.stabilize or mu >= opt.shift_max:
                 break
-            denom = phi0 - phi
-            a_new = alpha * phi0 / denom if denom != 0 else 0.5 * alpha
-            alpha = float(np.clip(a_new, 0.1 * alpha, 0.9 * alpha)) if a_new < alpha else 0.5 * alpha
-        else:
-            info.message = "line search failed"
-            info.step_lengths.append(alpha)
-            return q, info
+            t0 = time.perf_counter()
+            dz, mu = _shifted_direction(Kr, r, max(10 * mu, opt.shift_start), opt, info)     # shorter, steeper
+            info.time_solve += time.perf_counter() - t0
+        if mu > 0:
+            info.shifts.append(mu)
+            mu_last = mu
+        info.energy_norms.append(abs(float(dz @ r)))
         info.step_lengths.append(alpha)
+        if not ok:
+            info.message = "line search failed"
+            return q, info
         z = z + alpha * dz
         q = P @ z + g
     info.iterations = opt.max_iter
     info.message = f"no convergence in {opt.max_iter} iterations"
     return q, info
+
+
+def _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted: bool = False) -> tuple[float, bool]:
+    """Step length along ``dz`` from ``z`` (residual ``r``, norm ``rn``, energy ``E``); (alpha, accepted).
+
+    Accept when the directional derivative ``phi = dz . r(alpha)`` dropped below ``eta`` times its
+    start value, or the residual decreased and the energy did not rise (for a ``shifted`` direction,
+    which leaves an unstable state, the residual may grow: sufficient decrease of the energy alone);
+    otherwise move to the secant zero of ``phi(alpha)`` (halve on law errors), at most
+    ``max_backtracks`` times."""
+    alpha, phi0 = 1.0, float(dz @ r)
+    for _ in range(opt.max_backtracks + 1):
+        qt = P @ (z + alpha * dz) + g
+        try:
+            Et, Rt, _ = problem.evaluate(qt, s, 1)
+            rt_vec = PT @ Rt
+            rt = float(np.linalg.norm(rt_vec))
+            phi = float(dz @ rt_vec)
+            finite = np.isfinite(rt) and np.isfinite(Et)
+        except (ValueError, FloatingPointError, ArithmeticError):
+            finite = False
+        if not finite:
+            alpha *= 0.5
+            continue
+        if abs(phi) <= opt.eta * abs(phi0) or ((rt < rn or shifted) and Et <= E + 1e-4 * alpha * phi0):
+            return alpha, True
+        denom = phi0 - phi
+        a_new = alpha * phi0 / denom if denom != 0 else 0.5 * alpha
+        alpha = float(np.clip(a_new, 0.1 * alpha, 0.9 * alpha)) if a_new < alpha else 0.5 * alpha
+    return alpha, False
 
 
 def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
