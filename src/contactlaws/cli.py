@@ -348,12 +348,16 @@ def cmd_figure(args: argparse.Namespace) -> int:
             fids = [f.strip() for f in args.fidelity.split(",")]
             fig = plots.fidelity_curves(fidelity.compare(scene, fids))
         elif args.name == "femap":
-            fe_scene = scene.with_changes(fe={"n_axial": 8, "n_circ": 64, "degree": 3},
-                                          loading={"steps": 12}, outputs={"fields": True, "field_steps": [args.step]})
-            res = fidelity.run(fe_scene, "fe")
+            fid = args.fidelity if args.fidelity in ("fe", "fe-both") else "fe"
+            fe = {"n_axial": 8, "n_circ": 64, "degree": 3}
+            if fid == "fe-both":                     # both walls deformable: a periodic cell of the pair
+                fe.update(periodic=True, integration="inner")
+            fe_scene = scene.with_changes(fe=fe, loading={"steps": 12},
+                                          outputs={"fields": True, "field_steps": [args.step]})
+            res = fidelity.run(fe_scene, fid)
             name = f"{args.field}_step{args.step}"
             fig = plots.surface_map(res, name)
-            fig.axes[0].set_title(f"Case {case} shell FE, {name} (u = {float(res.u[args.step]):.4f} nm)")
+            fig.axes[0].set_title(f"Case {case} {fid}, {name} (u = {float(res.u[args.step]):.4f} nm)")
         else:
             model = RigidTubes.paper_case(case, scene.law_instance(), relaxed=True)
             fig = plots.surface_map(surface_fields(model, u=args.u), args.field, radius=model.slave_radius)
@@ -433,7 +437,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--gn", type=float, default=0.3366, help="normal gap [nm] for pes/paths")
     s.add_argument("--case", type=int, default=1, choices=(1, 2, 3), help="paper case for compare/map")
     s.add_argument("--mode", default="pullout", choices=("pullout", "twist"))
-    s.add_argument("--fidelity", default="analytical,rigid", help="fidelities for compare")
+    s.add_argument("--fidelity", default="analytical,rigid", help="fidelities for compare; fe or fe-both for femap")
     s.add_argument("--u", type=float, default=0.0, help="axial displacement [nm] for map")
     s.add_argument("--field", default="pressure", choices=("pressure", "t1", "t2"), help="field for map/femap")
     s.add_argument("--step", type=int, default=3, help="load step (of 12 over one period) for femap")
