@@ -124,6 +124,7 @@ class WallPairContact:
     tol: float = 1e-12
     max_projection_iter: int = 12
     tangent: str = "full"
+    chunk_points: int = 4096
     fields: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -251,31 +252,42 @@ class WallPairContact:
                    frame_slave=(Fu, Fa), frame_master=(-Fu, -Fa))
         if order < 2:
             return out
-        Hz = _hessian_z(d, gn, nrm, a1, a2, aab, Ainv, QD, -ev.traction, -ev.tangent,
-                        full=self.tangent == "full") * self.w[:, None, None]      # d2(w Psi)/dz2 (m,21,21)
         from .kernel import kinematic_operator
 
-        Ws = np.einsum("xy,myd->mxd", Rb, self.Bs)                        # dx_l/dq_s (m,3,nd_s)
-        Wm = kinematic_operator(N, geo.T, geo.dT, geo.ddT)               # d(x,a_a,a_ab)_m/dq_m (m,18,nd_m)
         nq = self.slave.nq
         ne_s = self.slave.space.n_elements
         b1, b2 = self.master.space.basis1, self.master.space.basis2
+        ne_m = b1.n_elements * b2.n_elements
         e_m = b1.element_of(xi[:, 0]) + b1.n_elements * b2.element_of(xi[:, 1])
-        nd = Ws.shape[2]
-        HWs = np.matmul(Hz[:, 0:3, 0:3], Ws)
-        # slave-slave: the points of a slave element are contiguous
-        Kss = np.matmul(np.ascontiguousarray(Ws.reshape(ne_s, nq * 3, nd).transpose(0, 2, 1)),
-                        HWs.reshape(ne_s, nq * 3, nd))
-        sedofs, medofs = self.slave.edofs, self.master.edofs
-        km, Kmm = segment_sums(Wm, np.matmul(Hz[:, 3:, 3:], Wm), e_m)
+        nd = self.Bs.shape[2]
+        Kss = np.empty((ne_s, nd, nd))
         Kmm_el = np.zeros((self.master.space.n_elements, nd, nd))
-        np.add.at(Kmm_el, km, Kmm)
-        e_s = np.arange(mpt) // nq
-        ksm, Ksm = segment_sums(Ws, np.matmul(Hz[:, 0:3, 3:], Wm), e_s * (b1.n_elements * b2.n_elements) + e_m)
-        es_k, em_k = np.divmod(ksm, b1.n_elements * b2.n_elements)
+        ksm, Ksm = [], []
+        dPsi, d2Psi = -ev.traction, -ev.tangent
+        full = self.tangent == "full"
+        per = max(1, self.chunk_points // nq)
+        for e0 in range(0, ne_s, per):                               # slave elements in chunks: bounded memory
+            els = np.arange(e0, min(ne_s, e0 + per))
+            p = slice(e0 * nq, els[-1] * nq + nq)
+            Hz = _hessian_z(d[p], gn[p], nrm[p], a1[p], a2[p], aab[p], Ainv[p], QD, dPsi[p], d2Psi[p],
+                            full=full) * self.w[p, None, None]         # d2(w Psi)/dz2 (c,21,21)
+            Ws = np.einsum("xy,myd->mxd", Rb, self.Bs[p])             # dx_l/dq_s (c,3,nd_s)
+            Wm = kinematic_operator(N[p], geo.T[p], geo.dT[p], geo.ddT[p])    # d(x,a_a,a_ab)_m/dq_m (c,18,nd_m)
+            HWs = np.matmul(Hz[:, 0:3, 0:3], Ws)
+            # slave-slave: the points of a slave element are contiguous
+            Kss[els] = np.matmul(np.ascontiguousarray(Ws.reshape(len(els), nq * 3, nd).transpose(0, 2, 1)),
+                                 HWs.reshape(len(els), nq * 3, nd))
+            km, Kmm = segment_sums(Wm, np.matmul(Hz[:, 3:, 3:], Wm), e_m[p])
+            np.add.at(Kmm_el, km, Kmm)
+            e_s = np.arange(p.start, p.stop) // nq
+            k, K = segment_sums(Ws, np.matmul(Hz[:, 0:3, 3:], Wm), e_s * ne_m + e_m[p])
+            ksm.append(k)
+            Ksm.append(K)
+        ksm, Ksm = np.concatenate(ksm), np.concatenate(Ksm)
+        es_k, em_k = np.divmod(ksm, ne_m)
         # slave-slave and master-master blocks live on the walls' own elements; slave-master is a coupling
         out.update(element_blocks_slave=Kss, element_blocks_master=Kmm_el,
-                   coupling=(sedofs[es_k], medofs[em_k], Ksm))
+                   coupling=(self.slave.edofs[es_k], self.master.edofs[em_k], Ksm))
         return out
 
 

@@ -87,6 +87,13 @@ def test_contact_tangent_is_the_hessian_of_the_contact_energy():
         errors[mode] = np.linalg.norm(K @ v - kd) / np.linalg.norm(kd)
     assert errors["full"] < 1e-4
     assert errors["gauss-newton"] > 30 * errors["full"]
+    for _, _, term in system.terms:                      # chunked assembly (bounded memory) is the same matrix
+        term.tangent = "full"
+    K1 = system.evaluate(q, 0.05, 2, shell=False)[2]
+    for _, _, term in system.terms:
+        term.chunk_points = 37
+    K2 = system.evaluate(q, 0.05, 2, shell=False)[2]
+    assert abs(K1 - K2).max() <= 1e-12 * abs(K1).max()
 
 
 def test_newton_converges_quadratically_on_the_path():
