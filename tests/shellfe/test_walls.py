@@ -226,3 +226,25 @@ def test_fields_on_the_integrated_wall_carry_the_pullout_force():
     assert abs(P) > 0.1
     assert -float((w * ds["t1_step1"].values).sum()) == pytest.approx(P, rel=1e-4)
     assert np.all(ds["g_n_step1"].values > 0.3) and np.all(np.diff(ds["theta1"].values) > 0)
+
+
+@pytest.mark.parametrize("stiff_wall", [0, 1])
+def test_one_stiff_wall_reproduces_the_rigid_master_model(stiff_wall):
+    """Case 2 (a force made by deformation alone): a x1000 stiff wall in fe-both gives the rigid-master shell
+    FE with the other wall as slave (same periodic cell, mesh and radii) to the stiffness ratio."""
+    from shellfe.scene import SceneConfig, run_scene
+
+    pair = PAPER_CASES[2]
+    per = pair.axial_period
+    load = {"max": per / 8, "n_steps": 1}                                 # u = l/8: a force peak
+    mesh = {"n_axial": 4, "n_circ": 24}
+    slave = "outer" if stiff_wall == 0 else "inner"
+    both = run_walls(WallsConfig(walls=((15, 15), (20, 20)), length=9 * per, mesh=mesh, integration=slave,
+                                 wall_overrides={stiff_wall: {k: 1000 * v for k, v in NOMINAL.items()}},
+                                 loading=load)).pullout_force.values[-1]
+    master_radius = pair.inner.radius if stiff_wall == 0 else pair.outer.radius
+    fe = run_scene(SceneConfig(inner=(15, 15), outer=(20, 20), slave=slave, periodic=True, length=9 * per,
+                               master_radius=master_radius, mesh=mesh, loading={"kind": "pullout", **load},
+                               progress=False)).pullout_force.values[-1]
+    assert abs(fe) > 1e-3
+    assert both == pytest.approx(fe, rel=1e-2)
