@@ -161,11 +161,13 @@ class WallPairContact:
 
     # -- projection ---------------------------------------------------------------------
     def _project(self, xl: np.ndarray, qm: np.ndarray) -> tuple:
-        """Closest points on the master (own frame) for slave points ``xl`` expressed in that frame."""
+        """Radial projection onto the master (own frame): the master point with the slave point's axial
+        coordinate and polar angle, ``r = (e1.(x_m - x_l), (e1 x x_l).x_m) = 0``."""
         if self._xi is not None and self._xi.shape[0] == xl.shape[0]:
             xi = self._xi.copy()
         else:
             xi = np.stack([xl[:, 0], np.arctan2(xl[:, 2], xl[:, 1])], -1)
+        c = np.cross(_E1, xl)
         for it in range(self.max_projection_iter + 1):
             if self._master_open:
                 a, b = self._master_range
@@ -175,24 +177,24 @@ class WallPairContact:
                                           f"(axial range [{a:.4g}, {b:.4g}] nm): use a periodic cell or a longer "
                                           "master")
             x, a1, a2, aab, nodes, N, geo = _surface_jet(self.master, qm, xi)
-            d = xl - x
-            r = np.stack([np.einsum("mi,mi->m", d, a1), np.einsum("mi,mi->m", d, a2)], -1)
+            r = np.stack([x[:, 0] - xl[:, 0], np.einsum("mi,mi->m", c, x)], -1)
             A = np.empty((len(xi), 2, 2))
-            A[:, 0, 0] = -np.einsum("mi,mi->m", a1, a1) + np.einsum("mi,mi->m", d, aab[:, 0])
-            A[:, 0, 1] = A[:, 1, 0] = -np.einsum("mi,mi->m", a1, a2) + np.einsum("mi,mi->m", d, aab[:, 1])
-            A[:, 1, 1] = -np.einsum("mi,mi->m", a2, a2) + np.einsum("mi,mi->m", d, aab[:, 2])
+            A[:, 0, 0], A[:, 0, 1] = a1[:, 0], a2[:, 0]
+            A[:, 1, 0], A[:, 1, 1] = np.einsum("mi,mi->m", c, a1), np.einsum("mi,mi->m", c, a2)
             step = -np.linalg.solve(A, r[..., None])[..., 0]
             size = np.abs(step[:, 0]) + self.Rm * np.abs(step[:, 1])
             if not np.all(np.isfinite(size)):
-                raise ProjectionError("non-finite closest-point projection onto the master wall")
+                raise ProjectionError("non-finite radial projection onto the master wall")
             if it > 0 and size.max() <= self.tol:
                 break
             if it == self.max_projection_iter:
-                raise ProjectionError(f"closest-point projection onto the master wall did not converge in "
+                raise ProjectionError(f"radial projection onto the master wall did not converge in "
                                       f"{self.max_projection_iter} iterations (max step {size.max():.3g} nm)")
             xi = xi + step
+        if np.any(np.einsum("mi,mi->m", x[:, 1:], xl[:, 1:]) <= 0):
+            raise ProjectionError("radial projection landed on the far side of the master wall")
         self._xi = xi
-        return xi, x, a1, a2, aab, A, d, nodes, N, geo
+        return xi, x, a1, a2, aab, A, nodes, N, geo
 
     # -- kinematics + law ---------------------------------------------------------------
     def evaluate(self, qs: np.ndarray, qm: np.ndarray, frame_s: tuple[float, float], frame_m: tuple[float, float],
@@ -204,11 +206,13 @@ class WallPairContact:
         Rb = _rot(als - alm)
         x_own = self.slave.positions(qs)
         xl = x_own @ Rb.T + (us - um) * _E1                        # slave points in the master's frame
-        xi, xm, a1, a2, aab, A, d, nodes, N, geo = self._project(xl, qm)
+        xi, xm, a1, a2, aab, A, nodes, N, geo = self._project(xl, qm)
         s = self.s
-        m = np.cross(a1, a2)
-        nrm = -s * m / np.linalg.norm(m, axis=-1, keepdims=True)
-        gn = np.einsum("mi,mi->m", d, nrm)
+        rho_s = np.linalg.norm(xl[:, 1:], axis=1)
+        rho_m = np.linalg.norm(xm[:, 1:], axis=1)
+        gn = s * (rho_s - rho_m)
+        nrm = np.zeros_like(xl)
+        nrm[:, 1:] = s * xl[:, 1:] / rho_s[:, None]                   # n_p = s e_rho (Eq. np)
         dpsi = np.mod(xi[:, 1] - self.psi0 + math.pi, 2.0 * math.pi) - math.pi
         g1 = xi[:, 0] - self.axial0
         g2 = -s * self.Rm * dpsi - s * float(self.master_cylinder.reference_gap) * self.xibar0
@@ -219,20 +223,11 @@ class WallPairContact:
                "psi": ev.energy}
         if order == 0:
             return out
-        # J = dg/dy, y = (x_l, x_m, a_1, a_2): rows g_n, g_cc
         mpt = len(xi)
-        Ainv = np.linalg.inv(A)
         D = np.array([1.0, -s * self.Rm])
         QD = self.Q * D[None, :]                                    # dg_cc/dxi
-        M = -np.einsum("ab,mbc->mac", QD, Ainv)                     # dg_cc/dr (m,2,2)
-        J = np.zeros((mpt, 3, 12))
-        J[:, 0, 0:3] = nrm
-        J[:, 0, 3:6] = -nrm
-        Ra = np.stack([a1, a2], 1)                                  # dr_a/dx_l = a_a, dr_a/dx_m = -a_a
-        J[:, 1:, 0:3] = np.einsum("mab,mbi->mai", M, Ra)
-        J[:, 1:, 3:6] = -J[:, 1:, 0:3]
-        J[:, 1:, 6:9] = M[:, :, 0, None] * d[:, None, :]            # dr_1/da_1 = d
-        J[:, 1:, 9:12] = M[:, :, 1, None] * d[:, None, :]           # dr_2/da_2 = d
+        kin = _RadialKinematics(xl, xm, a1, a2, aab, A, s, QD)
+        J = kin.J[:, :, :12]                                        # dg/dy, y = (x_l, x_m, a_1, a_2)
         dPsi_dy = -np.einsum("mk,mky->my", ev.traction, J)          # dPsi/dy (m,12)
         wd = self.w[:, None] * dPsi_dy
         gx = wd[:, 0:3]                                            # w dPsi/dx_l
@@ -247,7 +242,7 @@ class WallPairContact:
         # frame forces: d x_l/du_s = e1 = -d x_l/du_m; d x_l/dalpha_s = e1 x (x_l - axial) = -d/dalpha_m
         Fu = float(gx[:, 0].sum())
         Fa = float(np.einsum("mi,mi->", gx, np.cross(_E1, xl)))
-        out.update(grad_slave=fs, grad_master=fm, traction=ev.traction, tangent_1=a1,
+        out.update(grad_slave=fs, grad_master=fm, traction=ev.traction, tangent_1=np.broadcast_to(_E1, xl.shape),
                    slave_traction=-dPsi_dy[:, 0:3],        # t_s = -dPsi/dx_s [nN/nm^2] (master frame)
                    frame_slave=(Fu, Fa), frame_master=(-Fu, -Fa))
         if order < 2:
@@ -269,8 +264,7 @@ class WallPairContact:
         for e0 in range(0, ne_s, per):                               # slave elements in chunks: bounded memory
             els = np.arange(e0, min(ne_s, e0 + per))
             p = slice(e0 * nq, els[-1] * nq + nq)
-            Hz = _hessian_z(d[p], gn[p], nrm[p], a1[p], a2[p], aab[p], Ainv[p], QD, dPsi[p], d2Psi[p],
-                            full=full) * self.w[p, None, None]         # d2(w Psi)/dz2 (c,21,21)
+            Hz = kin.hessian(p, dPsi[p], d2Psi[p], full=full) * self.w[p, None, None]    # d2(w Psi)/dz2 (c,21,21)
             Ws = np.einsum("xy,myd->mxd", Rb, self.Bs[p])             # dx_l/dq_s (c,3,nd_s)
             Wm = kinematic_operator(N[p], geo.T[p], geo.dT[p], geo.ddT[p])    # d(x,a_a,a_ab)_m/dq_m (c,18,nd_m)
             HWs = np.matmul(Hz[:, 0:3, 0:3], Ws)
@@ -298,72 +292,94 @@ _AA = {(0, 0): slice(12, 15), (0, 1): slice(15, 18), (1, 0): slice(15, 18), (1, 
 _AAI = {(0, 0): 0, (0, 1): 1, (1, 0): 1, (1, 1): 2}                 # rows of aab = (a_11, a_12, a_22)
 
 
-def _hessian_z(d, g, nrm, a1, a2, aab, Ainv, QD, dPsi, d2Psi, full: bool = True) -> np.ndarray:
-    """Hessian of ``Psi(g(z))`` in ``z = (x_l, x_m, a_1, a_2, a_11, a_12, a_22)`` at the projection (m,21,21).
+class _RadialKinematics:
+    """First and second derivatives of the gap ``g = (g_n, g_cc)`` in ``z = (x_l, x_m, a_1, a_2, a_11, a_12, a_22)``.
 
-    The master near the projection is its second-order Taylor surface in ``z``
-    (third derivatives ``d . a_abc`` are left out). With ``r_a = d . a_a``,
-    ``A = dr/deta``, ``eta_z = -A^-1 r_z`` and ``D = |d|^2/2``:
-
-    * ``d2g_n/dz2 = (D_zz + r_z^T A^-1 r_z)/g - D_z D_z^T/g^3`` (envelope theorem),
-    * ``d2g_cc/dz2 = QD eta_zz`` with ``A eta_zz = -(r_ee(eta_z, eta_z) + r_ez eta_z + (r_ez eta_z)^T + r_zz)``,
-
-    so ``H = J^T Psi_gg J + Psi_n d2g_n + mu . (...)``, ``mu = -A^-1 (QD^T Psi_c)``.
-    ``full=False`` keeps ``J^T Psi_gg J`` only (Gauss-Newton).
+    Radial projection ``r(eta, z) = (e1.(x_m(eta) - x_l), (e1 x x_l).x_m(eta)) = 0`` on the master's
+    second-order Taylor surface ``x_m(eta) = x_m + a_b eta^b + a_bc eta^b eta^c / 2`` at the current
+    projection (its third derivatives are left out); ``A = dr/deta``, ``eta_z = -A^-1 r_z`` and
+    ``g_n = s (|P x_l| - |P x_m(eta)|)`` (``P`` the projector normal to the axis), ``g_cc = QD eta``.
+    Second derivatives by implicit differentiation,
+    ``A eta_zz = -(r_ee(eta_z, eta_z) + r_ez eta_z + (r_ez eta_z)^T + r_zz)``.
     """
-    m = len(g)
-    a = (a1, a2)
-    rz = np.zeros((m, 2, 21))
-    for al in range(2):
-        rz[:, al, _XL] = a[al]
-        rz[:, al, _XM] = -a[al]
-        rz[:, al, _A[al]] = d
-    eta = -np.matmul(Ainv, rz)                                        # (m,2,21)
-    J = np.zeros((m, 3, 21))
-    J[:, 0, _XL] = nrm
-    J[:, 0, _XM] = -nrm
-    J[:, 1:] = np.einsum("ca,mak->mck", QD, eta)
-    H = np.einsum("mci,mcd,mdj->mij", J, d2Psi, J)
-    if not full:
-        return H
-    # normal gap
-    Dz = np.zeros((m, 21))
-    Dz[:, _XL], Dz[:, _XM] = d, -d
-    Hg = np.einsum("mai,mab,mbj->mij", rz, Ainv, rz)
-    eye = np.eye(3)
-    Hg[:, _XL, _XL] += eye
-    Hg[:, _XM, _XM] += eye
-    Hg[:, _XL, _XM] -= eye
-    Hg[:, _XM, _XL] -= eye
-    Hg = Hg / g[:, None, None] - Dz[:, :, None] * Dz[:, None, :] / g[:, None, None] ** 3
-    H += dPsi[:, 0, None, None] * Hg
-    # tangential gaps: mu . second derivatives of the projection equations
-    lam = np.einsum("mc,ca->ma", dPsi[:, 1:], QD)
-    mu = -np.einsum("mab,mb->ma", Ainv, lam)
-    dot = lambda u, v: np.einsum("mi,mi->m", u, v)                     # noqa: E731
-    aa = lambda b, c: aab[:, _AAI[(b, c)]]                            # noqa: E731
-    T = np.zeros((m, 21, 21))
-    for b in range(2):
-        for c in range(2):
-            Sbc = sum(mu[:, al] * (-dot(aa(b, c), a[al]) - dot(a[b], aa(al, c)) - dot(a[c], aa(al, b)))
-                      for al in range(2))
-            T += Sbc[:, None, None] * eta[:, b, :, None] * eta[:, c, None, :]
-    T2 = np.zeros((m, 21, 21))
-    for al in range(2):
+
+    def __init__(self, xl, xm, a1, a2, aab, A, s, QD) -> None:
+        m = len(xl)
+        self.m, self.s, self.QD = m, s, QD
+        self.a = (a1, a2)
+        self.aab = aab
+        self.xl, self.xm = xl, xm
+        self.c = np.cross(_E1, xl)
+        self.rho_s = np.linalg.norm(xl[:, 1:], axis=1)
+        self.rho_m = np.linalg.norm(xm[:, 1:], axis=1)
+        self.hs = np.zeros_like(xl)
+        self.hs[:, 1:] = xl[:, 1:] / self.rho_s[:, None]
+        self.hm = np.zeros_like(xm)
+        self.hm[:, 1:] = xm[:, 1:] / self.rho_m[:, None]
+        self.Ainv = np.linalg.inv(A)
+        rz = np.zeros((m, 2, 21))
+        rz[:, 0, _XL] = -_E1
+        rz[:, 0, _XM] = _E1
+        rz[:, 1, _XL] = np.cross(xm, _E1)
+        rz[:, 1, _XM] = self.c
+        self.rz = rz
+        self.eta = -np.matmul(self.Ainv, rz)                                   # (m,2,21)
+        gz = np.zeros((m, 21))
+        gz[:, _XL] = s * self.hs
+        gz[:, _XM] = -s * self.hm
+        self.geta = -s * np.stack([np.einsum("mi,mi->m", self.hm, a1), np.einsum("mi,mi->m", self.hm, a2)], -1)
+        J = np.zeros((m, 3, 21))
+        J[:, 0] = gz + np.einsum("mb,mbk->mk", self.geta, self.eta)
+        J[:, 1:] = np.einsum("ca,mak->mck", QD, self.eta)
+        self.J = J
+
+    def hessian(self, p: slice, dPsi: np.ndarray, d2Psi: np.ndarray, full: bool = True) -> np.ndarray:
+        """``d2 Psi(g(z))/dz2`` (c,21,21) at the points ``p`` for ``dPsi = dPsi/dg``, ``d2Psi = d2Psi/dg2``."""
+        J, eta = self.J[p], self.eta[p]
+        H = np.einsum("mci,mcd,mdj->mij", J, d2Psi, J)
+        if not full:
+            return H
+        s = self.s
+        a = (self.a[0][p], self.a[1][p])
+        aab, xl, xm, c = self.aab[p], self.xl[p], self.xm[p], self.c[p]
+        hs, hm, rs, rm = self.hs[p], self.hm[p], self.rho_s[p], self.rho_m[p]
+        m = len(rs)
+        Pp = np.diag([0.0, 1.0, 1.0])
+        Pis = (Pp - hs[:, :, None] * hs[:, None, :]) / rs[:, None, None]
+        Pim = (Pp - hm[:, :, None] * hm[:, None, :]) / rm[:, None, None]
+        dot = lambda u, v: np.einsum("mi,mi->m", u, v)                          # noqa: E731
+        sym = lambda M: M + M.transpose(0, 2, 1)                                # noqa: E731
+        outer = lambda u, v: u[:, :, None] * v[:, None, :]                      # noqa: E731
+        # normal gap: g_zz + g_ze eta_z + (.)^T + g_ee(eta_z, eta_z)
+        G2 = np.zeros((m, 21, 21))
+        G2[:, _XL, _XL] = s * Pis
+        G2[:, _XM, _XM] = -s * Pim
         for b in range(2):
+            gze = np.zeros((m, 21))
+            gze[:, _XM] = -s * np.einsum("mij,mj->mi", Pim, a[b])
+            gze[:, _A[b]] = -s * hm
+            G2 += sym(outer(gze, eta[:, b]))
+            for cc in range(2):
+                gee = -s * (np.einsum("mi,mij,mj->m", a[b], Pim, a[cc]) + dot(hm, aab[:, _AAI[(b, cc)]]))
+                G2 += gee[:, None, None] * outer(eta[:, b], eta[:, cc])
+        H += dPsi[:, 0, None, None] * G2
+        # projection: mu . (r_ee(eta_z, eta_z) + r_ez eta_z + (.)^T + r_zz), mu = -A^-T (Psi_n g_eta + QD^T Psi_c)
+        nu = dPsi[:, 0, None] * self.geta[p] + np.einsum("mc,ca->ma", dPsi[:, 1:], self.QD)
+        mu = -np.einsum("mba,mb->ma", self.Ainv[p], nu)
+        R2 = np.zeros((m, 21, 21))
+        for b in range(2):
+            for cc in range(2):
+                abc = aab[:, _AAI[(b, cc)]]
+                ree = mu[:, 0] * abc[:, 0] + mu[:, 1] * dot(c, abc)
+                R2 += ree[:, None, None] * outer(eta[:, b], eta[:, cc])
             rho = np.zeros((m, 21))
-            rho[:, _XL] = aa(al, b)
-            rho[:, _XM] = -aa(al, b)
-            rho[:, _A[b]] -= a[al]
-            rho[:, _A[al]] -= a[b]
-            rho[:, _AA[(al, b)]] += d
-            T2 += mu[:, al, None, None] * rho[:, :, None] * eta[:, b, None, :]
-    T += T2 + T2.transpose(0, 2, 1)
-    for al in range(2):
-        for blk, sgn in ((_XL, 1.0), (_XM, -1.0)):
-            T[:, blk, _A[al]] += sgn * mu[:, al, None, None] * eye
-            T[:, _A[al], blk] += sgn * mu[:, al, None, None] * eye
-    return H + T
+            rho[:, _A[b]] = mu[:, 0, None] * _E1 + mu[:, 1, None] * c
+            rho[:, _XL] = mu[:, 1, None] * np.cross(a[b], _E1)
+            R2 += sym(outer(rho, eta[:, b]))
+        E = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])    # E v = e1 x v
+        R2[:, _XL, _XM] += mu[:, 1, None, None] * E.T
+        R2[:, _XM, _XL] += mu[:, 1, None, None] * E
+        return H + R2
 
 
 def segment_sums(A: np.ndarray, B: np.ndarray, keys: np.ndarray, chunk: int = 2048):

@@ -43,12 +43,12 @@ def test_pullout_force_and_moment_are_energy_derivatives(case1_both):
     h = 1e-6
     dE = (system.evaluate(q, 0.05 + h, 0)[0] - system.evaluate(q, 0.05 - h, 0)[0]) / (2 * h)
     assert d["frame_forces"][0, 0] == pytest.approx(dE, rel=1e-6)
-    assert d["frame_forces"][1, 0] == pytest.approx(-dE, rel=1e-9)          # action = reaction
+    assert d["frame_forces"][1, 0] == pytest.approx(-d["frame_forces"][0, 0], rel=1e-12)   # action = reaction
     twist = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh=COARSE, integration="inner",
                                    loading={"kind": "twist"}))
     q = _state(twist, 1e-2, seed=3)
     _, _, _, d = twist.evaluate(q, 0.01, 1, details=True)
-    h = 1e-4
+    h = 1e-5                                   # central differences: error ~h^2 (3e-8 here, 3e-6 at h = 1e-4)
     dE = (twist.evaluate(q, 0.01 + h, 0)[0] - twist.evaluate(q, 0.01 - h, 0)[0]) / (2 * h)
     assert abs(d["frame_forces"][0, 1]) > 1e-3
     assert d["frame_forces"][0, 1] == pytest.approx(dE, rel=1e-6)
@@ -248,3 +248,19 @@ def test_one_stiff_wall_reproduces_the_rigid_master_model(stiff_wall):
                                progress=False)).pullout_force.values[-1]
     assert abs(fe) > 1e-3
     assert both == pytest.approx(fe, rel=1e-2)
+
+
+def test_integration_side_does_not_matter_for_radial_deformation():
+    """The radial projection pairs the same points whichever wall is integrated: with the outer wall deformed
+    radially (Case 2, where the force comes from deformation alone) the pull-out force is the same."""
+    per = PAPER_CASES[2].axial_period
+    kw = dict(walls=((15, 15), (20, 20)), length=9 * per, mesh=COARSE)
+    inner, outer = WallSystem(WallsConfig(integration="inner", **kw)), WallSystem(WallsConfig(integration="outer", **kw))
+    q = np.zeros(inner.n_dofs)
+    ring = inner.sl(1)
+    w = q[ring].reshape(-1, 3)
+    w[:, 1] = 2e-3 * np.random.default_rng(8).standard_normal(len(w))   # radial dofs of the outer wall only
+    q[ring] = w.ravel()
+    P = [S.evaluate(q, per / 8, 1, details=True)[3]["frame_forces"][0, 0] for S in (inner, outer)]
+    assert abs(P[0]) > 1e-4
+    assert P[0] == pytest.approx(P[1], rel=2e-3)
