@@ -1,43 +1,51 @@
-"""Contact between two deformable shell walls through any registered law (both walls flexible).
+"""Contact between two deformable coaxial shell walls through any registered law (both walls flexible).
 
 The paper (Sec. 5) lets one tube be a rigid cylinder, which biases the result
 by which tube is rigid ("rigid-master error", 18.42 % in Case 2). Here both
 walls are :class:`~shellfe.assemble.ShellModel` s. One of them is integrated
-(the *slave* of this term); for each of its quadrature points the closest
-point on the *deformed* other wall (the *master*) is found by a vectorized
-Newton projection in the master's parameter space ``xi = (xi^1, xi^2)``
-(axial coordinate [nm], polar angle [rad]),
+(the *slave* of this term); each of its quadrature points ``x_s`` is paired
+with the point of the *deformed* other wall (the *master*) on the same radial
+line, i.e. with the same axial coordinate and polar angle, found by a
+vectorized Newton iteration in the master's parameters ``xi = (xi^1 [nm],
+xi^2 [rad])``:
 
-    r_a(xi) = (x_s - x_m(xi)) . a_a(xi) = 0,   A_ab = dr_a/dxi^b = -a_a.a_b + d.a_ab,
+    r(xi) = (e1 . (x_m(xi) - x_s), (e1 x x_s) . x_m(xi)) = 0.
 
-``d = x_s - x_m``. The gap vector is then that of
-:class:`contactlaws.kinematics.RigidCylinder` with the deformed master:
-``g_n = d . n_p`` (``n_p`` the master normal towards the slave),
-``g^1 = xi^1 - X_s^1`` and ``g^2 = -s R_m wrap(xi^2 - psi_s0) - s G_n xibar_0``
-(Eqs. gn, xi1, xi2, g1, g2, with ``xi`` the *reference* coordinates of the
-master's material point, so the master lattice moves and stretches with the
-wall) and ``g_cc = Q g`` (Eq. gcc). For a rigidly moved cylindrical master this
-is exactly the rigid kinematics (tested).
+The gap vector is then that of :class:`contactlaws.kinematics.RigidCylinder`
+with the deformed master: ``g_n = s (|P x_s| - |P x_m|)`` (``P`` projects
+normal to the axis), ``n_p = s e_rho`` (Eqs. np, gn), ``g^1 = xi^1 - X_s^1`` and
+``g^2 = -s R_m wrap(xi^2 - psi_s0) - s G_n xibar_0`` (Eqs. xi1, xi2, g1, g2, with
+``xi`` the *reference* coordinates of the master's material point, so the
+master lattice moves and stretches with its wall) and ``g_cc = Q g`` (Eq. gcc).
+For a rigidly moved master this is exactly the rigid kinematics (tested).
+
+Why radial and not closest-point: the closest point on a wavy master shifts by
+``g_n`` times the master's slope, which moves the registry at first order in
+the deformation, while a wavy slave does not; the two walls would not be
+equivalent (a 2x spread between integrating the inner or the outer wall in
+Case 2, where the force comes from deformation alone). Along the radial line
+both walls see the same pairs of points, so radial deformation gives the
+same result whichever wall is integrated (tested). What remains is the law's
+own choice of measuring the circumferential registry in the master's arc
+length (a factor ``R_in/R_out`` between the two choices for tangential
+deformation); ``integration = "both"`` in :mod:`shellfe.walls` averages it.
 
 Energy ``Pi_c = sum_qp w Psi(g)`` [nN nm] (per reference slave area, as in
-:mod:`shellfe.contact`). Its gradient is exact: at the projection
-``dg_n/dy = (n, -n, 0, 0)`` for ``y = (x_s, x_m, a_1, a_2)`` and
-``dxi/dy = -A^-1 dr/dy`` (implicit function theorem), so the residual and the
-forces on both walls are consistent and balance. The tangent is the Hessian
-in ``z = (x_s, x_m, a_1, a_2, a_11, a_12, a_22)`` of the master's second-order
-Taylor surface at the projection (:func:`_hessian_z`: law tangent, curvature
-of the normal gap by the envelope theorem, second derivatives of the
-projection), mapped to the dofs with the kinematic operators of both walls
-and assembled as element blocks of each wall plus slave-master coupling
-blocks. Only the third derivatives ``d . a_abc`` of the master are left out:
-relative error ~1e-5 of the contact tangent, quadratic Newton convergence in
-practice (``tangent="gauss-newton"`` keeps ``J^T Psi_gg J`` only, 2-3 %).
+:mod:`shellfe.contact`). Gradient and tangent are exact: :class:`_RadialKinematics`
+gives ``dg/dz`` and ``d2g/dz2`` in ``z = (x_s, x_m, a_1, a_2, a_11, a_12, a_22)``
+by implicit differentiation of ``r`` on the master's second-order Taylor
+surface at the pairing; ``r`` involves ``x_m`` itself (not its tangents), so its
+second derivatives need only ``a_ab`` and the Hessian is exact (FD agreement 3e-10),
+mapped to the dofs with the kinematic operators of both walls and assembled
+as element blocks of each wall plus slave-master coupling blocks, in chunks of
+slave elements (bounded memory). ``tangent="gauss-newton"`` keeps only the law
+tangent ``J^T Psi_gg J`` (off by 2-3 %, linear Newton convergence).
 
 Each wall may be moved rigidly by an axial translation ``u`` [nm] and a
 rotation ``alpha`` [rad] about ``+e1`` applied on top of its elastic
 displacement (``x = Rot(alpha) (X + T N q) + u e1``); only the relative motion
-enters. ``generalized_forces`` returns ``dPi_c/du`` and ``dPi_c/dalpha`` of
-both walls (the pull-out force and the twisting moment).
+enters. The frame forces ``dPi_c/du`` and ``dPi_c/dalpha`` of both walls are
+the pull-out force and the twisting moment.
 """
 from __future__ import annotations
 
@@ -297,7 +305,7 @@ class _RadialKinematics:
 
     Radial projection ``r(eta, z) = (e1.(x_m(eta) - x_l), (e1 x x_l).x_m(eta)) = 0`` on the master's
     second-order Taylor surface ``x_m(eta) = x_m + a_b eta^b + a_bc eta^b eta^c / 2`` at the current
-    projection (its third derivatives are left out); ``A = dr/deta``, ``eta_z = -A^-1 r_z`` and
+    pairing (exact to second order: ``r`` and ``g_n`` involve ``x_m(eta)`` only); ``A = dr/deta``, ``eta_z = -A^-1 r_z`` and
     ``g_n = s (|P x_l| - |P x_m(eta)|)`` (``P`` the projector normal to the axis), ``g_cc = QD eta``.
     Second derivatives by implicit differentiation,
     ``A eta_zz = -(r_ee(eta_z, eta_z) + r_ez eta_z + (r_ez eta_z)^T + r_zz)``.
