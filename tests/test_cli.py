@@ -79,3 +79,16 @@ def test_paper_main_job_writes_its_archives(tmp_path, capsys):
     ds = archive.read(tmp_path / "case1_pullout_rigid.nc")
     amp = float(ds.pullout_force.max() - ds.pullout_force.min())
     assert amp == pytest.approx(2 * 1.7235, rel=2e-3)        # peak-to-peak of App. D.1 (49 samples)
+
+
+def test_compare_set_changes_scene_fields(capsys, tmp_path):
+    out = tmp_path / "cmp.nc"
+    assert main(["compare", "case2", "-f", "analytical,rigid", "--set", "loading.steps=3",
+                 "--set", "law.parameters=\"KC\"", "--quiet", "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "in 3 steps" in text and "mgs2024:KC" in text
+    assert archive.read(out).sizes["u"] == 4
+    assert main(["compare", "case1", "--set", "fe.no_such_field=1"]) == 2
+    assert "fe.no_such_field" in capsys.readouterr().err
+    assert main(["compare", "case1", "--set", "fe=1"]) == 2
+    assert "SECTION.FIELD=VALUE" in capsys.readouterr().err

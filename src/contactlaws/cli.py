@@ -267,8 +267,26 @@ def _scene(args: argparse.Namespace):
     from .scene import Scene
 
     if args.scene.lower().startswith("case") and args.scene[4:].isdigit():
-        return Scene.paper_case(int(args.scene[4:]), args.mode or "pullout")
-    return Scene.from_toml(args.scene)
+        scene = Scene.paper_case(int(args.scene[4:]), args.mode or "pullout")
+    else:
+        scene = Scene.from_toml(args.scene)
+    changes: dict[str, dict] = {}
+    for item in getattr(args, "set", None) or []:
+        key, sep, value = item.partition("=")
+        section, dot, field = key.partition(".")
+        if not sep or not dot or not field:
+            raise CLIError(f"--set: expected SECTION.FIELD=VALUE (e.g. fe.periodic=true), got {item!r}")
+        try:
+            parsed = json.loads(value)
+        except json.JSONDecodeError:
+            parsed = value                      # a bare string, e.g. fe.material=DFT
+        changes.setdefault(section, {})[field] = parsed
+    if changes:
+        try:
+            scene = scene.with_changes(**changes)
+        except Exception as exc:                # pydantic names the field and the reason
+            raise CLIError(f"--set: {exc}") from None
+    return scene
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -411,6 +429,8 @@ def build_parser() -> argparse.ArgumentParser:
         s = sub.add_parser(name, help=helptext)
         s.add_argument("scene", help="scene TOML file, or case1/case2/case3")
         s.add_argument("--mode", choices=("pullout", "twist"), help="for case1..3: pull-out (default) or twist")
+        s.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
+                       help="change a scene field, e.g. --set fe.periodic=true --set loading.steps=8 (repeatable)")
         s.add_argument("-o", "--output", default=None, help="netCDF file to write")
         if name == "compare":
             s.add_argument("--fidelity", "-f", default="analytical,rigid",
