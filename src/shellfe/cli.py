@@ -1,4 +1,5 @@
-"""``shellfe run SCENE.toml -o result.nc``: run a nanotube scene and write the archive."""
+"""``shellfe run SCENE.toml -o result.nc`` (rigid master) and ``shellfe walls WALLS.toml -o result.nc``
+(every wall deformable, :mod:`shellfe.walls`): run a nanotube scene and write the archive."""
 from __future__ import annotations
 
 import argparse
@@ -12,6 +13,10 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("scene", help="scene TOML file")
     r.add_argument("-o", "--output", required=True, help="output .nc file")
     r.add_argument("--no-progress", action="store_true", help="do not show a progress bar")
+    w = sub.add_parser("walls", help="run a multi-walled tube with every wall deformable (TOML of WallsConfig)")
+    w.add_argument("scene", help="TOML file with the fields of shellfe.walls.WallsConfig")
+    w.add_argument("-o", "--output", required=True, help="output .nc file")
+    w.add_argument("--progress", action="store_true", help="show a progress bar")
     o = sub.add_parser("obstacle", help="run the shell obstacle course on the documented meshes")
     o.add_argument("--degree", type=int, default=3)
     args = ap.parse_args(argv)
@@ -36,6 +41,29 @@ def main(argv: list[str] | None = None) -> int:
                   f"[{ds[main_var].attrs['units']}], slave radius {ds.attrs['slave_radius_relaxed']:.5f} nm, "
                   f"axial strain {ds.attrs['slave_axial_strain']:.3e}")
         if not ok:
+            print(f"shellfe: a step did not converge: {ds.attrs.get('failure')}", file=sys.stderr)
+            return 1
+        return 0
+    if args.cmd == "walls":
+        from contactlaws import archive
+        from pydantic import ValidationError
+
+        from .walls import load_walls, run_walls
+
+        try:
+            cfg = load_walls(args.scene)
+        except (OSError, ValidationError, ValueError) as exc:
+            print(f"shellfe: invalid walls scene {args.scene}: {exc}", file=sys.stderr)
+            return 2
+        ds = run_walls(cfg, progress=args.progress)
+        archive.write(ds, args.output)
+        main_var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
+        if main_var in ds:
+            v = ds[main_var].values
+            print(f"{args.output}: {len(v)} converged steps, {main_var} min {v.min():.6g} max {v.max():.6g} "
+                  f"[{ds[main_var].attrs['units']}] per cell of {cfg.resolved()['lengths'][0]:.4f} nm, "
+                  f"{ds.attrs['n_walls']} walls, relaxed radii {ds.attrs['relaxed_radii']} nm")
+        if not int(ds.attrs.get("converged", 0)):
             print(f"shellfe: a step did not converge: {ds.attrs.get('failure')}", file=sys.stderr)
             return 1
         return 0

@@ -101,19 +101,6 @@ def _surface_jet(model: ShellModel, q: np.ndarray, xi: np.ndarray):
 
 
 @dataclass
-class PairState:
-    """Per slave point: projection ``xi`` (m,2), gap (m,3) [nm], normal (m,3), and the law's output."""
-
-    xi: np.ndarray
-    gap: np.ndarray
-    normal: np.ndarray
-    energy: np.ndarray
-    traction: np.ndarray | None = None
-    tangent: np.ndarray | None = None
-    extra: dict = field(default_factory=dict)
-
-
-@dataclass
 class WallPairContact:
     """Interaction of ``slave`` (integrated) with the deformable ``master`` wall.
 

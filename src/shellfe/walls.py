@@ -84,6 +84,8 @@ class WallsConfig(_Strict):
     periodic: bool = True
     length: float | None = Field(None, gt=0, lt=1e4, description="periodic cell or wall length [nm]; default the "
                                  "smallest multiple of the common axial period >= 2 nm (periodic) or Table cnt_geo")
+    cell_periods: int | None = Field(None, ge=1, le=100000, description="periodic cell as a number of common axial "
+                                     "periods (instead of length)")
     lengths: tuple[float, ...] | None = Field(None, description="finite walls: one length per wall [nm]")
     integration: Literal["inner", "outer", "both"] = "both"
     law: str = "mgs2024"
@@ -124,6 +126,9 @@ class WallsConfig(_Strict):
                 raise ValueError("lengths (one per wall) are for finite walls: set periodic = false")
             if len(self.lengths) != len(self.walls) or min(self.lengths) <= 0:
                 raise ValueError(f"lengths needs one positive length per wall ({len(self.walls)}), got {self.lengths}")
+        if self.cell_periods is not None and (self.length is not None or not self.periodic):
+            raise ValueError("cell_periods sets the length of a periodic cell: give it instead of length, with "
+                             "periodic = true")
         if self.periodic:
             per = common_axial_period(self.walls)
             if per is None:
@@ -151,7 +156,10 @@ class WallsConfig(_Strict):
         pair01 = TubePair(tubes[0], tubes[1])
         if self.periodic:
             per = common_axial_period(self.walls)
-            L = self.length or per * max(1, math.ceil(2.0 / per - 1e-9))
+            if self.cell_periods is not None:
+                L = self.cell_periods * per
+            else:
+                L = self.length or per * max(1, math.ceil(2.0 / per - 1e-9))
             lengths = [L] * len(tubes)
         elif self.lengths is not None:
             lengths = list(self.lengths)

@@ -264,3 +264,20 @@ def test_integration_side_does_not_matter_for_radial_deformation():
     P = [S.evaluate(q, per / 8, 1, details=True)[3]["frame_forces"][0, 0] for S in (inner, outer)]
     assert abs(P[0]) > 1e-4
     assert P[0] == pytest.approx(P[1], rel=2e-3)
+
+
+def test_shellfe_walls_command(tmp_path, capsys):
+    from contactlaws import archive
+    from shellfe.cli import main
+
+    scene = tmp_path / "w.toml"
+    scene.write_text('walls = [[26, 0], [35, 0]]\ncell_periods = 5\nintegration = "inner"\n'
+                     '[mesh]\nn_axial = 4\nn_circ = 24\n[loading]\nmax = 0.0523875\nn_steps = 1\n')
+    out = tmp_path / "w.nc"
+    assert main(["walls", str(scene), "-o", str(out)]) == 0
+    ds = archive.read(out)
+    assert ds.attrs["fidelity"] == "fe-both" and ds["pullout_force"].attrs["units"] == "nN"
+    assert "2 walls" in capsys.readouterr().out
+    scene.write_text('walls = [[26, 0], [35, 0]]\ncell_periods = 5\nlength = 2.0\n')
+    assert main(["walls", str(scene), "-o", str(out)]) == 2
+    assert "cell_periods" in capsys.readouterr().err
