@@ -14,7 +14,8 @@ FidelityUnavailable, and run as soon as it works), ``md rigid`` (LAMMPS, rigid i
 ``md statics`` (LAMMPS molecular statics, flexible walls, the reference).
 
 Printed per case and mode: the amplitude (peak-to-peak, max - min over the path, as the paper
-defines it) [nN or nN nm], its relative difference to the md statics amplitude, the curve error
+defines it) [nN or nN nm], its relative difference to the md statics amplitude, the correlation
+of the curve with the md statics curve (+1 in phase, -1 in antiphase; "-" for a flat curve), the curve error
 max |y - y_ref| over the path against the md statics and against the finest FE that ran, wall
 time [s], peak memory [MiB] and model size. Memory: two measurements, the table shows the larger: the
 peak resident set of the process during the run above the resident set before it ("rss":
@@ -300,13 +301,20 @@ def summarize(records: list[dict[str, Any]]) -> dict[tuple[int, str], dict[str, 
                 return math.nan
             return float(np.max(np.abs(np.asarray(r["curve"]) - np.asarray(ref["curve"]))))
 
+        def corr(r, ref):
+            if ref is None or r["status"] != "ok" or len(ref["curve"]) != len(r["curve"]):
+                return math.nan
+            a, b = np.asarray(r["curve"]) - np.mean(r["curve"]), np.asarray(ref["curve"]) - np.mean(ref["curve"])
+            na, nb = np.linalg.norm(a), np.linalg.norm(b)
+            return float(a @ b / (na * nb)) if na > 1e-12 * max(1.0, nb) and nb > 0 else math.nan
+
         rows = []
         for r in recs:
             amp = _amp(r["curve"]) if r["status"] == "ok" else math.nan
             amp_md = _amp(md["curve"]) if md else math.nan
             rows.append(dict(model=r["model"], status=r["status"], amplitude=amp,
                              amp_rel_md=(amp - amp_md) / amp_md if md and amp_md > 0 else math.nan,
-                             err_md=err(r, md), err_fe=err(r, finest), wall_time_s=r.get("wall_time_s", math.nan),
+                             err_md=err(r, md), err_fe=err(r, finest), corr_md=corr(r, md), wall_time_s=r.get("wall_time_s", math.nan),
                              rss_peak_mib=r.get("rss_peak_mib", math.nan),
                              tracemalloc_peak_mib=r.get("tracemalloc_peak_mib", math.nan),
                              size=r.get("size", -1), size_kind=r.get("size_kind", ""),
@@ -314,6 +322,7 @@ def summarize(records: list[dict[str, Any]]) -> dict[tuple[int, str], dict[str, 
                              diagnostics=r.get("diagnostics", {}), n_values=len(r["values"]),
                              stop=r["values"][-1] if r["values"] else math.nan))
         out[key] = dict(rows=rows, finest_fe=finest["model"] if finest else None,
+                        md_amplitude=_amp(md["curve"]) if md else math.nan,
                         reference="md statics" if md else None, units=recs[0]["units"])
     return out
 
@@ -361,14 +370,15 @@ def format_tables(summary, markdown: bool = False) -> str:
                 f"{'nm' if mode == 'pullout' else 'rad'}; amplitude = max - min (peak-to-peak) [{u}]; "
                 f"reference md statics: {'yes' if s['reference'] else 'not run'}; finest FE: {s['finest_fe']}; "
                 f"paper MD {PAPER_MD_PEAK_TO_PEAK[(mode, case)]:.4g} {u}")
-        cols = ["model", f"amplitude [{u}]", "vs MD amplitude", f"err vs MD [{u}]", f"err vs finest FE [{u}]",
+        cols = ["model", f"amplitude [{u}]", "vs MD amplitude", "corr. MD", f"err vs MD [{u}]",
+                f"err vs finest FE [{u}]",
                 "time [s]", "memory [MiB]", "size", "note"]
         rows = []
         for r in s["rows"]:
             mem = memory_text(r)
             ok = r["status"] == "ok"
             rows.append([r["model"], _f(r["amplitude"]), _f(r["amp_rel_md"] * 100, "+.1f") + (" %" if np.isfinite(r["amp_rel_md"]) else ""),
-                         _f(r["err_md"], ".3g"), _f(r["err_fe"], ".3g"),
+                         _f(r["corr_md"], "+.2f"), _f(r["err_md"], ".3g"), _f(r["err_fe"], ".3g"),
                          _f(r["wall_time_s"], ".3g") if ok else "-", mem if ok else "-", _size(r) if ok else "-",
                          _note(r)])
         if markdown:
@@ -383,7 +393,8 @@ def format_tables(summary, markdown: bool = False) -> str:
 
 # -- the figure ------------------------------------------------------------------------------
 def pareto_figure(summary, path: str | Path) -> Path:
-    """Error versus wall time, against the md statics (left) and the finest FE (right)."""
+    """Error versus wall time: against the md statics relative to its amplitude (left), and
+    against the finest FE in absolute terms (right)."""
     from contactlaws import plots
 
     plt = plots._plt()
@@ -393,7 +404,8 @@ def pareto_figure(summary, path: str | Path) -> Path:
     for ax, key, title in ((axes[0], "err_md", "against the md statics (flexible walls)"),
                            (axes[1], "err_fe", "against the finest FE")):
         for (case, mode), s in summary.items():
-            pts = [(r["wall_time_s"], r[key], r["model"]) for r in s["rows"]
+            div = s["md_amplitude"] if key == "err_md" else 1.0
+            pts = [(r["wall_time_s"], r[key] / div, r["model"]) for r in s["rows"]
                    if r["status"] == "ok" and np.isfinite(r[key]) and r[key] > 0 and np.isfinite(r["wall_time_s"])]
             if not pts:
                 continue
@@ -401,8 +413,8 @@ def pareto_figure(summary, path: str | Path) -> Path:
             ax.loglog(x, y, markers[mode], color=colors[case], label=f"case {case} {mode} [{s['units']}]", alpha=0.8)
             for xi, yi, li in zip(x, y, lab):
                 ax.annotate(li, (xi, yi), fontsize=6, xytext=(3, 2), textcoords="offset points")
-        ax.set(xlabel="wall time [s] (2 shared cores: upper bounds)", ylabel="max |y - y_ref| over the path",
-               title=title)
+        ax.set(xlabel="wall time [s] (2 shared cores: upper bounds)", title=title,
+               ylabel="max |y - y_MD| / (max - min of y_MD)" if key == "err_md" else "max |y - y_FE| [nN, nN nm]")
         ax.grid(True, which="major", alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle("error versus cost, Cases 1-3 (zero errors, i.e. the reference itself, not shown)", fontsize=9)
