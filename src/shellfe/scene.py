@@ -36,8 +36,19 @@ displacement and the sum of the circumferential components of the slave's
 control points are tied to zero (rigid translation and rotation removed; the
 reaction of the ties is a uniform load on all control points, as in the
 interior of a long tube). The force reported is that of the whole cell (per
-unit length: divide by the cell length); the mean axial strain is zero by
-construction (fixed cell length).
+unit length: divide by the cell length); its reaction check is minus the sum of
+the contact gradient over the slave's axial dofs (the tie's reaction: the free
+residual vanishes at equilibrium and the shell part sums to zero there by
+translation invariance). The mean axial strain is zero by construction (fixed
+cell length). A mesh dict of a periodic scene is validated without the
+centre-row rule; a ``MeshConfig`` instance with ``n_axial + degree`` even needs
+``MeshConfig.model_validate(..., context={"periodic": True})``.
+
+Stability: long finite tubes (Case 1 beyond about 56 nm held at the central
+ring) relax to an unstable state (the interlayer energy is at a maximum along
+the sliding at u = 0); ``NewtonConfig.stabilize`` (default) lets the solver
+descend to stable states, and the dataset records the negative pivots of the
+tangent per step (0: stable), see ``docs/fidelity.md`` "Scaling".
 """
 from __future__ import annotations
 
