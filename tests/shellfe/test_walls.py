@@ -281,3 +281,15 @@ def test_shellfe_walls_command(tmp_path, capsys):
     scene.write_text('walls = [[26, 0], [35, 0]]\ncell_periods = 5\nlength = 2.0\n')
     assert main(["walls", str(scene), "-o", str(out)]) == 2
     assert "cell_periods" in capsys.readouterr().err
+
+
+def test_example_walls_scenes_load():
+    from pathlib import Path
+
+    from shellfe.walls import load_walls
+
+    files = sorted((Path(__file__).parents[2] / "examples" / "walls").glob("*.toml"))
+    assert files
+    for f in files:
+        cfg = load_walls(f)
+        assert cfg.periodic and cfg.resolved()["lengths"][0] > 2.0
