@@ -52,7 +52,7 @@ class ShellModel:
     material: ShellMaterial
     terms: list = field(default_factory=list)
     chunk: int = 1024
-    cache_limit_mb: float = 256.0
+    cache_limit_mb: float = 1024.0
 
     def __post_init__(self) -> None:
         sp_ = self.space
