@@ -8,7 +8,7 @@ element size on every wall (n_circ scaled with the radius), integration over the
 each pair. The core (wall 0) is pulled out of the others. Cell length: Case 1 with 2 walls and
 cells of growing length at fixed element size. Reported: dofs, Newton iterations (relaxation +
 steps), time per iteration split into assembly and sparse solve, the core's pull-out force
-amplitude per nm, and the exponent b of time per iteration ~ dofs^b (least squares in log-log).
+force peak max|P| per nm of cell (at u = l/8; the peak-to-peak force is twice it), and the exponent b of time per iteration ~ dofs^b (least squares in log-log).
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def run(cfg: WallsConfig) -> dict:
     return {"dofs": int(ds.attrs["n_dofs"]), "iterations": it, "wall": wall,
             "assembly_per_it": float(ds["time_assembly"].values.sum() / steps_it),
             "solve_per_it": float(ds["time_solve"].values.sum() / steps_it),
-            "amplitude_per_nm": float((P.max() - P.min()) / cfg.resolved()["lengths"][0]),
+            "amplitude_per_nm": float(np.abs(P).max() / cfg.resolved()["lengths"][0]),
             "converged": int(ds.attrs["converged"])}
 
 
@@ -43,10 +43,10 @@ def exponent(x, y) -> float:
 
 def table(rows: list[tuple[str, dict]]) -> None:
     print(f"  {'series':<22} {'dofs':>7} {'its':>4} {'asm/it [s]':>10} {'solve/it [s]':>12} {'total [s]':>9} "
-          f"{'P p-p/L [nN/nm]':>15}")
+          f"{'max|P|/L [nN/nm]':>16}")
     for label, r in rows:
         print(f"  {label:<22} {r['dofs']:>7} {r['iterations']:>4} {r['assembly_per_it']:>10.3f} "
-              f"{r['solve_per_it']:>12.3f} {r['wall']:>9.1f} {r['amplitude_per_nm']:>15.5f}"
+              f"{r['solve_per_it']:>12.3f} {r['wall']:>9.1f} {r['amplitude_per_nm']:>16.5f}"
               + ("" if r["converged"] else "  (did not converge)"))
     ok = [r for _, r in rows if r["converged"]]
     if len(ok) >= 2:
