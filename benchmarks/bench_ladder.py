@@ -36,7 +36,9 @@ period), so the path is T/2 (resp. half the rotational period) with ``--steps`` 
 Atomistic boxes: axially periodic, the paper's length unless ``--md-cells`` says otherwise
 (``CASE:CELLS`` for pull-out, ``CASEt:CELLS`` for twisting); a shorter box is scaled to the
 paper's length by the number of periods (exact for rigid tubes, approximate for flexible ones),
-and the table says so.
+and the table says so. The md statics of Case 3 runs by default in one periodic cell on a short
+path of its own (:data:`MD_STATICS_DEFAULTS`: 8 steps of 0.025 nm; steps of T/8 = 0.47 nm would
+tear the walls at the prescribed ring); errors against it are then not computed.
 """
 from __future__ import annotations
 
@@ -60,6 +62,12 @@ FORCE_PERIOD_FRACTION = {1: 0.5, 2: 0.5, 3: 1.0}
 PAPER_MD_PEAK_TO_PEAK = {("pullout", 1): 4.091, ("pullout", 2): 0.132, ("pullout", 3): 9.65e-4,
                          ("twist", 1): 1.71e-4, ("twist", 2): 6.64e-3, ("twist", 3): 1.31e-3}
 MD_FTOL = {"pullout": 1e-4, "twist": 1e-5}   # eV/A; twisting moments are tiny: tighter minimization
+# md statics of Case 3: one axial period is 3.725 nm, so 8 steps over it would move the prescribed
+# ring 0.47 nm per step against its neighbours (3x the bond length: the walls tear, the CG does not
+# finish). The force is at the noise floor anyway: one periodic cell (scaled x3), 8 steps of
+# 0.025 nm (as Case 1's), a tighter ftol for a lower noise floor.
+MD_STATICS_DEFAULTS = {("pullout", 3): dict(cells=1, stop=0.2, ftol=1e-5),
+                       ("twist", 3): dict(cells=1, stop=0.05, ftol=1e-5)}
 MODE_UNITS = {"pullout": "nN", "twist": "nN nm"}
 MODE_OUTPUT = {"pullout": "pullout_force", "twist": "twisting_moment"}
 MODE_VARIABLE = {"pullout": "u", "twist": "phi"}
@@ -109,14 +117,20 @@ def scene_for(case: int, mode: str, steps: int, full_period: bool = False):
     return Scene.paper_case(case, mode, loading={"steps": steps, "stop": frac * period})
 
 
-def md_changes(scene, label: str, changes: dict[str, Any], cells: int | None, mode: str) -> tuple[dict, float, int]:
-    """Scene changes of an atomistic model: box length, minimizer settings; the scale to the
-    paper's length and the number of cells."""
+def md_changes(scene, label: str, changes: dict[str, Any], cells: int | None, mode: str,
+               case: int | None = None) -> tuple[dict, float, int]:
+    """Scene changes of an atomistic model: box length, minimizer settings, path
+    (:data:`MD_STATICS_DEFAULTS`); the scale to the paper's length and the number of cells."""
     pair = scene.tubes.pair
     paper_cells = max(1, round(scene.tubes.resolved_length / pair.axial_period))
     ch = json.loads(json.dumps(changes))
     if label == "md statics":
-        ch["atomistic"]["options"] = {"intralayer": "airebo", "ftol": MD_FTOL[mode], "max_iter": 2000}
+        dflt = MD_STATICS_DEFAULTS.get((mode, case), {})
+        ch["atomistic"]["options"] = {"intralayer": "airebo", "ftol": dflt.get("ftol", MD_FTOL[mode]),
+                                      "max_iter": 2000}
+        if "stop" in dflt:
+            ch["loading"] = {"stop": dflt["stop"]}
+        cells = cells if cells is not None else dflt.get("cells")
     if cells is None or label != "md statics":
         return ch, 1.0, paper_cells
     ch["tubes"] = {"length": cells * pair.axial_period, "unit_cells": None}
@@ -296,13 +310,17 @@ def summarize(records: list[dict[str, Any]]) -> dict[tuple[int, str], dict[str, 
         fes = [r for r in ok.values() if r["fidelity"] == "fe"]
         finest = max(fes, key=lambda r: r.get("size", 0)) if fes else None
 
+        def same_path(r, ref):
+            return (ref is not None and r["status"] == "ok" and len(ref["values"]) == len(r["values"])
+                    and np.allclose(ref["values"], r["values"]))
+
         def err(r, ref):
-            if ref is None or r["status"] != "ok" or len(ref["curve"]) != len(r["curve"]):
+            if not same_path(r, ref):
                 return math.nan
             return float(np.max(np.abs(np.asarray(r["curve"]) - np.asarray(ref["curve"]))))
 
         def corr(r, ref):
-            if ref is None or r["status"] != "ok" or len(ref["curve"]) != len(r["curve"]):
+            if not same_path(r, ref):
                 return math.nan
             a, b = np.asarray(r["curve"]) - np.mean(r["curve"]), np.asarray(ref["curve"]) - np.mean(ref["curve"])
             na, nb = np.linalg.norm(a), np.linalg.norm(b)
@@ -313,13 +331,15 @@ def summarize(records: list[dict[str, Any]]) -> dict[tuple[int, str], dict[str, 
             amp = _amp(r["curve"]) if r["status"] == "ok" else math.nan
             amp_md = _amp(md["curve"]) if md else math.nan
             rows.append(dict(model=r["model"], status=r["status"], amplitude=amp,
-                             amp_rel_md=(amp - amp_md) / amp_md if md and amp_md > 0 else math.nan,
+                             amp_rel_md=(amp - amp_md) / amp_md if same_path(r, md) and amp_md > 0 else math.nan,
                              err_md=err(r, md), err_fe=err(r, finest), corr_md=corr(r, md), wall_time_s=r.get("wall_time_s", math.nan),
                              rss_peak_mib=r.get("rss_peak_mib", math.nan),
                              tracemalloc_peak_mib=r.get("tracemalloc_peak_mib", math.nan),
                              size=r.get("size", -1), size_kind=r.get("size_kind", ""),
                              scale=r.get("scale_to_paper_length", 1.0), cells=r.get("cells"),
                              diagnostics=r.get("diagnostics", {}), n_values=len(r["values"]),
+                             own_path=bool(r["status"] == "ok" and md is not None and r is md
+                                           and any(not same_path(o, md) for o in recs if o["status"] == "ok")),
                              stop=r["values"][-1] if r["values"] else math.nan))
         out[key] = dict(rows=rows, finest_fe=finest["model"] if finest else None,
                         md_amplitude=_amp(md["curve"]) if md else math.nan,
@@ -354,6 +374,8 @@ def _note(row) -> str:
         return row["status"][:160]
     if row["scale"] != 1.0:
         notes.append(f"{row['cells']} cells, x{row['scale']:.3g} to paper length")
+    if row.get("own_path"):
+        notes.append(f"own path: {row['n_values'] - 1} steps to {row['stop']:.4g}")
     d = row["diagnostics"]
     if "max_abs_reaction_minus_load" in d:
         notes.append(f"noise: |reaction-load| <= {d['max_abs_reaction_minus_load']:.1e}, "
@@ -365,7 +387,7 @@ def format_tables(summary, markdown: bool = False) -> str:
     lines = []
     for (case, mode), s in summary.items():
         u = s["units"]
-        first = max(s["rows"], key=lambda r: r["n_values"])
+        first = max((r for r in s["rows"] if not r.get("own_path")), key=lambda r: r["n_values"], default=s["rows"][0])
         head = (f"Case {case}, {mode}: {first['n_values'] - 1} steps to {first['stop']:.5g} "
                 f"{'nm' if mode == 'pullout' else 'rad'}; amplitude = max - min (peak-to-peak) [{u}]; "
                 f"reference md statics: {'yes' if s['reference'] else 'not run'}; finest FE: {s['finest_fe']}; "
@@ -474,8 +496,9 @@ def main(argv: list[str] | None = None) -> int:
                         continue
                     scale, n_cells = 1.0, None
                     if fid == "atomistic":
-                        changes, scale, n_cells = md_changes(scene, label, changes, cells.get((mode, case)), mode)
-                    rec = run_model(scene, label, fid, changes, case, mode, scale, n_cells)
+                        changes, scale, n_cells = md_changes(scene, label, changes, cells.get((mode, case)), mode, case)
+                    path_scene = scene.with_changes(loading=changes["loading"]) if "loading" in changes else scene
+                    rec = run_model(path_scene, label, fid, changes, case, mode, scale, n_cells)
                     rec["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
                     write_record(results, rec)
                     amp = _f(_amp(rec["curve"])) if rec["status"] == "ok" else rec["status"][:100]

@@ -130,3 +130,18 @@ def test_atomistic_diagnostics_from_a_statics_dataset():
     assert d["amplitude_from_energy"] == pytest.approx(1.0)
     assert d["cg_iterations"] == [1, 2, 3] and d["atoms"] == 10
     json.dumps(d)
+
+
+def test_case3_md_statics_runs_a_short_path_of_its_own():
+    scene = bench.scene_for(3, "pullout", 8)
+    ch, scale, cells = bench.md_changes(scene, "md statics", {"atomistic": {"relax": True}}, None, "pullout", 3)
+    assert (scale, cells) == (3.0, 1)
+    assert ch["loading"]["stop"] == 0.2 and ch["atomistic"]["options"]["ftol"] == 1e-5
+    # steps of the prescribed ring well below the bond length (0.14 nm)
+    assert scene.with_changes(**ch).path_values()[1] < 0.05
+    recs = [_rec("rigid", "rigid", [0, 1, 0], case=3),
+            dict(_rec("md statics", "atomistic", [0, 2, 0], case=3), values=[0.0, 0.1, 0.2])]
+    rows = {r["model"]: r for r in bench.summarize(recs)[(3, "pullout")]["rows"]}
+    assert math.isnan(rows["rigid"]["err_md"]) and math.isnan(rows["rigid"]["amp_rel_md"])
+    assert rows["md statics"]["own_path"] and not rows["rigid"]["own_path"]
+    assert "own path" in bench.format_tables(bench.summarize(recs))
