@@ -13,8 +13,8 @@ agree.
 Loading moves wall 0 (the innermost) rigidly by ``u`` [nm] (pull-out) or
 ``phi`` [rad] (twisting) relative to all other walls; the rigid motion is
 applied to the wall's frame, so the elastic displacement of every wall has
-its axial and circumferential rigid modes tied on one ring (a gauge), and the
-joint lateral translation is tied on the outermost wall. ``pullout_force = dPi/du``
+its mean axial component and the sum of its circumferential components tied to
+zero, and the joint lateral translation is tied on one ring of the outermost wall. ``pullout_force = dPi/du``
 [nN] and ``twisting_moment = dPi/dphi`` [nN nm] are the analytic derivatives
 of the interaction energy with respect to the frame motion.
 
@@ -252,29 +252,32 @@ class WallSystem:
         return slice(self.offsets[k], self.offsets[k + 1])
 
     def _build_constraints(self):
-        """Remove the zero-energy modes by ties over one ring of control points (the first axial row).
+        """Ties that define the load and remove the zero-energy mode.
 
-        Axial translation and rotation of a wall's elastic displacement are exact zero-energy modes
-        (the frame carries the rigid motion): a gauge, so tying their sum over one ring fixes them
-        without changing any result. The joint lateral translation is tied on the outermost wall.
-        One ring keeps the ties local: ties over all nodes made the reduced tangent dense (LU fill
-        of 24M for 5472 dofs on a 20-period cell)."""
+        The frames carry the prescribed rigid motion, so each wall's elastic displacement has its mean
+        axial component and the sum of its circumferential components tied to zero (over all control
+        points: the reaction is spread over the wall, as for an infinitely long tube; a single held ring
+        would concentrate it). The joint lateral translation of all walls (no energy) is removed by
+        ties over one ring of the outermost wall: a gauge, local to keep the tangent sparse."""
         c = Constraints(self.n_dofs)
         last = len(self.models) - 1
         for k, model in enumerate(self.models):
             sp_ = model.space
-            n1 = sp_.basis1.n_functions
-            nodes = sp_.node_index(0, np.arange(sp_.basis2.n_functions))      # one ring
-            n = len(nodes)
+            n = sp_.n_nodes
+            nodes = np.arange(n)
             base = self.offsets[k]
-            _tie_rows(c, np.ones((1, n)), base + sp_.dofs(nodes, 0))             # axial translation
-            th = sp_.basis2.greville()[nodes // n1]
-            ring = base + np.concatenate([sp_.dofs(nodes, 1), sp_.dofs(nodes, 2)])
-            rows = [np.concatenate([np.zeros(n), np.ones(n)])]                  # rotation about e1
+            _tie_rows(c, np.ones((1, n)), base + sp_.dofs(nodes, 0))             # mean axial displacement 0
+            ring = sp_.node_index(0, np.arange(sp_.basis2.n_functions))
+            others = np.setdiff1d(nodes, ring)
+            order = np.concatenate([ring, others])
+            dofs = base + np.concatenate([sp_.dofs(order, 1), sp_.dofs(order, 2)])
+            rows = [np.concatenate([np.zeros(n), np.ones(n)])]                  # no net rotation
             if k == last:                                                        # joint lateral translation
-                rows.append(np.concatenate([np.cos(th), -np.sin(th)]))
-                rows.append(np.concatenate([np.sin(th), np.cos(th)]))
-            _tie_rows(c, np.array(rows), ring)
+                th = sp_.basis2.greville()[ring // sp_.basis1.n_functions]
+                pad = np.zeros(n - len(ring))
+                rows.append(np.concatenate([np.cos(th), pad, -np.sin(th), pad]))
+                rows.append(np.concatenate([np.sin(th), pad, np.cos(th), pad]))
+            _tie_rows(c, np.array(rows), dofs)
         P, g = c.build()
         return P, g, c.free()
 
