@@ -249,6 +249,19 @@ def cmd_paper(args: argparse.Namespace) -> int:
               f"{time.perf_counter() - t1:.1f} s):")
         print_comparison(cmp, scene.output_units)
         archive.write(cmp, out / "case1_ladder.nc")
+        # the rigid-master error of the shell model, and both walls deformable (periodic cell, coarse)
+        models = {f"fe {sl} slave": ("fe", {"fe": {"slave": sl}}) for sl in ("inner", "outer")}
+        models["fe-both"] = ("fe-both", {"fe": {"integration": "both"}})
+        cell = scene.with_changes(fe={"periodic": True, "n_axial": 4, "n_circ": 24}, loading={"steps": 4,
+                                                                                              "stop": 0.4191 / 4})
+        t1 = time.perf_counter()
+        both = fidelity.compare(cell, models, reference="fe-both")
+        a = {str(f): float(both.amplitude.sel(fidelity=f)) for f in both.fidelity.values}
+        print(f"Case 1, rigid master against both walls deformable (periodic cell 4 x 24, "
+              f"{time.perf_counter() - t1:.1f} s); rigid-master error "
+              f"{abs(a['fe outer slave'] - a['fe inner slave']) / a['fe inner slave']:.1%}:")
+        print_comparison(both, scene.output_units)
+        archive.write(both, out / "case1_fe_both.nc")
     print(f"wrote {len(list(out.glob('case*.nc')))} archives to {out}/ in {time.perf_counter() - t0:.1f} s")
     return 0 if suite.passed else 1
 
