@@ -99,7 +99,9 @@ def models(meshes: list[tuple[int, int]], fe_both_meshes: list[tuple[int, int]],
     for n_ax, n_c in meshes:
         out[f"fe {n_ax}x{n_c}"] = ("fe", {"fe": {"n_axial": n_ax, "n_circ": n_c}})
     for n_ax, n_c in fe_both_meshes:
-        out[f"fe-both {n_ax}x{n_c}"] = ("fe-both", {"fe": {"n_axial": n_ax, "n_circ": n_c}})
+        # both walls deformable on an axially periodic cell (infinitely long tubes, like the periodic
+        # md box; scaled to the paper's length): n_ax elements along the cell
+        out[f"fe-both {n_ax}x{n_c}"] = ("fe-both", {"fe": {"n_axial": n_ax, "n_circ": n_c, "periodic": True}})
     if md:
         out["md rigid"] = ("atomistic", {"atomistic": {"relax": False}})
         if md_statics:

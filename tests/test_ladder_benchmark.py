@@ -25,7 +25,7 @@ def test_parse_mesh_and_cells():
 def test_models_list_every_fidelity():
     m = bench.models([(4, 16), (8, 32)], [(4, 16)])
     assert list(m) == ["analytical", "rigid", "fe 4x16", "fe 8x32", "fe-both 4x16", "md rigid", "md statics"]
-    assert m["fe-both 4x16"] == ("fe-both", {"fe": {"n_axial": 4, "n_circ": 16}})
+    assert m["fe-both 4x16"] == ("fe-both", {"fe": {"n_axial": 4, "n_circ": 16, "periodic": True}})
     assert "md statics" not in bench.models([(4, 16)], [], md_statics=False)
     assert "md rigid" not in bench.models([(4, 16)], [], md=False)
 
