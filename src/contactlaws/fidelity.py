@@ -213,24 +213,30 @@ def periodic_cell(scene: Scene) -> float:
     return per * max(1, math.ceil(2.0 / per - 1e-9))
 
 
-def run_fe(scene: Scene) -> xr.Dataset:
-    """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`shellfe.scene.run_scene`."""
-    from shellfe.scene import run_scene
-
+def _run_engine(run: Callable[..., xr.Dataset], cfg: Any, scene: Scene, what: str) -> xr.Dataset:
+    """Run a shell engine under the scene's below-limit policy (the engine builds its own law
+    instance); a non-converged run raises with the engine's failure record."""
     from .interface import ConservativeRangeWarning
 
-    cfg = fe_config(scene)
     with warnings.catch_warnings():
-        # the engine builds its own law instance: apply the scene's below-limit policy here
         policy = scene.law.below_limit
         if policy != "warn":
             warnings.simplefilter(policy, ConservativeRangeWarning)
         try:
-            ds = run_scene(cfg, progress=False)
+            ds = run(cfg, progress=False)
         except ConservativeRangeWarning as exc:
             raise GapError(str(exc)) from None
     if not int(ds.attrs.get("converged", 0)):
-        raise RuntimeError(f"shell FE did not converge: {ds.attrs.get('failure', '')[:300]}")
+        raise RuntimeError(f"{what} did not converge: {ds.attrs.get('failure', '')[:300]}")
+    return ds
+
+
+def run_fe(scene: Scene) -> xr.Dataset:
+    """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`shellfe.scene.run_scene`."""
+    from shellfe.scene import run_scene
+
+    cfg = fe_config(scene)
+    ds = _run_engine(run_scene, cfg, scene, "shell FE")
     var, out = scene.loading.variable, scene.loading.output
     scale, cell_note = _cell_scale(scene, cfg.resolved()["length"])
     simp = ["rigid master at its (relaxed) radius: only the slave wall deforms (the paper's model)",
@@ -307,19 +313,8 @@ def run_fe_both(scene: Scene) -> xr.Dataset:
     """Both tubes deformable (no rigid master, no rigid-master error), via :func:`shellfe.walls.run_walls`."""
     from shellfe.walls import run_walls
 
-    from .interface import ConservativeRangeWarning
-
     cfg = fe_both_config(scene)
-    with warnings.catch_warnings():
-        policy = scene.law.below_limit
-        if policy != "warn":
-            warnings.simplefilter(policy, ConservativeRangeWarning)
-        try:
-            ds = run_walls(cfg, progress=False)
-        except ConservativeRangeWarning as exc:
-            raise GapError(str(exc)) from None
-    if not int(ds.attrs.get("converged", 0)):
-        raise RuntimeError(f"shell FE (both walls) did not converge: {ds.attrs.get('failure', '')[:300]}")
+    ds = _run_engine(run_walls, cfg, scene, "shell FE (both walls)")
     var, out = scene.loading.variable, scene.loading.output
     geo = cfg.resolved()
     scale, cell_note = _cell_scale(scene, geo["lengths"][0])

@@ -6,6 +6,17 @@ import argparse
 import sys
 
 
+def _load(loader, path: str, what: str):
+    """A validated config, or None after a one-line error on stderr."""
+    from pydantic import ValidationError
+
+    try:
+        return loader(path)
+    except (OSError, ValidationError, ValueError) as exc:
+        print(f"shellfe: invalid {what} {path}: {exc}", file=sys.stderr)
+        return None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="shellfe", description="isogeometric KL shell engine with contact")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -22,14 +33,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.cmd == "run":
         from contactlaws import archive
-        from pydantic import ValidationError
 
         from .scene import load_scene, run_scene
 
-        try:
-            cfg = load_scene(args.scene)
-        except (OSError, ValidationError, ValueError) as exc:
-            print(f"shellfe: invalid scene {args.scene}: {exc}", file=sys.stderr)
+        cfg = _load(load_scene, args.scene, "scene")
+        if cfg is None:
             return 2
         ds = run_scene(cfg, progress=not args.no_progress)
         archive.write(ds, args.output)
@@ -46,14 +54,11 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.cmd == "walls":
         from contactlaws import archive
-        from pydantic import ValidationError
 
         from .walls import load_walls, run_walls
 
-        try:
-            cfg = load_walls(args.scene)
-        except (OSError, ValidationError, ValueError) as exc:
-            print(f"shellfe: invalid walls scene {args.scene}: {exc}", file=sys.stderr)
+        cfg = _load(load_walls, args.scene, "walls scene")
+        if cfg is None:
             return 2
         ds = run_walls(cfg, progress=args.progress)
         archive.write(ds, args.output)

@@ -44,6 +44,7 @@ from .bspline import BSplineBasis1D
 from .constraints import Constraints
 from .geometry import Cylinder
 from .materials import get_material
+from .scene import LoadingConfig, NewtonConfig
 from .solve import NewtonOptions, solve_path
 from .space import ShellSpace
 from .wallcontact import WallPairContact, assemble_blocks
@@ -60,20 +61,6 @@ class WallMesh(_Strict):
                         "if same_element_size)")
     same_element_size: bool = Field(False, description="scale n_circ with the wall radius (outer walls finer)")
     n_gauss: int | None = Field(None, ge=1, le=10, description="Gauss points per direction (default degree + 1)")
-
-
-class WallLoading(_Strict):
-    kind: Literal["pullout", "twist"] = "pullout"
-    max: float | None = Field(None, description="u_max [nm] or phi_max [rad]; default one common axial period of "
-                                                 "walls 0 and 1 / one torque period")
-    n_steps: int = Field(12, ge=1, le=10000)
-
-
-class WallNewton(_Strict):
-    rtol: float = Field(1e-8, gt=0, lt=1)
-    atol: float = Field(1e-12, ge=0)
-    max_iter: int = Field(30, ge=1, le=500)
-    max_cuts: int = Field(6, ge=0, le=30)
 
 
 class WallsConfig(_Strict):
@@ -97,8 +84,8 @@ class WallsConfig(_Strict):
     wall_overrides: dict[int, dict[str, float]] = Field(default_factory=dict, description="material overrides "
                                                         "of single walls, e.g. {1 = {c_m = 3.4e4}} (a stiff wall)")
     mesh: WallMesh = WallMesh()
-    loading: WallLoading = WallLoading()
-    newton: WallNewton = WallNewton()
+    loading: LoadingConfig = LoadingConfig(n_steps=12)   # max default: one period of walls 0 and 1
+    newton: NewtonConfig = NewtonConfig()
     fields_at: tuple[int, ...] = Field((), description="step indices (0 = relaxed) at which p, t1, t2, g_n of the "
                                        "first pair are stored on its integrated wall's quadrature grid")
     progress: bool = False
@@ -375,7 +362,8 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     F0 = float(np.linalg.norm(system.evaluate(q0, 0.0, 1, shell=False)[1]))
     system.scale = max(F0, 1e-12)
     opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
-                        max_cuts=cfg.newton.max_cuts, progress=cfg.progress if progress is None else progress)
+                        max_cuts=cfg.newton.max_cuts, stabilize=cfg.newton.stabilize,
+                        progress=cfg.progress if progress is None else progress)
     relax = solve_path(system, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
     geo = system.geo
     attrs = {"scene": cfg.model_dump(mode="json"), "geometry": geo, "n_dofs": system.n_dofs,
