@@ -493,6 +493,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("contactlaws: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:                      # output piped into head & co.: stop quietly
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except (CLIError, ValueError, LookupError, TypeError, OSError, RuntimeError) as exc:
         print(f"contactlaws: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
