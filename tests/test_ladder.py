@@ -133,8 +133,14 @@ def test_study_in_process_writes_skips_and_records_failures(tmp_path, monkeypatc
 
 def test_study_on_a_local_dask_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    import dask
+
+    # the workers' statistical profiler samples the frames of running threads; with in-process
+    # (threaded) workers on CPython 3.11 that sampling crashed the test process once (segfault in
+    # a worker thread while the profiler read its frame): tests do not need it
+    with dask.config.set({"distributed.worker.profile.enabled": False}), \
+            distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                     dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         outcomes = run_study(_study_scenes(), ["analytical", "rigid"], tmp_path, scheduler=client, progress=False)
     assert sorted(o.status for o in outcomes) == ["done"] * 4
     ds = combine(tmp_path)
