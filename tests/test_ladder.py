@@ -135,9 +135,8 @@ def test_study_on_a_local_dask_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
     import dask
 
-    # the workers' statistical profiler samples the frames of running threads; with in-process
-    # (threaded) workers on CPython 3.11 that sampling crashed the test process once (segfault in
-    # a worker thread while the profiler read its frame): tests do not need it
+    # threaded in-process workers: runs in worker threads must not start/stop tracemalloc (process-wide;
+    # concurrent start/stop segfaulted CPython 3.11 in 1 of 5 runs); the profiler is not needed either
     with dask.config.set({"distributed.worker.profile.enabled": False}), \
             distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
                                      dashboard_address=None) as cluster, distributed.Client(cluster) as client:
@@ -145,6 +144,10 @@ def test_study_on_a_local_dask_cluster(tmp_path):
     assert sorted(o.status for o in outcomes) == ["done"] * 4
     ds = combine(tmp_path)
     np.testing.assert_allclose(ds.amplitude.sel(fidelity="analytical"), ds.amplitude.sel(fidelity="rigid"), atol=1e-10)
+    one = next(iter(sorted(tmp_path.glob("*__rigid.nc"))))
+    from contactlaws import archive
+
+    assert archive.read(one).attrs["memory_method"].startswith("not measured (run in a worker thread")
 
 
 def test_labeled_models_compare_laws_on_one_scene():

@@ -29,6 +29,7 @@ from __future__ import annotations
 import importlib
 import json
 import math
+import threading
 import time
 import tracemalloc
 import warnings
@@ -416,6 +417,14 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: boo
     # Dataset) are not part of a model's cost
     scene.law_instance()
     xr.Dataset({"x": ("a", [0.0])}, coords={"a": [0.0]})
+    method = "tracemalloc (Python + NumPy)"
+    if trace_memory and threading.current_thread() is not threading.main_thread():
+        # tracemalloc is process-wide: started and stopped by concurrent runs in worker threads
+        # (in-process dask workers) it crashed CPython 3.11 (segfault in another thread's allocation)
+        trace_memory = False
+        method = "not measured (run in a worker thread; tracemalloc is process-wide)"
+    elif not trace_memory:
+        method = "not measured (trace_memory=False)"
     tracing = tracemalloc.is_tracing()
     if trace_memory and not tracing:
         tracemalloc.start()
@@ -435,7 +444,7 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: boo
     messages = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
     for m in messages:  # recorded in the result and shown to the user: never silent
         warnings.warn(f"{fidelity}: {m}", FidelityWarning, stacklevel=2)
-    ds.attrs.update(wall_time_s=wall, peak_memory_mib=peak / 2**20, memory_method="tracemalloc (Python + NumPy)",
+    ds.attrs.update(wall_time_s=wall, peak_memory_mib=peak / 2**20, memory_method=method,
                     warnings=json.dumps(messages))
     return ds
 
