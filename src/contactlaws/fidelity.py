@@ -168,22 +168,29 @@ def run_rigid(scene: Scene) -> xr.Dataset:
                          n_circ=int(res["n_circ"]))
 
 
-def fe_config(scene: Scene, **overrides: Any):
-    """The :class:`shellfe.scene.SceneConfig` of a scene (slave deformable, master rigid)."""
+def _check_fe_scene(scene: Scene, fidelity: str) -> None:
+    """What every shell FE fidelity needs of a scene (tubes, the engine, a path from rest, a named set)."""
     if scene.kind != "tubes":
         raise FidelityUnavailable("the shell FE models tube pairs; flat bilayer scenes are rigid or atomistic")
     try:
-        from shellfe.scene import SceneConfig
+        import shellfe  # noqa: F401
     except ImportError as exc:
-        raise FidelityUnavailable(f"fidelity 'fe' needs the shell engine (shellfe): {exc}") from None
+        raise FidelityUnavailable(f"fidelity {fidelity!r} needs the shell engine (shellfe): {exc}") from None
     if scene.loading.start != 0.0:
         raise FidelityUnavailable("the shell FE load path starts at the relaxed state: loading.start must be 0")
+    if not isinstance(scene.law.parameters, str):
+        raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
+
+
+def fe_config(scene: Scene, **overrides: Any):
+    """The :class:`shellfe.scene.SceneConfig` of a scene (slave deformable, master rigid)."""
+    _check_fe_scene(scene, "fe")
+    from shellfe.scene import SceneConfig
+
     fe = scene.fe
     r_in, r_out = scene.tubes.resolved_radii
     n_axial = fe.n_axial if (fe.n_axial + fe.degree) % 2 == 1 else fe.n_axial + 1  # a control-point row at the centre
     params = scene.law.parameters
-    if not isinstance(params, str):
-        raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
     variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
     data = dict(name=scene.name, inner=scene.tubes.inner, outer=scene.tubes.outer, slave=fe.slave,
                 length=scene.tubes.resolved_length, master_radius=r_out if fe.slave == "inner" else r_in,
@@ -194,24 +201,16 @@ def fe_config(scene: Scene, **overrides: Any):
                          "n_steps": scene.loading.steps},
                 fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else (), progress=False)
     if fe.periodic:
-        data.update(periodic=True, length=periodic_cell(scene), mesh={**data["mesh"], "n_axial": fe.n_axial})
+        # cell: fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
+        data.update(periodic=True, length=fe.cell_length, mesh={**data["mesh"], "n_axial": fe.n_axial})
     data.update(fe.options)
     data.update(overrides)
-    return SceneConfig(**data)
-
-
-def periodic_cell(scene: Scene) -> float:
-    """Periodic cell length [nm]: ``fe.cell_length`` or the smallest whole number of common periods >= 2 nm."""
-    per = scene.tubes.pair.axial_period
-    if per is None:
-        raise FidelityUnavailable(f"a periodic cell needs a common axial period; {scene.tubes.pair} is incommensurate")
-    if scene.fe.cell_length is not None:
-        k = scene.fe.cell_length / per
-        if abs(k - round(k)) > 1e-6 * max(k, 1.0) or round(k) < 1:
-            raise FidelityUnavailable(f"fe.cell_length = {scene.fe.cell_length} nm is not a whole number of the "
-                                      f"common axial period {per:.6f} nm")
-        return round(k) * per
-    return per * max(1, math.ceil(2.0 / per - 1e-9))
+    try:
+        return SceneConfig(**data)
+    except ValueError as exc:
+        if not fe.periodic:
+            raise
+        raise FidelityUnavailable(f"fe cannot model this periodic cell (fe.cell_length): {exc}") from None
 
 
 def _run_engine(run: Callable[..., xr.Dataset], cfg: Any, scene: Scene, what: str) -> xr.Dataset:
@@ -270,23 +269,16 @@ def _cell_scale(scene: Scene, cell: float) -> tuple[float, str]:
 def fe_both_config(scene: Scene, **overrides: Any):
     """The :class:`shellfe.walls.WallsConfig` of a scene: both tubes deformable shells.
 
-    Periodic scenes use a cell (:func:`periodic_cell`); finite ones put the
+    Periodic scenes use a cell (``fe.cell_length`` or the engine's default); finite ones put the
     inner tube (length ``tubes.length``) inside an outer wall longer by
     ``2 (u_max + 1 nm)``, so that every integrated point keeps a partner (the
     finite analogue of the paper's infinite rigid master); the inner wall is
     then the integrated one.
     """
-    if scene.kind != "tubes":
-        raise FidelityUnavailable("the shell FE models tube pairs; flat bilayer scenes are rigid or atomistic")
-    try:
-        from shellfe.walls import WallsConfig
-    except ImportError as exc:
-        raise FidelityUnavailable(f"fidelity 'fe-both' needs the shell engine (shellfe): {exc}") from None
-    if scene.loading.start != 0.0:
-        raise FidelityUnavailable("the shell FE load path starts at the relaxed state: loading.start must be 0")
+    _check_fe_scene(scene, "fe-both")
+    from shellfe.walls import WallsConfig
+
     params = scene.law.parameters
-    if not isinstance(params, str):
-        raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
     fe = scene.fe
     variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
     u_max = float(np.max(np.abs(scene.path_values())))
@@ -297,7 +289,7 @@ def fe_both_config(scene: Scene, **overrides: Any):
                          "n_steps": scene.loading.steps}, integration=fe.integration, progress=False,
                 fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else ())
     if fe.periodic:
-        data.update(periodic=True, length=periodic_cell(scene))
+        data.update(periodic=True, length=fe.cell_length)
     else:
         L = scene.tubes.resolved_length
         extra = 2.0 * ((u_max if scene.loading.mode == "pullout" else 0.0) + 1.0)

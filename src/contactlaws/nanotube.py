@@ -119,6 +119,16 @@ class Nanotube:
         return f"({self.n},{self.m})"
 
 
+def common_axial_period(tubes) -> float | None:
+    """Least common multiple of the tubes' axial unit cells [nm] (exact rational arithmetic);
+    None if two of them are incommensurate (different square-free parts)."""
+    exact = [t._axial_period_exact() for t in tubes]
+    if len({s for _, s in exact}) != 1:
+        return None
+    lcm = Fraction(math.lcm(*(q.numerator for q, _ in exact)), math.gcd(*(q.denominator for q, _ in exact)))
+    return 3.0 * tubes[0].a_cc * math.sqrt(exact[0][1]) * float(lcm)
+
+
 @dataclass(frozen=True)
 class TubePair:
     """A coaxial pair: ``inner`` inside ``outer``."""
@@ -166,11 +176,7 @@ class TubePair:
     @property
     def axial_period(self) -> float | None:
         """Common axial period (least common multiple of the unit cells) [nm], None if incommensurate."""
-        (qi, si), (qo, so) = self.inner._axial_period_exact(), self.outer._axial_period_exact()
-        if si != so:
-            return None
-        lcm = Fraction(math.lcm(qi.numerator, qo.numerator), math.gcd(qi.denominator, qo.denominator))
-        return 3.0 * self.inner.a_cc * math.sqrt(si) * float(lcm)
+        return common_axial_period([self.inner, self.outer])
 
     @property
     def torque_period(self) -> float:

@@ -468,22 +468,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
     ds["factorizations"] = (coord, np.asarray(nfac, int))
     ds["factorizations"].attrs.update(units="1", long_name="sparse LU factorizations in the step (shift search "
                                       "included)")
-    ds["final_residual"] = (coord, np.asarray(rfin))
-    ds["final_residual"].attrs.update(units="nN", long_name="norm of the free-dof residual at convergence")
-    ds["residual_history"] = ((coord, "iteration"), hist[:n_ok] if n_ok else hist[:0])
-    ds["residual_history"].attrs.update(units="nN", long_name="free-dof residual norm per Newton iteration")
-    ds["time_assembly"] = (coord, np.asarray(t_asm))
-    ds["time_assembly"].attrs.update(units="s", long_name="wall time in assembly per step")
-    ds["time_solve"] = (coord, np.asarray(t_sol))
-    ds["time_solve"].attrs.update(units="s", long_name="wall time in the sparse solve per step")
-    ds["iteration"].attrs.update(units="1", long_name="Newton iteration")
-    for k, f in fields:
-        for name in ("pressure", "t1", "t2", "g_n"):
-            ds[f"{name}_step{k}"] = (("theta1", "theta2"), f[name])
-            units, long_name = archive.STANDARD_VARIABLES[name]
-            ds[f"{name}_step{k}"].attrs.update(units=units,
-                                               long_name=f"{long_name} at step {k} ({coord} = {values[k]:.6g})")
-        ds = ds.assign_coords(theta1=f["theta1"], theta2=f["theta2"])
+    ds = add_solver_and_fields(ds, coord, rfin, hist[:n_ok] if n_ok else hist[:0], t_asm, t_sol, fields, values)
     if fields:
         ds["theta1"].attrs.update(units="nm", long_name="axial reference coordinate of the slave")
         ds["theta2"].attrs.update(units="rad", long_name="polar angle of the slave reference point about +e1")
@@ -502,6 +487,30 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
         wall_time=time.perf_counter() - t_start, **attrs_extra))
     return ds
 
+
+
+def add_solver_and_fields(ds, coord: str, rfin, hist, t_asm, t_sol, fields, values, where: str = ""):
+    """The per-step solver diagnostics [nN, s] and the contact fields ``pressure/t1/t2/g_n_step<k>``
+    (dims theta1, theta2) of a path dataset; shared by :func:`run_scene` and :func:`shellfe.walls.run_walls`."""
+    from contactlaws import archive
+
+    ds["final_residual"] = (coord, np.asarray(rfin))
+    ds["final_residual"].attrs.update(units="nN", long_name="norm of the free-dof residual at convergence")
+    ds["residual_history"] = ((coord, "iteration"), hist)
+    ds["residual_history"].attrs.update(units="nN", long_name="free-dof residual norm per Newton iteration")
+    ds["time_assembly"] = (coord, np.asarray(t_asm))
+    ds["time_assembly"].attrs.update(units="s", long_name="wall time in assembly per step")
+    ds["time_solve"] = (coord, np.asarray(t_sol))
+    ds["time_solve"].attrs.update(units="s", long_name="wall time in the sparse solve per step")
+    ds["iteration"].attrs.update(units="1", long_name="Newton iteration")
+    for k, f in fields:
+        for name in ("pressure", "t1", "t2", "g_n"):
+            ds[f"{name}_step{k}"] = (("theta1", "theta2"), f[name])
+            units, long_name = archive.STANDARD_VARIABLES[name]
+            ds[f"{name}_step{k}"].attrs.update(units=units,
+                                               long_name=f"{long_name}{where} at step {k} ({coord} = {values[k]:.6g})")
+        ds = ds.assign_coords(theta1=f["theta1"], theta2=f["theta2"])
+    return ds
 
 def _failure(info) -> str:
     return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,

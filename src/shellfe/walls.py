@@ -30,7 +30,6 @@ import json
 import math
 import time
 import tomllib
-from fractions import Fraction
 from pathlib import Path
 from typing import Literal
 
@@ -44,7 +43,7 @@ from .bspline import BSplineBasis1D
 from .constraints import Constraints
 from .geometry import Cylinder
 from .materials import get_material
-from .scene import LoadingConfig, NewtonConfig
+from .scene import PERIODIC_MIN_LENGTH, LoadingConfig, NewtonConfig, add_solver_and_fields
 from .solve import NewtonOptions, solve_path
 from .space import ShellSpace
 from .wallcontact import WallPairContact, assemble_blocks
@@ -146,7 +145,7 @@ class WallsConfig(_Strict):
             if self.cell_periods is not None:
                 L = self.cell_periods * per
             else:
-                L = self.length or per * max(1, math.ceil(2.0 / per - 1e-9))
+                L = self.length or per * max(1, math.ceil(PERIODIC_MIN_LENGTH / per - 1e-9))
             lengths = [L] * len(tubes)
         elif self.lengths is not None:
             lengths = list(self.lengths)
@@ -166,15 +165,9 @@ class WallsConfig(_Strict):
 
 def common_axial_period(walls) -> float | None:
     """Least common multiple of the walls' axial unit cells [nm]; None if incommensurate."""
-    from contactlaws.nanotube import Nanotube
+    from contactlaws.nanotube import Nanotube, common_axial_period as common
 
-    tubes = [Nanotube(*w) for w in walls]
-    exact = [t._axial_period_exact() for t in tubes]
-    if len({s for _, s in exact}) != 1:
-        return None
-    num = math.lcm(*(q.numerator for q, _ in exact))
-    den = math.gcd(*(q.denominator for q, _ in exact))
-    return 3.0 * tubes[0].a_cc * math.sqrt(exact[0][1]) * float(Fraction(num, den))
+    return common([Nanotube(*w) for w in walls])
 
 
 def load_walls(path: str | Path) -> WallsConfig:
@@ -411,22 +404,8 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     ds["wall_chirality"].attrs.update(units="1", long_name="chirality (n, m) of each wall")
     ds["newton_iterations"] = (coord, np.asarray(iters, int))
     ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
-    ds["final_residual"] = (coord, np.asarray(rfin))
-    ds["final_residual"].attrs.update(units="nN", long_name="norm of the free-dof residual at convergence")
-    ds["residual_history"] = ((coord, "iteration"), hist[:n_ok])
-    ds["residual_history"].attrs.update(units="nN", long_name="free-dof residual norm per Newton iteration")
-    ds["time_assembly"] = (coord, np.asarray(t_asm))
-    ds["time_assembly"].attrs.update(units="s", long_name="wall time in assembly per step")
-    ds["time_solve"] = (coord, np.asarray(t_sol))
-    ds["time_solve"].attrs.update(units="s", long_name="wall time in the sparse solve per step")
-    ds["iteration"].attrs.update(units="1", long_name="Newton iteration")
-    for k, f in fields:
-        for name in ("pressure", "t1", "t2", "g_n"):
-            ds[f"{name}_step{k}"] = (("theta1", "theta2"), f[name])
-            units, long_name = archive.STANDARD_VARIABLES[name]
-            ds[f"{name}_step{k}"].attrs.update(units=units, long_name=f"{long_name} on the integrated wall of pair 0 "
-                                               f"at step {k} ({coord} = {values[k]:.6g})")
-        ds = ds.assign_coords(theta1=f["theta1"], theta2=f["theta2"])
+    ds = add_solver_and_fields(ds, coord, rfin, hist[:n_ok], t_asm, t_sol, fields, values,
+                               where=" on the integrated wall of pair 0")
     if fields:
         ds["theta1"].attrs.update(units="nm", long_name="axial reference coordinate (quadrature grid)")
         ds["theta2"].attrs.update(units="rad", long_name="polar reference angle about +e1 (quadrature grid)")
