@@ -11,13 +11,17 @@ steps; each step is solved by Newton's method on the free dofs ``z``:
   the norm of the external load or of the contact forces; so that a tiny
   increment is not asked to beat round-off), and ``atol`` an absolute force
   floor in the problem's units (nN for nanotubes);
-* predictor (``predictor=True``, off by default): the last converged increment
-  is extrapolated linearly; if Newton fails from there, the step restarts
-  from the last converged state;
-* line search: a full step is taken when the directional derivative
+* predictor (``predictor=True``, the default): the last converged increment
+  is extrapolated linearly (secant predictor); if Newton fails from there, the
+  step restarts from the last converged state;
+* line search only when the full step fails its test: the full step is
+  evaluated once (order 1) and taken when the directional derivative
   ``dz . r(alpha)`` drops below ``eta`` times its start value, or the residual
-  and the energy both decrease; otherwise ``alpha`` moves to the secant zero of
-  ``dz . r(alpha)`` (halved on law errors; at most ``max_backtracks``);
+  and the energy both decrease; that trial evaluation is also the convergence
+  test of the new state, so a step that converges in one correction costs one
+  tangent and one residual evaluation. Otherwise ``alpha`` moves to the secant
+  zero of ``dz . r(alpha)`` (halved on law errors; at most ``max_backtracks``).
+  ``StepInfo.evaluations`` counts the evaluations of each step;
 * step cutting: a step that fails (``max_iter`` reached, non-finite values or a
   law error such as a GapError) is retried from the last converged state with
   half the increment, down to ``min_increment``;
@@ -73,6 +77,7 @@ class StepInfo:
     negative_pivots: int = -1
     shifts: list[float] = field(default_factory=list)
     factorizations: int = 0
+    evaluations: int = 0
 
 
 @dataclass
@@ -97,7 +102,7 @@ class PathResult:
 class NewtonOptions:
     rtol: float = 1e-8
     atol: float = 1e-12
-    predictor: bool = False
+    predictor: bool = True
     max_iter: int = 25
     max_backtracks: int = 8
     eta: float = 0.5
@@ -118,14 +123,45 @@ class NewtonOptions:
             raise ValueError(f"max_iter must be >= 1 (got {self.max_iter})")
 
 
-def _solve_inertia(A: sp.spmatrix, b: np.ndarray) -> tuple[np.ndarray, int]:
+def _solve_inertia_dense(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, int]:
+    """Dense symmetric ``A x = b`` with the inertia: Cholesky when A is positive definite (0 negative
+    eigenvalues), else Bunch-Kaufman ``L D L^T`` (LAPACK sytrf), whose 1x1 and 2x2 pivot blocks count the
+    negative eigenvalues (law of inertia)."""
+    import scipy.linalg as sla
+
+    try:
+        c = sla.cho_factor(A, lower=True, check_finite=False)
+        return sla.cho_solve(c, b, check_finite=False), 0
+    except np.linalg.LinAlgError:
+        pass
+    lu, d, perm = sla.ldl(A, lower=True, check_finite=False)
+    diag, off = np.diag(d).copy(), np.diag(d, -1).copy()
+    n_neg, i, n = 0, 0, len(diag)
+    while i < n:
+        if i + 1 < n and off[i] != 0.0:
+            det = diag[i] * diag[i + 1] - off[i] ** 2
+            n_neg += 1 if det < 0 else (2 if diag[i] < 0 else 0)
+            i += 2
+        else:
+            n_neg += int(diag[i] < 0)
+            i += 1
+    x = sla.solve(A, b, assume_a="sym", check_finite=False)
+    if not np.all(np.isfinite(x)):
+        raise RuntimeError("singular dense tangent")
+    return x, n_neg
+
+
+def _solve_inertia(A, b: np.ndarray) -> tuple[np.ndarray, int]:
     """Solve ``A x = b`` for a symmetric sparse ``A``; returns (x, number of negative eigenvalues of A or -1).
 
     SuperLU with minimum-degree ordering on A^T + A (about 10x faster than COLAMD for shell tangents)
     and diagonal pivoting: for symmetric A this is ``L D L^T`` (``perm_r == perm_c``), whose negative
     pivots count the negative eigenvalues (law of inertia). If that factorization fails or is
     inaccurate (relative residual > 1e-8, possible for indefinite A), threshold pivoting (symmetric
-    mode first, then COLAMD) is used and the inertia is unknown (-1)."""
+    mode first, then COLAMD) is used and the inertia is unknown (-1). A dense ndarray ``A`` (small
+    problems, see :class:`shellfe.assembly.BlockAssembler`) goes to :func:`_solve_inertia_dense`."""
+    if isinstance(A, np.ndarray):
+        return _solve_inertia_dense(A, b)
     A = sp.csc_matrix(A)
     try:
         lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
@@ -147,12 +183,20 @@ def _linsolve(A: sp.spmatrix, b: np.ndarray) -> np.ndarray:
     return _solve_inertia(A, b)[0]
 
 
-def _shifted_direction(K: sp.csc_matrix, r: np.ndarray, mu: float, opt: "NewtonOptions", info: "StepInfo"):
+def reduce_tangent(PT: sp.csr_matrix, K, P: sp.csr_matrix):
+    """``P^T K P`` for a sparse (csc result) or dense (ndarray result) tangent ``K``."""
+    if isinstance(K, np.ndarray):
+        return np.asarray((P.T @ (PT @ K).T).T) if sp.issparse(P) else PT @ K @ P
+    return (PT @ K @ P).tocsc()
+
+
+def _shifted_direction(K, r: np.ndarray, mu: float, opt: "NewtonOptions", info: "StepInfo"):
     """Descent direction from ``K + mu diag|K|`` with the smallest ``mu = shift_start * 10^k >= mu``
     that is positive definite (known inertia 0) and gives ``dz . r < 0``; (dz, mu) or (None, mu)."""
-    d = np.abs(K.diagonal())
+    dense = isinstance(K, np.ndarray)
+    d = np.abs(np.diag(K) if dense else K.diagonal())
     d[d == 0] = d.max() if d.max() > 0 else 1.0
-    D = sp.diags(d, format="csc")
+    D = np.diag(d) if dense else sp.diags(d, format="csc")
     mu = max(mu, opt.shift_start)
     while mu <= opt.shift_max * (1 + 1e-12):
         info.factorizations += 1
@@ -176,34 +220,61 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
     r_ref = None
     mu_last = 0.0
     scale = float(problem.reference_force(s)) if hasattr(problem, "reference_force") else 0.0
+    trial = None                      # (E, r, rn, K or None) of the accepted full step
+    contraction = getattr(problem, "_newton_contraction", None)   # C in r_{k+1} ~ C r_k^2 (last step's)
     for it in range(opt.max_iter + 1):
         t0 = time.perf_counter()
-        try:
-            E, R, K = problem.evaluate(q, s, 2)
-        except (ValueError, FloatingPointError, ArithmeticError) as exc:
-            info.message = f"evaluation failed: {type(exc).__name__}: {exc}"
-            return q, info
-        r = PT @ R
+        if trial is not None and it > 0:
+            E, r, rn, K = trial
+        else:
+            try:
+                E, R, K = problem.evaluate(q, s, 2)
+            except (ValueError, FloatingPointError, ArithmeticError) as exc:
+                info.message = f"evaluation failed: {type(exc).__name__}: {exc}"
+                return q, info
+            info.evaluations += 1
+            r = PT @ R
+            rn = float(np.linalg.norm(r))
         info.time_assembly += time.perf_counter() - t0
-        rn = float(np.linalg.norm(r))
         if not np.isfinite(rn) or not np.isfinite(E):
             info.message = "non-finite residual or energy"
             return q, info
         info.residuals.append(rn)
+        if len(info.residuals) >= 2 and info.residuals[-2] > 0 and rn > 0:
+            contraction = rn / info.residuals[-2] ** 2
         if r_ref is None:
             r_ref = max(rn, scale)
-        if (it > 0 and rn <= opt.rtol * r_ref) or rn <= opt.atol:
+        # a state that already meets the test against the problem's own force scale needs no correction
+        if (it > 0 and rn <= opt.rtol * r_ref) or rn <= opt.atol or (it == 0 and rn <= opt.rtol * scale):
             info.converged = True
             info.iterations = it
+            try:
+                problem._newton_contraction = contraction
+            except AttributeError:
+                pass
             return q, info
         if it == opt.max_iter:
             break
+        if K is None:                 # an order-1 trial did not converge: the tangent at the new state
+            t0 = time.perf_counter()
+            try:
+                E, R, K = problem.evaluate(q, s, 2)
+            except (ValueError, FloatingPointError, ArithmeticError) as exc:
+                info.message = f"evaluation failed: {type(exc).__name__}: {exc}"
+                return q, info
+            info.evaluations += 1
+            r = PT @ R
+            info.time_assembly += time.perf_counter() - t0
+        trial = None
+        # the full step's trial evaluation doubles as the next tangent unless it is expected to converge
+        tol = max(opt.atol, opt.rtol * r_ref)
+        trial_order = 1 if (contraction is not None and contraction * rn * rn <= 0.1 * tol) else 2
         t0 = time.perf_counter()
-        Kr = (PT @ K @ P).tocsc()
+        Kr = reduce_tangent(PT, K, P)
         info.factorizations += 1
         try:
             dz, n_neg = _solve_inertia(Kr, -r)
-        except RuntimeError as exc:
+        except (RuntimeError, np.linalg.LinAlgError) as exc:
             info.message = f"singular tangent: {exc}"
             return q, info
         info.negative_pivots = n_neg
@@ -215,7 +286,8 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             if dz is None:
                 info.message = f"no descent direction (tangent shift up to {opt.shift_max:g})"
                 return q, info
-            alpha, ok = _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted=mu > 0)
+            alpha, ok, trial = _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted=mu > 0, info=info,
+                                            first_order=trial_order)
             if ok or not opt.stabilize or mu >= opt.shift_max:
                 break
             t0 = time.perf_counter()
@@ -236,8 +308,13 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
     return q, info
 
 
-def _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted: bool = False) -> tuple[float, bool]:
-    """Step length along ``dz`` from ``z`` (residual ``r``, norm ``rn``, energy ``E``); (alpha, accepted).
+def _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted: bool = False,
+                 info: StepInfo | None = None, first_order: int = 1) -> tuple[float, bool, tuple | None]:
+    """Step length along ``dz`` from ``z`` (residual ``r``, norm ``rn``, energy ``E``);
+    (alpha, accepted, (energy, reduced residual, its norm, tangent or None) at the accepted point or None).
+
+    The full step is evaluated at ``first_order`` (2: its tangent is kept for the next iteration),
+    backtracking trials at order 1.
 
     Accept when the directional derivative ``phi = dz . r(alpha)`` dropped below ``eta`` times its
     start value, or the residual decreased and the energy did not rise (for a ``shifted`` direction,
@@ -245,10 +322,13 @@ def _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted: bool = Fal
     otherwise move to the secant zero of ``phi(alpha)`` (halve on law errors), at most
     ``max_backtracks`` times."""
     alpha, phi0 = 1.0, float(dz @ r)
-    for _ in range(opt.max_backtracks + 1):
+    for k in range(opt.max_backtracks + 1):
         qt = P @ (z + alpha * dz) + g
+        if info is not None:
+            info.evaluations += 1
+        Kt = None
         try:
-            Et, Rt, _ = problem.evaluate(qt, s, 1)
+            Et, Rt, Kt = problem.evaluate(qt, s, first_order if k == 0 else 1)
             rt_vec = PT @ Rt
             rt = float(np.linalg.norm(rt_vec))
             phi = float(dz @ rt_vec)
@@ -259,11 +339,34 @@ def _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted: bool = Fal
             alpha *= 0.5
             continue
         if abs(phi) <= opt.eta * abs(phi0) or ((rt < rn or shifted) and Et <= E + 1e-4 * alpha * phi0):
-            return alpha, True
+            return alpha, True, (Et, rt_vec, rt, Kt)
         denom = phi0 - phi
         a_new = alpha * phi0 / denom if denom != 0 else 0.5 * alpha
         alpha = float(np.clip(a_new, 0.1 * alpha, 0.9 * alpha)) if a_new < alpha else 0.5 * alpha
-    return alpha, False
+    return alpha, False, None
+
+
+def _extrapolate(loads: list[float], states: list[np.ndarray], s: float, q: np.ndarray) -> np.ndarray:
+    """Predictor: the Lagrange polynomial through the last (up to three) converged states, at ``s``.
+
+    Quadratic once three distinct loads are known (error O(ds^3) on a smooth path), linear with two;
+    ``q`` (the last state) otherwise."""
+    pts = []
+    for sk, qk in zip(reversed(loads), reversed(states)):
+        if all(abs(sk - sj) > 1e-14 * max(1.0, abs(sk)) for sj, _ in pts):
+            pts.append((sk, qk))
+        if len(pts) == 3:
+            break
+    if len(pts) < 2:
+        return q
+    guess = np.zeros_like(q)
+    for i, (si, qi) in enumerate(pts):
+        w = 1.0
+        for j, (sj, _) in enumerate(pts):
+            if j != i:
+                w *= (s - sj) / (si - sj)
+        guess += w * qi
+    return guess
 
 
 def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
@@ -290,11 +393,8 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
         while True:
             s_try = s_target if abs(s_target - (s_cur + ds)) < 1e-14 * max(1.0, abs(s_target)) else s_cur + ds
             guess = q
-            if opt.predictor and len(res.states) >= 2 and res.loads[-1] != res.loads[-2]:
-                dq = res.states[-1] - res.states[-2]
-                guess = q + dq * (s_try - res.loads[-1]) / (res.loads[-1] - res.loads[-2])
-                if np.abs(s_try - s_cur) < abs(s_target - s_from) - 1e-14:
-                    guess = q                   # sub-steps after a cut: no extrapolation
+            if opt.predictor and np.abs(s_try - s_cur) >= abs(s_target - s_from) - 1e-14:   # not after a cut
+                guess = _extrapolate(res.loads, res.states, s_try, q)
             qn, info = newton_step(problem, guess, s_try, opt)
             if not info.converged and guess is not q:
                 qn, info = newton_step(problem, q, s_try, opt)
