@@ -188,21 +188,22 @@ def fe_config(scene: Scene, **overrides: Any):
     from shellfe.scene import SceneConfig
 
     fe = scene.fe
+    mesh = fe.fixed_mesh()
     r_in, r_out = scene.tubes.resolved_radii
-    n_axial = fe.n_axial if (fe.n_axial + fe.degree) % 2 == 1 else fe.n_axial + 1  # a control-point row at the centre
+    n_axial = mesh["n_axial"] if (mesh["n_axial"] + mesh["degree"]) % 2 == 1 else mesh["n_axial"] + 1  # centre row
     params = scene.law.parameters
     variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
     data = dict(name=scene.name, inner=scene.tubes.inner, outer=scene.tubes.outer, slave=fe.slave,
                 length=scene.tubes.resolved_length, master_radius=r_out if fe.slave == "inner" else r_in,
                 reference_gap=scene.tubes.pair.gap, law=scene.law.name, law_parameters=params, variants=variants,
                 material_parameters=fe.material,
-                mesh={"degree": fe.degree, "n_axial": n_axial, "n_circ": fe.n_circ},
+                mesh={"degree": mesh["degree"], "n_axial": n_axial, "n_circ": mesh["n_circ"]},
                 loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
                          "n_steps": scene.loading.steps},
                 fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else (), progress=False)
     if fe.periodic:
         # cell: fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
-        data.update(periodic=True, length=fe.cell_length, mesh={**data["mesh"], "n_axial": fe.n_axial})
+        data.update(periodic=True, length=fe.cell_length, mesh={**data["mesh"], "n_axial": mesh["n_axial"]})
     data.update(fe.options)
     data.update(overrides)
     try:
@@ -232,7 +233,14 @@ def _run_engine(run: Callable[..., xr.Dataset], cfg: Any, scene: Scene, what: st
 
 
 def run_fe(scene: Scene) -> xr.Dataset:
-    """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`shellfe.scene.run_scene`."""
+    """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`shellfe.scene.run_scene`;
+    ``fe.mesh = "auto"``: on the coarsest mesh that meets ``fe.tolerance`` (:func:`run_auto_mesh`)."""
+    if scene.fe.mesh == "auto":
+        return run_auto_mesh(scene, "fe")
+    return _run_fe_fixed(scene)
+
+
+def _run_fe_fixed(scene: Scene) -> xr.Dataset:
     from shellfe.scene import run_scene
 
     cfg = fe_config(scene)
@@ -284,7 +292,7 @@ def fe_both_config(scene: Scene, **overrides: Any):
     u_max = float(np.max(np.abs(scene.path_values())))
     data = dict(name=scene.name, walls=(scene.tubes.inner, scene.tubes.outer), law=scene.law.name,
                 law_parameters=params, variants=variants, material_parameters=fe.material,
-                mesh={"degree": fe.degree, "n_axial": fe.n_axial, "n_circ": fe.n_circ},
+                mesh=fe.fixed_mesh(),
                 loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
                          "n_steps": scene.loading.steps}, integration=fe.integration, progress=False,
                 fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else ())
@@ -303,7 +311,14 @@ def fe_both_config(scene: Scene, **overrides: Any):
 
 
 def run_fe_both(scene: Scene) -> xr.Dataset:
-    """Both tubes deformable (no rigid master, no rigid-master error), via :func:`shellfe.walls.run_walls`."""
+    """Both tubes deformable (no rigid master, no rigid-master error), via :func:`shellfe.walls.run_walls`;
+    ``fe.mesh = "auto"``: on the coarsest mesh that meets ``fe.tolerance`` (:func:`run_auto_mesh`)."""
+    if scene.fe.mesh == "auto":
+        return run_auto_mesh(scene, "fe-both")
+    return _run_fe_both_fixed(scene)
+
+
+def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
     from shellfe.walls import run_walls
 
     cfg = fe_both_config(scene)
@@ -314,8 +329,7 @@ def run_fe_both(scene: Scene) -> xr.Dataset:
     simp = ["both walls deformable shells at their chirality radii, relaxed together (no rigid master)",
             f"integration over the {cfg.integration} wall" + (" (symmetric two-half-pass)" if cfg.integration ==
                                                                "both" else ""),
-            "contact tangent without the curvature terms Psi_,g d2g/dy2 (exact residual; Newton converges "
-            "linearly at ~1e-3 per iteration)",
+            "exact contact tangent (law tangent and the curvature terms Psi_,g d2g/dy2 of the radial pairing)",
             "surface fields on the integrated wall's quadrature grid at the requested steps" if scene.outputs.fields
             else "no field output (not requested)"]
     if cell_note:
@@ -334,6 +348,126 @@ def run_fe_both(scene: Scene) -> xr.Dataset:
         if name.startswith(("pressure_step", "t1_step", "t2_step", "g_n_step")):
             res[name] = ds[name]
     return res
+
+
+#: coarsest element size of the automatic mesh ladder [nm] and its B-spline degree; level k halves the
+#: element size in both directions (so 4^k times the dofs)
+AUTO_MESH_H0 = 0.8
+AUTO_MESH_DEGREE = 2
+AUTO_MESH_MAX_LEVEL = 4
+
+
+def auto_mesh_level(scene: Scene, fidelity: str, level: int) -> dict[str, int]:
+    """Mesh (degree, n_axial, n_circ) of level ``level`` of the automatic ladder for a scene.
+
+    Element size ``h = AUTO_MESH_H0 / 2^level`` [nm] along the axis (over the periodic cell or the
+    tube) and around the circumference of the wall that carries ``n_circ`` (the innermost wall for
+    ``fe-both``, the slave for ``fe``)."""
+    degree = scene.fe.degree or AUTO_MESH_DEGREE
+    probe = scene.with_changes(fe={"mesh": "fixed", "degree": degree, "n_axial": degree + 2, "n_circ": 8})
+    if fidelity == "fe-both":
+        geo = fe_both_config(probe).resolved()
+        length, radius = geo["lengths"][0], geo["radii"][0]
+    else:
+        cfg = fe_config(probe)
+        length = cfg.resolved()["length"]
+        radius = scene.tubes.pair.inner.radius if cfg.slave == "inner" else scene.tubes.pair.outer.radius
+    h = AUTO_MESH_H0 / 2 ** level
+    return {"degree": degree, "n_axial": max(degree + 2, math.ceil(length / h - 1e-9)),
+            "n_circ": max(8, math.ceil(2 * math.pi * radius / h - 1e-9))}
+
+
+class AliasingWarning(UserWarning):
+    """The load path samples the force only where the rigid model's force has no amplitude."""
+
+
+def check_path_aliasing(scene: Scene) -> str:
+    """Warn (and return the message) when the load samples alias the force period: the rigid-tube force at
+    the path's samples spans under 1 % of its span on a 16x finer sampling of the same range (e.g. 4 steps
+    over one Case 1 axial period all land on zeros of the force). '' when the path resolves it."""
+    if scene.kind != "tubes":
+        return ""
+    vals = scene.path_values()
+    fine = np.linspace(vals[0], vals[-1], 16 * (len(vals) - 1) + 1)
+    try:
+        model = _rigid_model(scene)
+        out = scene.loading.output
+        coarse_y = model.evaluate(*_uphi(scene, vals))[out]
+        fine_y = model.evaluate(*_uphi(scene, fine))[out]
+    except (ValueError, GapError, RuntimeError):
+        return ""
+    span_fine = float(np.max(fine_y) - np.min(fine_y))
+    span = float(np.max(coarse_y) - np.min(coarse_y))
+    if span_fine > 1e-9 and span < 0.01 * span_fine:
+        msg = (f"the {len(vals) - 1} load steps alias the force period: the rigid-tube force spans "
+               f"{span:.3g} at the samples but {span_fine:.3g} between them; use more loading.steps")
+        warnings.warn(msg, AliasingWarning, stacklevel=3)
+        return msg
+    return ""
+
+
+def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
+    """The curve on the coarsest mesh of the ladder (:func:`auto_mesh_level`) that meets ``fe.tolerance``.
+
+    Two-level check: the full curve on level k, then level k+1 at the load values where level k has its
+    maximum and minimum (a two-state probe, each solved from the relaxed state). The error of level k
+    is estimated as ``2 max |y_k - y_{k+1}|`` at the probe (exact for first-order convergence, an upper
+    bound for faster), against ``tolerance x amplitude(y_k)``; a round-off curve (amplitude below
+    1e-9) is accepted when the probe agrees to 1e-9. Not met: level k+1's full curve is run and checked
+    against level k+2, up to ``AUTO_MESH_MAX_LEVEL``. The result records every level tried, the chosen
+    mesh, the estimate and why (attribute ``mesh_selection``, JSON)."""
+    fixed = _run_fe_fixed if fidelity == "fe" else _run_fe_both_fixed
+    check_path_aliasing(scene)
+    tol = scene.fe.tolerance
+    out, mode = scene.loading.output, scene.loading.mode
+    trail: list[dict[str, Any]] = []
+    level = 0
+    mesh = auto_mesh_level(scene, fidelity, level)
+    t0 = time.perf_counter()
+    ds = fixed(scene.with_changes(fe={"mesh": "fixed", **mesh}))
+    trail.append({"level": level, "mesh": mesh, "dofs": int(ds.attrs["size"]), "path": "full",
+                  "amplitude": _amplitude(ds[out].values), "wall_time_s": time.perf_counter() - t0})
+    while True:
+        y = ds[out].values
+        amp = _amplitude(y)
+        idx = sorted({int(np.argmax(y)), int(np.argmin(y))})
+        values = ds[scene.loading.variable].values[idx]
+        finer = auto_mesh_level(scene, fidelity, level + 1)
+        options = {**scene.fe.options, "loading": {"kind": mode, "values": tuple(float(v) for v in values)}}
+        t0 = time.perf_counter()
+        probe = fixed(scene.with_changes(fe={"mesh": "fixed", **finer, "options": options},
+                                         outputs={"fields": False, "field_steps": []}))
+        yp = probe[out].values
+        diff = float(np.max(np.abs(yp - y[idx])))
+        estimate = 2.0 * diff
+        floor = 1e-9
+        ok = estimate <= tol * amp or (amp < floor and estimate < floor)
+        trail.append({"level": level + 1, "mesh": finer, "dofs": int(probe.attrs["size"]), "path": "probe",
+                      "load_values": [float(v) for v in values], "difference": diff,
+                      "wall_time_s": time.perf_counter() - t0})
+        if ok or level + 1 >= AUTO_MESH_MAX_LEVEL:
+            break
+        level += 1
+        mesh = finer
+        t0 = time.perf_counter()
+        ds = fixed(scene.with_changes(fe={"mesh": "fixed", **mesh}))
+        trail.append({"level": level, "mesh": mesh, "dofs": int(ds.attrs["size"]), "path": "full",
+                      "amplitude": _amplitude(ds[out].values), "wall_time_s": time.perf_counter() - t0})
+    rel = estimate / amp if amp > 0 else math.inf
+    if ok:
+        reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): estimated "
+                  f"amplitude error {estimate:.3g} ({rel:.2%}) <= tolerance {tol:g} x amplitude {amp:.4g}")
+    else:
+        reason = (f"finest ladder level {level} reached without meeting the tolerance: estimated error "
+                  f"{estimate:.3g} ({rel:.2%}) > {tol:g} x amplitude {amp:.4g}")
+        warnings.warn(f"{fidelity} auto mesh: {reason}", RuntimeWarning, stacklevel=2)
+    ds.attrs.update(mesh_selection=json.dumps({"mode": "auto", "tolerance": tol, "chosen": mesh, "level": level,
+                                               "error_estimate": estimate, "relative_error_estimate": rel,
+                                               "met": bool(ok), "reason": reason, "levels": trail}),
+                    mesh_error_estimate=estimate, mesh_tolerance_met=int(ok))
+    simp = json.loads(ds.attrs["simplifications"]) + [f"mesh chosen automatically: {reason}"]
+    ds.attrs["simplifications"] = json.dumps(simp)
+    return ds
 
 
 def run_atomistic(scene: Scene) -> xr.Dataset:
@@ -395,15 +529,19 @@ def _run_flat_atomistic(scene: Scene) -> xr.Dataset:
 
 
 # -- measurement ----------------------------------------------------------------------
-def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: bool = True) -> xr.Dataset:
+def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: bool | None = None) -> xr.Dataset:
     """Run one fidelity and record its cost (``wall_time_s``, ``peak_memory_mib``).
 
-    ``trace_memory`` uses tracemalloc, which slows allocation-heavy runs (about
-    20 % for the shell FE); ``isolate=True`` runs in a fresh process without
-    tracing and reports the peak resident set instead.
+    ``trace_memory`` uses tracemalloc, which slows allocation-heavy runs (it doubled the time of a
+    coarse shell FE curve); the default (None) traces the rigid fidelities only. ``isolate=True`` runs
+    in a fresh process without tracing and reports the peak resident set instead.
     """
     if isolate:
         return _run_isolated(scene, fidelity)
+    untraced = ""
+    if trace_memory is None:
+        trace_memory = fidelity in ("analytical", "rigid")
+        untraced = "not measured (tracemalloc would slow this fidelity down; isolate=True gives the peak RSS)"
     fn = _runner(fidelity)
     # warm up: plugin discovery and first-use imports (xarray loads pandas on its first
     # Dataset) are not part of a model's cost
@@ -416,7 +554,7 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: boo
         trace_memory = False
         method = "not measured (run in a worker thread; tracemalloc is process-wide)"
     elif not trace_memory:
-        method = "not measured (trace_memory=False)"
+        method = untraced or "not measured (trace_memory=False)"
     tracing = tracemalloc.is_tracing()
     if trace_memory and not tracing:
         tracemalloc.start()
@@ -569,8 +707,16 @@ def auto(scene: Scene, tolerance: float, *, levels: Sequence[Sequence[tuple[str,
         raise ValueError(f"tolerance must be a positive relative tolerance, got {tolerance!r}")
     if levels is None:
         levels = [[("analytical", {}), ("rigid", {})]]
-        n_ax, n_c = scene.fe.n_axial, scene.fe.n_circ
-        levels += [[("fe", {"n_axial": n_ax * 2**k, "n_circ": n_c * 2**k})] for k in range(max_fe_refinements + 1)]
+        if scene.kind == "tubes" and scene.fe.mesh == "fixed":
+            mesh = scene.fe.fixed_mesh()
+            levels += [[("fe", {"n_axial": mesh["n_axial"] * 2**k, "n_circ": mesh["n_circ"] * 2**k})]
+                       for k in range(max_fe_refinements + 1)]
+        elif scene.kind == "tubes":        # climb the automatic ladder from its coarsest mesh
+            try:
+                levels += [[("fe", {"mesh": "fixed", **auto_mesh_level(scene, "fe", k)})]
+                           for k in range(max_fe_refinements + 1)]
+            except FidelityUnavailable:
+                pass                        # the scene has no shell FE model; the rigid levels remain
     out = scene.loading.output
     trail: list[dict[str, Any]] = []
     previous: tuple[str, xr.Dataset] | None = None

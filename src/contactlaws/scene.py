@@ -186,12 +186,26 @@ class RigidConfig(_Model):
     n_circ: int | None = Field(default=None, ge=4, description="circumferential points (default: adaptive)")
 
 
+#: the explicit ("fixed") mesh when only some of degree / n_axial / n_circ are given
+FIXED_MESH_DEFAULTS = {"degree": 3, "n_axial": 16, "n_circ": 96}
+
+
 class FEConfig(_Model):
+    """Shell FE settings. ``mesh = "auto"`` (the default) picks the coarsest mesh of a ladder whose force
+    amplitude is converged to ``tolerance`` (:func:`contactlaws.fidelity.run_fe`); giving ``n_axial``,
+    ``n_circ`` or ``degree`` makes the mesh explicit (``"fixed"``) and it is honoured."""
+
     material: str = Field(default="REBO+LJ", description="graphene parameter set of Table coil_param: REBO+LJ or DFT")
     slave: Literal["inner", "outer"] = "outer"
-    degree: int = Field(default=3, ge=2, le=4)
-    n_axial: int = Field(default=16, ge=2, description="elements along the axis (n_axial + degree made odd)")
-    n_circ: int = Field(default=96, ge=8, description="elements around the circumference")
+    mesh: Literal["auto", "fixed"] = Field(default="auto", description="auto: coarsest mesh meeting `tolerance`; "
+                                           "fixed: degree / n_axial / n_circ as given (defaults 3, 16, 96); "
+                                           "giving n_axial or n_circ makes it fixed")
+    tolerance: float = Field(default=0.005, gt=0, lt=1, description="auto mesh: relative error of the force "
+                             "amplitude (max - min) that the chosen mesh must meet (estimated)")
+    degree: int | None = Field(default=None, ge=2, le=4, description="B-spline degree (auto: 2, fixed: 3)")
+    n_axial: int | None = Field(default=None, ge=2, description="elements along the axis (n_axial + degree made "
+                                "odd for finite tubes)")
+    n_circ: int | None = Field(default=None, ge=8, description="elements around the circumference")
     periodic: bool = Field(default=False, description="infinitely long tubes: a periodic cell of whole axial periods, "
                            "results scaled to tubes.length")
     cell_length: float | None = Field(default=None, gt=0, description="periodic cell [nm]; default the smallest "
@@ -199,6 +213,19 @@ class FEConfig(_Model):
     integration: Literal["inner", "outer", "both"] = Field(default="both", description="fe-both: which wall of a pair "
                                                            "is integrated; both = symmetric two-half-pass")
     options: dict[str, Any] = Field(default_factory=dict, description="engine options passed through")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _explicit_mesh(cls, data: Any) -> Any:
+        # an explicit n_axial or n_circ is a fixed mesh, and it is honoured (a degree alone keeps the
+        # automatic ladder, in that degree)
+        if isinstance(data, dict) and any(data.get(k) is not None for k in ("n_axial", "n_circ")):
+            data = {**data, "mesh": "fixed"}
+        return data
+
+    def fixed_mesh(self) -> dict[str, int]:
+        """degree, n_axial, n_circ of an explicit mesh (defaults for the ones not given)."""
+        return {k: (getattr(self, k) if getattr(self, k) is not None else v) for k, v in FIXED_MESH_DEFAULTS.items()}
 
 
 class AtomisticConfig(_Model):

@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-import scipy.sparse as sp
 
+from .assembly import BlockAssembler
 from .kernel import kinematic_operator, reference_measures, shell_energy
 from .materials import ShellMaterial
 from .space import ShellSpace
@@ -53,6 +53,7 @@ class ShellModel:
     terms: list = field(default_factory=list)
     chunk: int = 1024
     cache_limit_mb: float = 1024.0
+    dense_limit: int = 0          #: tangents of at most this many dofs come back dense (ndarray), else CSR
 
     def __post_init__(self) -> None:
         sp_ = self.space
@@ -65,9 +66,7 @@ class ShellModel:
         nloc = sp_.conn.shape[1]
         self.edofs = (3 * sp_.conn[:, :, None] + np.arange(3)).reshape(ne, nloc * 3)
         self.nq = nq
-        r = np.repeat(self.edofs, nloc * 3, axis=1)
-        c = np.tile(self.edofs, (1, nloc * 3))
-        self._rows, self._cols = r.ravel(), c.ravel()
+        self._assembler = BlockAssembler(self.n_dofs, dense_limit=self.dense_limit)   # pattern built once
         # the kinematic operator depends on the reference only: cache it when it fits
         self._Bcache = None
         if ne * nq * 18 * nloc * 3 * 8 / 2 ** 20 <= self.cache_limit_mb:
@@ -95,11 +94,14 @@ class ShellModel:
         return kinematic_operator(N, g.T[idx], g.dT[idx], g.ddT[idx]), idx
 
     def evaluate(self, q: np.ndarray, order: int = 2, shell: bool = True, terms: bool = True,
-                 element_blocks: np.ndarray | None = None):
-        """Energy (float), gradient (n,) and tangent (csr) of the internal + term energies at dofs ``q``.
+                 element_blocks: np.ndarray | None = None, blocks: bool = False):
+        """Energy (float), gradient (n,) and tangent (csr, or ndarray up to ``dense_limit`` dofs) of the
+        internal + term energies at dofs ``q``.
 
         ``element_blocks`` (n_elements, nd, nd), if given, is added to the element tangents
-        (e.g. coupling terms that live on this model's elements), sharing its sparsity pattern."""
+        (e.g. coupling terms that live on this model's elements), sharing its sparsity pattern.
+        ``blocks=True`` returns the element tangents (n_elements, nd, nd) instead of assembling them
+        (for a caller that assembles several models into one matrix)."""
         q = np.asarray(q, float)
         if q.shape != (self.n_dofs,):
             raise ValueError(f"q must have shape ({self.n_dofs},), got {q.shape}")
@@ -145,9 +147,10 @@ class ShellModel:
                 vals.append(Ke.reshape(-1))
         if order < 2:
             return E, f, None
-        n = self.n_dofs
-        K = sp.coo_matrix((np.concatenate(vals), (self._rows, self._cols)), shape=(n, n)).tocsr()
-        return E, f, K
+        Ke = np.concatenate(vals).reshape(self.space.n_elements, *self.edofs.shape[1:], self.edofs.shape[1])
+        if blocks:
+            return E, f, Ke
+        return E, f, self._assembler.assemble([(self.edofs, self.edofs, Ke)], pattern_key="elements")
 
     def positions(self, q: np.ndarray) -> np.ndarray:
         """Current positions x at all quadrature points (ne*nq, 3)."""

@@ -57,12 +57,12 @@ class ShellProblem:
 
     def linear_solution(self, s: float = 1.0) -> np.ndarray:
         """One Newton correction from q = g(s): the linearized (small-displacement) solution."""
-        from .solve import _linsolve
+        from .solve import _linsolve, reduce_tangent
 
         P, g, free = self.constraints(s)
         E, R, K = self.evaluate(g, s, 2)
         PT = P.T.tocsr()
-        z = -_linsolve((PT @ K @ P).tocsc(), PT @ R)
+        z = -_linsolve(reduce_tangent(PT, K, P), PT @ R)
         return P @ z + g
 
 

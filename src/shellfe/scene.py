@@ -53,6 +53,7 @@ tangent per step (0: stable), see ``docs/fidelity.md`` "Scaling".
 from __future__ import annotations
 
 import json
+import math
 import time
 import tomllib
 from pathlib import Path
@@ -113,6 +114,22 @@ class LoadingConfig(_Strict):
     max: float | None = Field(None, description="u_max [nm] or phi_max [rad]; default one axial period / "
                                                  "one torque period of the pair")
     n_steps: int = Field(24, ge=1, le=10000)
+    values: tuple[float, ...] | None = Field(None, description="explicit load values (u [nm] or phi [rad]) walked "
+                                             "in order from the relaxed state, instead of max / n_steps")
+
+    @field_validator("values")
+    @classmethod
+    def _values(cls, v):
+        if v is not None and (len(v) == 0 or not all(math.isfinite(x) for x in v)):
+            raise ValueError(f"loading.values needs at least one finite load value (got {v})")
+        return v
+
+    def path(self, default_max: float) -> np.ndarray:
+        """The load values: ``values`` if given, else ``n_steps + 1`` uniform values from 0 to ``max``."""
+        if self.values is not None:
+            return np.asarray(self.values, float)
+        smax = self.max if self.max is not None else default_max
+        return smax * np.arange(self.n_steps + 1) / self.n_steps
 
 
 class NewtonConfig(_Strict):
@@ -407,8 +424,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
     relaxed = tube_measures(model, q_relax, periodic)
     if kind == "twist" and not periodic:
         prob.set_constraints(twist_constraints(sp_, q_relax))
-    smax = geo["load_max"]
-    values = smax * np.arange(cfg.loading.n_steps + 1) / cfg.loading.n_steps     # u or phi (relative, inner)
+    values = cfg.loading.path(geo["load_max"])                                    # u or phi (relative, inner)
     loads = sign * values                                                         # master u_m or alpha
     res: PathResult = solve_path(prob, loads, q0=q_relax, options=opt, s0=0.0)
     n_ok = len(res.states)

@@ -121,6 +121,7 @@ class WallPairContact:
     tangent: str = "full"
     chunk_points: int = 4096
     fields: dict = field(default_factory=dict)
+    compiled: bool | None = None        #: compiled point kernels (None: when numba is installed)
 
     def __post_init__(self) -> None:
         if self.tangent not in ("full", "gauss-newton"):
@@ -259,7 +260,8 @@ class WallPairContact:
         for e0 in range(0, ne_s, per):                               # slave elements in chunks: bounded memory
             els = np.arange(e0, min(ne_s, e0 + per))
             p = slice(e0 * nq, els[-1] * nq + nq)
-            Hz = kin.hessian(p, dPsi[p], d2Psi[p], full=full) * self.w[p, None, None]    # d2(w Psi)/dz2 (c,21,21)
+            Hz = kin.hessian(p, dPsi[p], d2Psi[p], full=full, weights=self.w[p],
+                             compiled=self.compiled)                         # d2(w Psi)/dz2 (c,21,21)
             Ws = np.einsum("xy,myd->mxd", Rb, self.Bs[p])             # dx_l/dq_s (c,3,nd_s)
             Wm = kinematic_operator(N[p], geo.T[p], geo.dT[p], geo.ddT[p])    # d(x,a_a,a_ab)_m/dq_m (c,18,nd_m)
             HWs = np.matmul(Hz[:, 0:3, 0:3], Ws)
@@ -276,7 +278,7 @@ class WallPairContact:
         es_k, em_k = np.divmod(ksm, ne_m)
         # slave-slave and master-master blocks live on the walls' own elements; slave-master is a coupling
         out.update(element_blocks_slave=Kss, element_blocks_master=Kmm_el,
-                   coupling=(self.slave.edofs[es_k], self.master.edofs[em_k], Ksm))
+                   coupling=(self.slave.edofs[es_k], self.master.edofs[em_k], Ksm), coupling_key=ksm.tobytes())
         return out
 
 
@@ -328,8 +330,20 @@ class _RadialKinematics:
         J[:, 1:] = np.einsum("ca,mak->mck", QD, self.eta)
         self.J = J
 
-    def hessian(self, p: slice, dPsi: np.ndarray, d2Psi: np.ndarray, full: bool = True) -> np.ndarray:
-        """``d2 Psi(g(z))/dz2`` (c,21,21) at the points ``p`` for ``dPsi = dPsi/dg``, ``d2Psi = d2Psi/dg2``."""
+    def hessian(self, p: slice, dPsi: np.ndarray, d2Psi: np.ndarray, full: bool = True,
+                weights: np.ndarray | None = None, compiled: bool | None = None) -> np.ndarray:
+        """``w d2 Psi(g(z))/dz2`` (c,21,21) at the points ``p`` for ``dPsi = dPsi/dg``, ``d2Psi = d2Psi/dg2``
+        and weights ``w`` (default 1); compiled (:mod:`shellfe.compiled`) when available unless
+        ``compiled=False`` (the NumPy reference)."""
+        from . import compiled as cmp
+
+        w = np.ones(len(dPsi)) if weights is None else weights
+        if cmp.enabled() if compiled is None else compiled:
+            return cmp.radial_hessian(self.J[p], self.eta[p], self.geta[p], self.a[0][p], self.a[1][p], self.aab[p],
+                                      self.xl[p], self.xm[p], self.Ainv[p], self.QD, self.s, dPsi, d2Psi, w, full)
+        return self._hessian_numpy(p, dPsi, d2Psi, full) * w[:, None, None]
+
+    def _hessian_numpy(self, p: slice, dPsi: np.ndarray, d2Psi: np.ndarray, full: bool = True) -> np.ndarray:
         J, eta = self.J[p], self.eta[p]
         H = np.einsum("mci,mcd,mdj->mij", J, d2Psi, J)
         if not full:
@@ -380,8 +394,8 @@ class _RadialKinematics:
 def segment_sums(A: np.ndarray, B: np.ndarray, keys: np.ndarray, chunk: int = 2048):
     """``sum_{j: keys_j = k} A_j^T B_j`` for A (m,r,da), B (m,r,db): (keys (nk,), blocks (nk,da,db)).
 
-    Points are sorted by key and reduced in chunks (bounded memory); a key split
-    across chunks appears twice, which a COO assembly sums.
+    Points are sorted by key and reduced in chunks (bounded memory, ``np.add.reduceat``); a key split
+    across chunks appears twice, which the assembly sums.
     """
     order = np.argsort(keys, kind="stable")
     ks, out = [], []
@@ -389,10 +403,9 @@ def segment_sums(A: np.ndarray, B: np.ndarray, keys: np.ndarray, chunk: int = 20
         idx = order[c0:c0 + chunk]
         k = keys[idx]
         P = np.matmul(np.ascontiguousarray(A[idx].transpose(0, 2, 1)), B[idx])
-        seg = np.concatenate([[0], np.cumsum(np.diff(k) != 0)])
-        S = sp.csr_matrix((np.ones(len(k)), (seg, np.arange(len(k)))), shape=(seg[-1] + 1, len(k)))
-        out.append((S @ P.reshape(len(k), -1)).reshape(-1, *P.shape[1:]))
-        ks.append(k[np.concatenate([[0], np.flatnonzero(np.diff(k)) + 1])])
+        starts = np.flatnonzero(np.concatenate([[True], np.diff(k) != 0]))
+        out.append(np.add.reduceat(P, starts, axis=0))
+        ks.append(k[starts])
     return np.concatenate(ks), np.concatenate(out)
 
 

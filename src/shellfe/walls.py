@@ -46,7 +46,8 @@ from .materials import get_material
 from .scene import PERIODIC_MIN_LENGTH, LoadingConfig, NewtonConfig, add_solver_and_fields
 from .solve import NewtonOptions, solve_path
 from .space import ShellSpace
-from .wallcontact import WallPairContact, assemble_blocks
+from .assembly import BlockAssembler
+from .wallcontact import WallPairContact
 
 
 class _Strict(BaseModel):
@@ -226,6 +227,7 @@ class WallSystem:
                                     reference_gap=G)
                 self.terms.append((i, j, WallPairContact(self.models[i], self.models[j], self.law, cyl, weight=w)))
         self._constraints = self._build_constraints()
+        self._assembler = BlockAssembler(self.n_dofs)
         self.scale = 1.0
 
     def sl(self, k: int) -> slice:
@@ -274,12 +276,16 @@ class WallSystem:
 
     def evaluate(self, q: np.ndarray, s: float, order: int, *, shell: bool = True, details: bool = False):
         q = np.asarray(q, float)
+        last = getattr(self, "_last", None)
+        if details and order <= 1 and shell and last is not None and last[0] == s and np.array_equal(last[1], q):
+            E, f, d = last[2:]                    # the solver's last evaluation was this state: reuse it
+            return E, (f.copy() if order >= 1 else None), None, dict(d)
         frames = self.frames(s)
         n_w = len(self.models)
         gen = np.zeros((n_w, 2))
         f = np.zeros(self.n_dofs) if order >= 1 else None
         extra: list = [None] * n_w
-        coupling = []
+        coupling, key = [], []
         e_c = 0.0
         for i, j, term in self.terms:
             out = term.evaluate(q[self.sl(i)], q[self.sl(j)], frames[i], frames[j], order)
@@ -293,23 +299,26 @@ class WallSystem:
                 for k, blk in ((i, out["element_blocks_slave"]), (j, out["element_blocks_master"])):
                     extra[k] = blk if extra[k] is None else extra[k] + blk
                 rd, cd, V = out["coupling"]
-                oi, oj = self.offsets[i], self.offsets[j]
-                coupling += [(rd + oi, cd + oj, V), (cd + oj, rd + oi, V.transpose(0, 2, 1))]
+                coupling.append((rd + self.offsets[i], cd + self.offsets[j], V))
+                key.append(out["coupling_key"])
         E = e_c
         blocks = []
         for k, model in enumerate(self.models):
-            Ek, fk, Kk = model.evaluate(q[self.sl(k)], order, shell=shell, element_blocks=extra[k])
+            Ek, fk, Kk = model.evaluate(q[self.sl(k)], order, shell=shell, element_blocks=extra[k], blocks=True)
             E += Ek
             if order >= 1:
                 f[self.sl(k)] += fk
-            blocks.append(Kk)
+            if order >= 2:
+                blocks.append((model.edofs + self.offsets[k], model.edofs + self.offsets[k], Kk))
         K = None
         if order >= 2:
-            K = sp.block_diag(blocks, format="csr")
-            if coupling:
-                K = (K + assemble_blocks(coupling, self.n_dofs)).tocsr()
+            # one matrix for all walls; its pattern changes only when other element pairs come into contact
+            K = self._assembler.assemble(blocks, coupling, pattern_key=tuple(key))
+        d = {"interaction_energy": e_c, "frame_forces": gen}
+        if order >= 1 and shell:
+            self._last = (s, q.copy(), E, f.copy(), d)
         if details:
-            return E, f, K, {"interaction_energy": e_c, "frame_forces": gen}
+            return E, f, K, dict(d)
         return E, f, K
 
 
@@ -366,7 +375,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     if not relax.converged:
         return xr.Dataset(attrs=archive.provenance(fidelity="fe-both", law=system.law, converged=0,
                                                    failure=_failure(relax.failure), **attrs))
-    values = geo["load_max"] * np.arange(cfg.loading.n_steps + 1) / cfg.loading.n_steps
+    values = cfg.loading.path(geo["load_max"])
     res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
     n_ok = len(res.states)
     coord = "u" if kind == "pullout" else "phi"

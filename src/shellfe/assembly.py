@@ -1,0 +1,80 @@
+"""Global assembly of dense element blocks into a tangent, with the sparsity pattern computed once.
+
+A tangent is a sum of dense blocks ``V_b`` (rows ``r_b``, columns ``c_b``): the element matrices of each
+wall, and coupling blocks between two walls that are added together with their transpose (``mirror``).
+:class:`BlockAssembler` turns them into
+
+* a dense ``ndarray`` when ``n <= dense_limit`` (small problems: a cubic 4 x 16 periodic wall couples
+  every control point with a quarter of the others, so a sparse format only adds indexing cost), summed
+  by one ``np.bincount`` over the flat indices; or
+* a CSR matrix whose structure (``indptr``, ``indices``) and the position of every block entry in its
+  data array are computed once per *pattern* (``np.unique`` of the flat indices) and reused while the
+  caller's ``pattern_key`` is unchanged (a mesh's own elements: always; contact couplings: as long as
+  the same element pairs touch). Each evaluation is then a single ``np.bincount`` of the values: no
+  COO sort, no duplicate summation.
+"""
+from __future__ import annotations
+
+from typing import Hashable, Sequence
+
+import numpy as np
+import scipy.sparse as sp
+
+#: largest system assembled densely (a 1500 x 1500 float64 matrix is 18 MB; its Cholesky ~10 ms)
+DENSE_LIMIT = 1500
+
+Block = tuple[np.ndarray, np.ndarray, np.ndarray]       # rows (nb, da), cols (nb, db), values (nb, da, db)
+
+
+def _flat(blocks: Sequence[Block], n: int) -> np.ndarray:
+    return np.concatenate([(r[:, :, None].astype(np.int64) * n + c[:, None, :]).ravel() for r, c, _ in blocks]) \
+        if blocks else np.zeros(0, np.int64)
+
+
+def _values(blocks: Sequence[Block]) -> np.ndarray:
+    return np.concatenate([v.ravel() for _, _, v in blocks]) if blocks else np.zeros(0)
+
+
+class BlockAssembler:
+    """Assemble ``sum_b V_b`` (+ ``V_b^T`` for mirrored blocks) into an ``n x n`` tangent."""
+
+    def __init__(self, n: int, dense_limit: int = DENSE_LIMIT) -> None:
+        if n < 1:
+            raise ValueError(f"n must be >= 1 (got {n})")
+        self.n = int(n)
+        self.dense = self.n <= dense_limit
+        self._key: Hashable | None = None
+        self._cache: tuple | None = None
+        self.pattern_builds = 0
+
+    def assemble(self, blocks: Sequence[Block], mirrored: Sequence[Block] = (), pattern_key: Hashable | None = None):
+        """Dense ndarray or CSR matrix of the blocks; ``pattern_key`` identifies their index layout
+        (None: recompute it)."""
+        n = self.n
+        if pattern_key is None or pattern_key != self._key or self._cache is None:
+            self._cache = self._pattern(blocks, mirrored)
+            self._key = pattern_key
+            self.pattern_builds += 1
+        if self.dense:
+            flat, flat_m = self._cache
+            K = np.bincount(flat, _values(blocks), minlength=n * n).reshape(n, n)
+            if mirrored:
+                C = np.bincount(flat_m, _values(mirrored), minlength=n * n).reshape(n, n)
+                K += C
+                K += C.T
+            return K
+        pos, indptr, indices = self._cache
+        vals = _values(list(blocks) + list(mirrored) + [(c, r, v.transpose(0, 2, 1)) for r, c, v in mirrored])
+        data = np.bincount(pos, vals, minlength=len(indices))
+        return sp.csr_matrix((data, indices, indptr), shape=(n, n))
+
+    def _pattern(self, blocks, mirrored):
+        n = self.n
+        if self.dense:
+            return _flat(blocks, n), _flat(mirrored, n)
+        flat = _flat(list(blocks) + list(mirrored) + [(c, r, v) for r, c, v in mirrored], n)
+        uniq, pos = np.unique(flat, return_inverse=True)
+        rows = uniq // n
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]).astype(np.int64)
+        indices = (uniq % n).astype(np.int32 if n < 2 ** 31 else np.int64)
+        return pos.astype(np.int64), indptr, indices

@@ -1,0 +1,136 @@
+"""The speed paths agree with the reference implementations (issue 10): compiled kernels, the cached
+assembly pattern, the dense tangent, the predictor, the solver's evaluation economy and the auto mesh."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from shellfe import compiled
+from shellfe.assembly import BlockAssembler
+from shellfe.scene import LoadingConfig
+from shellfe.solve import NewtonOptions, _extrapolate, _solve_inertia, solve_path
+from shellfe.walls import WallsConfig, WallSystem
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+@pytest.mark.parametrize("tangent", ["full", "gauss-newton"])
+def test_compiled_contact_hessian_equals_the_numpy_reference(tangent):
+    system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 2, "n_axial": 4, "n_circ": 8},
+                                    integration="both"))
+    q = 1e-2 * np.random.default_rng(3).standard_normal(system.n_dofs)
+    for _, _, t in system.terms:
+        t.tangent, t.compiled = tangent, False
+    K0 = system.evaluate(q, 0.05, 2)[2]
+    for _, _, t in system.terms:
+        t.compiled = True
+    K1 = system.evaluate(q, 0.05, 2)[2]
+    assert np.abs(K1 - K0).max() <= 1e-12 * np.abs(K0).max()
+
+
+def _blocks(rng, n, nb, d):
+    rows = rng.integers(0, n, size=(nb, d))
+    cols = rng.integers(0, n, size=(nb, d))
+    return rows, cols, rng.standard_normal((nb, d, d))
+
+
+def test_dense_and_sparse_assembly_equal_the_coo_sum_and_reuse_the_pattern():
+    rng = np.random.default_rng(0)
+    n = 40
+    blocks = [_blocks(rng, n, 7, 5)]
+    mirrored = [_blocks(rng, n, 4, 5)]
+
+    def coo(bl, mir):
+        r, c, v = [], [], []
+        for rr, cc, vv in list(bl) + list(mir) + [(cc, rr, vv.transpose(0, 2, 1)) for rr, cc, vv in mir]:
+            r.append(np.broadcast_to(rr[:, :, None], vv.shape).ravel())
+            c.append(np.broadcast_to(cc[:, None, :], vv.shape).ravel())
+            v.append(vv.ravel())
+        return sp.coo_matrix((np.concatenate(v), (np.concatenate(r), np.concatenate(c))), shape=(n, n)).toarray()
+
+    ref = coo(blocks, mirrored)
+    dense, sparse = BlockAssembler(n, dense_limit=n), BlockAssembler(n, dense_limit=0)
+    assert dense.dense and not sparse.dense
+    Kd = dense.assemble(blocks, mirrored, pattern_key="a")
+    Ks = sparse.assemble(blocks, mirrored, pattern_key="a")
+    assert isinstance(Kd, np.ndarray) and sp.issparse(Ks)
+    assert np.abs(Kd - ref).max() < 1e-13 and np.abs(Ks.toarray() - ref).max() < 1e-13
+    # same pattern, new values: reused; new pattern: rebuilt
+    b2 = [(blocks[0][0], blocks[0][1], 2 * blocks[0][2])]
+    m2 = [(mirrored[0][0], mirrored[0][1], 3 * mirrored[0][2])]
+    assert np.abs(sparse.assemble(b2, m2, pattern_key="a").toarray() - coo(b2, m2)).max() < 1e-13
+    assert sparse.pattern_builds == 1
+    b3 = [_blocks(rng, n, 6, 5)]
+    assert np.abs(sparse.assemble(b3, (), pattern_key="b").toarray() - coo(b3, ())).max() < 1e-13
+    assert sparse.pattern_builds == 2
+
+
+def test_dense_inertia_counts_negative_eigenvalues():
+    rng = np.random.default_rng(1)
+    Q, _ = np.linalg.qr(rng.standard_normal((30, 30)))
+    lam = np.concatenate([-np.arange(1, 4), np.arange(1, 28)]).astype(float)
+    A = Q @ np.diag(lam) @ Q.T
+    A = 0.5 * (A + A.T)
+    b = rng.standard_normal(30)
+    x, n_neg = _solve_inertia(A, b)
+    assert n_neg == 3 and np.allclose(A @ x, b, atol=1e-10)
+    x, n_neg = _solve_inertia(A + 5 * np.eye(30), b)
+    assert n_neg == 0 and np.allclose((A + 5 * np.eye(30)) @ x, b, atol=1e-10)
+    xs, n_s = _solve_inertia(sp.csc_matrix(A), b)           # the sparse LDL^T counts the same
+    assert n_s in (3, -1) and np.allclose(xs, np.linalg.solve(A, b))
+
+
+def test_predictor_is_exact_on_a_quadratic_path():
+    a, b, c = (np.array([1.0, -2.0]), np.array([0.5, 3.0]), np.array([-1.0, 0.25]))
+    q = lambda s: a + b * s + c * s * s          # noqa: E731
+    loads = [0.0, 0.1, 0.25]
+    guess = _extrapolate(loads, [q(s) for s in loads], 0.4, q(0.25))
+    assert np.allclose(guess, q(0.4), atol=1e-14)
+    assert np.allclose(_extrapolate(loads[:2], [q(s) for s in loads[:2]], 0.2, q(0.1)),
+                       q(0.1) + (q(0.1) - q(0.0)), atol=1e-14)                     # linear with two states
+    assert _extrapolate([0.0], [q(0.0)], 0.1, q(0.0)) is not None
+
+
+def test_a_load_step_costs_at_most_two_iterations_and_three_evaluations():
+    system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 2, "n_axial": 4, "n_circ": 8}))
+    system.scale = float(np.linalg.norm(system.evaluate(np.zeros(system.n_dofs), 0.0, 1, shell=False)[1]))
+    opt = NewtonOptions()
+    q0 = solve_path(system, [0.0], options=opt).q
+    res = solve_path(system, 0.4191 * np.arange(1, 13) / 12, q0=q0, options=opt)
+    assert res.converged
+    assert max(st.iterations for st in res.steps) <= 2
+    assert max(st.evaluations for st in res.steps[2:]) <= 3          # from the third step: predictor + economy
+
+
+def test_explicit_load_values():
+    assert np.allclose(LoadingConfig(values=(0.0, 0.3, 0.1)).path(1.0), [0.0, 0.3, 0.1])
+    assert np.allclose(LoadingConfig(max=0.4, n_steps=4).path(1.0), [0, 0.1, 0.2, 0.3, 0.4])
+    with pytest.raises(ValueError, match="loading.values"):
+        LoadingConfig(values=())
+    with pytest.raises(ValueError, match="loading.values"):
+        LoadingConfig(values=(0.0, float("nan")))
+
+
+def test_auto_mesh_records_its_choice_and_an_explicit_mesh_is_honoured():
+    from contactlaws import fidelity
+    from contactlaws.scene import Scene
+
+    aliased = Scene.paper_case(1).with_changes(fe={"periodic": True}, loading={"steps": 4})
+    with pytest.warns(fidelity.FidelityWarning, match="alias the force period"):
+        fidelity.run(aliased, "fe-both")                     # every sample on a zero of the force
+    sc = Scene.paper_case(1).with_changes(fe={"periodic": True}, loading={"steps": 8})
+    assert sc.fe.mesh == "auto"
+    ds = fidelity.run(sc, "fe-both")
+    sel = json.loads(ds.attrs["mesh_selection"])
+    assert sel["met"] and sel["chosen"] == fidelity.auto_mesh_level(sc, "fe-both", sel["level"])
+    probe = [lv for lv in sel["levels"] if lv["path"] == "probe"][-1]
+    assert 2 * probe["difference"] == pytest.approx(sel["error_estimate"], rel=1e-12)
+    assert sel["error_estimate"] <= sc.fe.tolerance * float(ds.pullout_force.max() - ds.pullout_force.min())
+    assert int(ds.attrs["size"]) < probe["dofs"]
+    assert "mesh chosen automatically" in ds.attrs["simplifications"]
+    fixed = sc.with_changes(fe={"n_axial": 5, "n_circ": 12})
+    assert fixed.fe.mesh == "fixed" and fixed.fe.fixed_mesh() == {"degree": 3, "n_axial": 5, "n_circ": 12}
+    dsf = fidelity.run(fixed, "fe-both")
+    assert "mesh_selection" not in dsf.attrs and int(dsf.attrs["size"]) == 2 * 5 * 12 * 3
