@@ -4,5 +4,5 @@
 # shell FE run of Case 1 against the rigid fidelities, as archives in results/ (about a minute).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-source scripts/setup.sh "plot,progress"
+source scripts/setup.sh "plot,progress,fast"
 contactlaws paper -o results "$@"

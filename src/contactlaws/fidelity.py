@@ -377,6 +377,10 @@ def auto_mesh_level(scene: Scene, fidelity: str, level: int) -> dict[str, int]:
             "n_circ": max(8, math.ceil(2 * math.pi * radius / h - 1e-9))}
 
 
+class MeshToleranceWarning(UserWarning):
+    """The automatic mesh ladder ended without meeting its tolerance."""
+
+
 class AliasingWarning(UserWarning):
     """The load path samples the force only where the rigid model's force has no amplitude."""
 
@@ -460,7 +464,7 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     else:
         reason = (f"finest ladder level {level} reached without meeting the tolerance: estimated error "
                   f"{estimate:.3g} ({rel:.2%}) > {tol:g} x amplitude {amp:.4g}")
-        warnings.warn(f"{fidelity} auto mesh: {reason}", RuntimeWarning, stacklevel=2)
+        warnings.warn(f"{fidelity} auto mesh: {reason}", MeshToleranceWarning, stacklevel=2)
     ds.attrs.update(mesh_selection=json.dumps({"mode": "auto", "tolerance": tol, "chosen": mesh, "level": level,
                                                "error_estimate": estimate, "relative_error_estimate": rel,
                                                "met": bool(ok), "reason": reason, "levels": trail}),

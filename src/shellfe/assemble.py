@@ -54,6 +54,7 @@ class ShellModel:
     chunk: int = 1024
     cache_limit_mb: float = 1024.0
     dense_limit: int = 0          #: tangents of at most this many dofs come back dense (ndarray), else CSR
+    compiled: bool | None = None  #: compiled point kernels (None: when numba is installed)
 
     def __post_init__(self) -> None:
         sp_ = self.space
@@ -117,7 +118,8 @@ class ShellModel:
             G = np.zeros((m, 18)) if order >= 1 else None
             D = np.zeros((m, 18, 18)) if order >= 2 else None
             if shell:
-                W0, G0, D0 = shell_energy(Y, self.Aref[idx], self.Bref[idx], self.Cm[idx], self.Cb[idx], order)
+                W0, G0, D0 = shell_energy(Y, self.Aref[idx], self.Bref[idx], self.Cm[idx], self.Cb[idx], order,
+                                          compiled=self.compiled)
                 W += W0
                 if order >= 1:
                     G += G0

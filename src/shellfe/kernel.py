@@ -63,12 +63,17 @@ def reference_measures(Yref: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
 
 
 def shell_energy(Y: np.ndarray, Aref: np.ndarray, Bref: np.ndarray, Cm: np.ndarray, Cb: np.ndarray,
-                 order: int = 2) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+                 order: int = 2, compiled: bool | None = None) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     """Energy density W (m,) [energy/area], dW/dY (m,18) and d2W/dY2 (m,18,18).
 
     ``Aref``/``Bref``: reference metric and curvature as returned by
-    :func:`reference_measures` (Voigt order 11, 22, 12).
+    :func:`reference_measures` (Voigt order 11, 22, 12). ``compiled``: the numba kernel of
+    :mod:`shellfe.compiled` (default: when available); ``False`` this NumPy reference.
     """
+    from . import compiled as cmp
+
+    if cmp.enabled() if compiled is None else compiled:
+        return cmp.shell_energy(Y, Aref, Bref, Cm, Cb, order)
     m = Y.shape[0]
     a1, a2 = Y[:, A1], Y[:, A2]
     v = np.stack([Y[:, A11], Y[:, A22], Y[:, A12]], 1)          # (m,3 voigt,3)

@@ -243,8 +243,6 @@ class WallPairContact:
                    frame_slave=(Fu, Fa), frame_master=(-Fu, -Fa))
         if order < 2:
             return out
-        from .kernel import kinematic_operator
-
         nq = self.slave.nq
         ne_s = self.slave.space.n_elements
         b1, b2 = self.master.space.basis1, self.master.space.basis2
@@ -255,13 +253,46 @@ class WallPairContact:
         Kmm_el = np.zeros((self.master.space.n_elements, nd, nd))
         ksm, Ksm = [], []
         dPsi, d2Psi = -ev.traction, -ev.tangent
+        self._last_kin, self._last_dpsi, self._last_d2psi = kin, dPsi, d2Psi      # for profiling (benchmarks)
         full = self.tangent == "full"
         per = max(1, self.chunk_points // nq)
+        from . import compiled as cmp
+
+        if cmp.enabled() if self.compiled is None else self.compiled:
+            e_s = np.arange(mpt) // nq
+            ksm, pidx = np.unique(e_s * ne_m + e_m, return_inverse=True)
+            Ksm = np.zeros((len(ksm), nd, self.master.edofs.shape[1]))
+            Kss[:] = 0.0
+            if not hasattr(self, "_N0s"):
+                ne, nq_ = self.slave.space.weights.shape
+                self._N0s = np.ascontiguousarray(self.slave.space.N[:, :, 0, :].reshape(ne * nq_, -1))
+            RT = np.einsum("xy,myk->mxk", Rb, self.slave.space.geo.T)
+            for e0 in range(0, ne_s, per):                           # slave elements in chunks: bounded memory
+                p = slice(e0 * nq, min(ne_s, e0 + per) * nq)
+                Hz = kin.hessian(p, dPsi[p], d2Psi[p], full=full, weights=self.w[p], compiled=True)
+                cmp.contact_blocks(Hz, self._N0s[p], RT[p], e_s[p], N[p], geo.T[p], geo.dT[p], geo.ddT[p], e_m[p],
+                                   pidx[p], Kss, Kmm_el, Ksm)
+        else:
+            Kss, Kmm_el, ksm, Ksm = self._blocks_numpy(kin, dPsi, d2Psi, full, per, Rb, N, geo, e_m, ne_m, Kss,
+                                                       Kmm_el)
+        es_k, em_k = np.divmod(ksm, ne_m)
+        # slave-slave and master-master blocks live on the walls' own elements; slave-master is a coupling
+        out.update(element_blocks_slave=Kss, element_blocks_master=Kmm_el,
+                   coupling=(self.slave.edofs[es_k], self.master.edofs[em_k], Ksm), coupling_key=ksm.tobytes())
+        return out
+
+    def _blocks_numpy(self, kin, dPsi, d2Psi, full, per, Rb, N, geo, e_m, ne_m, Kss, Kmm_el):
+        """NumPy reference of the contact tangent blocks (Kss, Kmm, pair keys, Ksm)."""
+        from .kernel import kinematic_operator
+
+        nq = self.slave.nq
+        ne_s = self.slave.space.n_elements
+        nd = self.Bs.shape[2]
+        ksm, Ksm = [], []
         for e0 in range(0, ne_s, per):                               # slave elements in chunks: bounded memory
             els = np.arange(e0, min(ne_s, e0 + per))
             p = slice(e0 * nq, els[-1] * nq + nq)
-            Hz = kin.hessian(p, dPsi[p], d2Psi[p], full=full, weights=self.w[p],
-                             compiled=self.compiled)                         # d2(w Psi)/dz2 (c,21,21)
+            Hz = kin.hessian(p, dPsi[p], d2Psi[p], full=full, weights=self.w[p], compiled=False)
             Ws = np.einsum("xy,myd->mxd", Rb, self.Bs[p])             # dx_l/dq_s (c,3,nd_s)
             Wm = kinematic_operator(N[p], geo.T[p], geo.dT[p], geo.ddT[p])    # d(x,a_a,a_ab)_m/dq_m (c,18,nd_m)
             HWs = np.matmul(Hz[:, 0:3, 0:3], Ws)
@@ -274,12 +305,7 @@ class WallPairContact:
             k, K = segment_sums(Ws, np.matmul(Hz[:, 0:3, 3:], Wm), e_s * ne_m + e_m[p])
             ksm.append(k)
             Ksm.append(K)
-        ksm, Ksm = np.concatenate(ksm), np.concatenate(Ksm)
-        es_k, em_k = np.divmod(ksm, ne_m)
-        # slave-slave and master-master blocks live on the walls' own elements; slave-master is a coupling
-        out.update(element_blocks_slave=Kss, element_blocks_master=Kmm_el,
-                   coupling=(self.slave.edofs[es_k], self.master.edofs[em_k], Ksm), coupling_key=ksm.tobytes())
-        return out
+        return Kss, Kmm_el, np.concatenate(ksm), np.concatenate(Ksm)
 
 
 #: positions of (x_l, x_m, a_1, a_2, a_11, a_12, a_22) in the local vector z (21,)

@@ -134,3 +134,46 @@ def test_auto_mesh_records_its_choice_and_an_explicit_mesh_is_honoured():
     assert fixed.fe.mesh == "fixed" and fixed.fe.fixed_mesh() == {"degree": 3, "n_axial": 5, "n_circ": 12}
     dsf = fidelity.run(fixed, "fe-both")
     assert "mesh_selection" not in dsf.attrs and int(dsf.attrs["size"]) == 2 * 5 * 12 * 3
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+def test_compiled_shell_kernel_equals_the_numpy_reference():
+    from shellfe.kernel import reference_measures, shell_energy
+    from shellfe.materials import Graphene
+
+    rng = np.random.default_rng(5)
+    Y = rng.normal(size=(200, 18))
+    Y[:, 3:6] += [1.0, 0, 0]
+    Y[:, 6:9] += [0, 1.0, 0]
+    Aref, Ginv, Bref = reference_measures(Y)
+    Cm, Cb = Graphene(lam=48.27, mu=131.42, c_b=0.354, nu_b=0.2).voigt(Ginv)
+    Yd = Y + 0.2 * rng.normal(size=Y.shape)
+    for order in (0, 1, 2):
+        ref = shell_energy(Yd, Aref, Bref, Cm, Cb, order, compiled=False)
+        got = shell_energy(Yd, Aref, Bref, Cm, Cb, order, compiled=True)
+        for a, b in zip(ref, got):
+            if a is None:
+                assert b is None
+            else:
+                assert np.abs(a - b).max() <= 1e-12 * np.abs(a).max()
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+def test_compiled_and_numpy_fe_both_paths_give_the_same_curve():
+    cfg = WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 2, "n_axial": 4, "n_circ": 8},
+                      loading={"max": 0.4191 / 4, "n_steps": 2})
+    from shellfe.walls import run_walls
+
+    fast = run_walls(cfg).pullout_force.values
+    system = WallSystem(cfg)
+    q = 1e-2 * np.random.default_rng(9).standard_normal(system.n_dofs)
+    E1, f1, K1 = system.evaluate(q, 0.03, 2)
+    for _, _, t in system.terms:
+        t.compiled = False
+    for m in system.models:
+        m.compiled = False
+    E0, f0, K0 = system.evaluate(q, 0.03, 2)
+    assert E1 == pytest.approx(E0, rel=1e-13)
+    assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
+    assert np.abs(K1 - K0).max() <= 1e-12 * np.abs(K0).max()
+    assert np.all(np.isfinite(fast)) and abs(fast[1]) > 0.1
