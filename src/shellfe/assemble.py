@@ -106,6 +106,9 @@ class ShellModel:
         q = np.asarray(q, float)
         if q.shape != (self.n_dofs,):
             raise ValueError(f"q must have shape ({self.n_dofs},), got {q.shape}")
+        from . import compiled as cmp
+
+        use_compiled = cmp.enabled() if self.compiled is None else self.compiled
         E = 0.0
         f = np.zeros(self.n_dofs) if order >= 1 else None
         vals = []
@@ -140,10 +143,16 @@ class ShellModel:
                 np.add.at(f, self.edofs[el].ravel(), fe.ravel())
             if order >= 2:
                 nd = B.shape[2]
-                DB = (np.matmul(D, B) * w[:, None, None]).reshape(len(el), self.nq * 18, nd)
-                Bs = B.reshape(len(el), self.nq * 18, nd)
-                # sum over the element's points inside one product; contiguous B^T keeps matmul on BLAS
-                Ke = np.matmul(np.ascontiguousarray(Bs.transpose(0, 2, 1)), DB)
+                if use_compiled:               # B^T D B through the basis rows and frames, B not formed
+                    Ke = np.zeros((len(el), nd, nd))
+                    g = self.space.geo
+                    cmp.kl_blocks(D * w[:, None, None], self.space.N[el].reshape(len(idx), 6, -1), g.T[idx],
+                                  g.dT[idx], g.ddT[idx], idx // self.nq - el[0], Ke)
+                else:
+                    DB = (np.matmul(D, B) * w[:, None, None]).reshape(len(el), self.nq * 18, nd)
+                    Bs = B.reshape(len(el), self.nq * 18, nd)
+                    # sum over the element's points inside one product; contiguous B^T keeps matmul on BLAS
+                    Ke = np.matmul(np.ascontiguousarray(Bs.transpose(0, 2, 1)), DB)
                 if element_blocks is not None:
                     Ke += element_blocks[el]
                 vals.append(Ke.reshape(-1))

@@ -21,13 +21,19 @@ import numpy as np
 Kind = Literal["open", "periodic"]
 
 
-def basis_derivatives(knots: np.ndarray, p: int, span: np.ndarray, u: np.ndarray, nd: int) -> np.ndarray:
+def basis_derivatives(knots: np.ndarray, p: int, span: np.ndarray, u: np.ndarray, nd: int,
+                      compiled: bool | None = None) -> np.ndarray:
     """Nonzero B-splines ``N_{span-p..span, p}`` and derivatives up to ``nd`` at ``u``.
 
     ``span`` (n,) are knot-span indices with ``knots[span] <= u < knots[span+1]``.
     Returns ``ders`` of shape (nd+1, p+1, n): ``ders[k, j]`` is the k-th derivative
-    of function ``span-p+j``.
+    of function ``span-p+j``. ``compiled``: the numba version of :mod:`shellfe.compiled`
+    (default: when available); ``False`` this NumPy reference.
     """
+    from . import compiled as cmp
+
+    if cmp.enabled() if compiled is None else compiled:
+        return cmp.basis_derivatives(knots, p, span, u, nd)
     u = np.asarray(u, float)
     span = np.asarray(span, int)
     n = u.shape[0]

@@ -29,109 +29,99 @@ def enabled() -> bool:
 
 
 if HAVE_NUMBA:
-    @numba.njit(cache=True, fastmath=False)
+    @numba.njit(cache=True)
     def _radial_hessian(J, eta, geta, a1, a2, aab, xl, xm, Ainv, QD, s, dPsi, d2Psi, w, full):  # pragma: no cover
+        # H = J^T Psi_gg J + Psi_n G2 + R2 (see _RadialKinematics._hessian_numpy), gathered as
+        # H_ij = sum_c J_ci M_cj + sum_b (eta_bi u_bj + t_bi eta_bj) + sparse blocks, with M = Psi_gg J,
+        # t_b = Psi_n g_ze,b + rho_b and u_b = t_b + sum_c Q_bc eta_c, Q_bc = Psi_n g_ee,bc + r_ee,bc.
         m = J.shape[0]
         H = np.zeros((m, 21, 21))
-        e1 = np.array([1.0, 0.0, 0.0])
         aabi = np.array([[0, 1], [1, 2]])
+        M = np.empty((3, 21))
+        t = np.zeros((2, 21))
+        u = np.zeros((2, 21))
+        Q = np.zeros((2, 2))
+        Pis = np.zeros((3, 3))
+        Pim = np.zeros((3, 3))
+        hs = np.zeros(3)
+        hm = np.zeros(3)
+        cvec = np.zeros(3)
+        av = np.zeros((2, 3))
         for p in range(m):
-            Hp = H[p]
-            # law part J^T Psi_gg J
             for c in range(3):
-                for d in range(3):
-                    dd = d2Psi[p, c, d]
-                    if dd == 0.0:
-                        continue
-                    for i in range(21):
-                        jci = J[p, c, i] * dd
-                        if jci == 0.0:
-                            continue
-                        for j in range(21):
-                            Hp[i, j] += jci * J[p, d, j]
+                for j in range(21):
+                    acc = 0.0
+                    for d in range(3):
+                        acc += d2Psi[p, c, d] * J[p, d, j]
+                    M[c, j] = acc
+            t[:, :] = 0.0
+            Q[:, :] = 0.0
+            d0 = dPsi[p, 0]
+            mu1 = 0.0
             if full:
                 rs = np.sqrt(xl[p, 1] ** 2 + xl[p, 2] ** 2)
                 rm = np.sqrt(xm[p, 1] ** 2 + xm[p, 2] ** 2)
-                hs = np.array([0.0, xl[p, 1] / rs, xl[p, 2] / rs])
-                hm = np.array([0.0, xm[p, 1] / rm, xm[p, 2] / rm])
-                Pis = np.zeros((3, 3))
-                Pim = np.zeros((3, 3))
-                for i in range(1, 3):
-                    Pis[i, i] = 1.0
-                    Pim[i, i] = 1.0
+                hs[0] = 0.0
+                hs[1] = xl[p, 1] / rs
+                hs[2] = xl[p, 2] / rs
+                hm[0] = 0.0
+                hm[1] = xm[p, 1] / rm
+                hm[2] = xm[p, 2] / rm
                 for i in range(3):
                     for j in range(3):
-                        Pis[i, j] = (Pis[i, j] - hs[i] * hs[j]) / rs
-                        Pim[i, j] = (Pim[i, j] - hm[i] * hm[j]) / rm
-                av = (a1[p], a2[p])
-                cvec = np.array([0.0, -xl[p, 2], xl[p, 1]])          # e1 x x_l
-                G2 = np.zeros((21, 21))
+                        diag = 1.0 if (i == j and i > 0) else 0.0
+                        Pis[i, j] = (diag - hs[i] * hs[j]) / rs
+                        Pim[i, j] = (diag - hm[i] * hm[j]) / rm
                 for i in range(3):
-                    for j in range(3):
-                        G2[i, j] += s * Pis[i, j]
-                        G2[3 + i, 3 + j] -= s * Pim[i, j]
+                    av[0, i] = a1[p, i]
+                    av[1, i] = a2[p, i]
+                cvec[0] = 0.0
+                cvec[1] = -xl[p, 2]
+                cvec[2] = xl[p, 1]
+                nu0 = d0 * geta[p, 0] + dPsi[p, 1] * QD[0, 0] + dPsi[p, 2] * QD[1, 0]
+                nu1 = d0 * geta[p, 1] + dPsi[p, 1] * QD[0, 1] + dPsi[p, 2] * QD[1, 1]
+                mu0 = -(Ainv[p, 0, 0] * nu0 + Ainv[p, 1, 0] * nu1)
+                mu1 = -(Ainv[p, 0, 1] * nu0 + Ainv[p, 1, 1] * nu1)
                 for b in range(2):
-                    ab = av[b]
-                    gze = np.zeros(21)
                     for i in range(3):
                         acc = 0.0
                         for j in range(3):
-                            acc += Pim[i, j] * ab[j]
-                        gze[3 + i] = -s * acc
-                        gze[6 + 3 * b + i] = -s * hm[i]
-                    for i in range(21):
-                        for j in range(21):
-                            G2[i, j] += gze[i] * eta[p, b, j] + eta[p, b, i] * gze[j]
+                            acc += Pim[i, j] * av[b, j]
+                        t[b, 3 + i] = -s * d0 * acc                       # Psi_n g_ze (x_m part)
+                        t[b, 6 + 3 * b + i] = -s * d0 * hm[i] + mu0 * (1.0 if i == 0 else 0.0) + mu1 * cvec[i]
+                    t[b, 1] += mu1 * av[b, 2]                             # rho (x_l part): mu1 a_b x e1
+                    t[b, 2] += -mu1 * av[b, 1]
                     for cc in range(2):
-                        ac = av[cc]
                         k = aabi[b, cc]
                         gee = 0.0
                         for i in range(3):
                             for j in range(3):
-                                gee += ab[i] * Pim[i, j] * ac[j]
+                                gee += av[b, i] * Pim[i, j] * av[cc, j]
                             gee += hm[i] * aab[p, k, i]
-                        gee *= -s
-                        for i in range(21):
-                            ei = gee * eta[p, b, i]
-                            for j in range(21):
-                                G2[i, j] += ei * eta[p, cc, j]
-                d0 = dPsi[p, 0]
-                for i in range(21):
-                    for j in range(21):
-                        Hp[i, j] += d0 * G2[i, j]
-                # projection: mu = -A^-T (Psi_n g_eta + QD^T Psi_c)
-                nu = np.zeros(2)
-                for a in range(2):
-                    nu[a] = d0 * geta[p, a] + dPsi[p, 1] * QD[0, a] + dPsi[p, 2] * QD[1, a]
-                mu0 = -(Ainv[p, 0, 0] * nu[0] + Ainv[p, 1, 0] * nu[1])
-                mu1 = -(Ainv[p, 0, 1] * nu[0] + Ainv[p, 1, 1] * nu[1])
-                for b in range(2):
-                    ab = av[b]
-                    for cc in range(2):
-                        k = aabi[b, cc]
                         ree = mu0 * aab[p, k, 0] + mu1 * (cvec[0] * aab[p, k, 0] + cvec[1] * aab[p, k, 1]
                                                           + cvec[2] * aab[p, k, 2])
-                        for i in range(21):
-                            ei = ree * eta[p, b, i]
-                            for j in range(21):
-                                Hp[i, j] += ei * eta[p, cc, j]
-                    rho = np.zeros(21)
-                    for i in range(3):
-                        rho[6 + 3 * b + i] = mu0 * e1[i] + mu1 * cvec[i]
-                    # a_b x e1 = (0, a_b[2], -a_b[1])
-                    rho[1] = mu1 * ab[2]
-                    rho[2] = -mu1 * ab[1]
-                    for i in range(21):
-                        for j in range(21):
-                            Hp[i, j] += rho[i] * eta[p, b, j] + eta[p, b, i] * rho[j]
-                # r_zz: mu_1 (e1 x x_m) . x_l terms: E v = e1 x v, E = [[0,0,0],[0,0,-1],[0,1,0]]
-                Hp[0 + 1, 3 + 2] += mu1 * 1.0        # (E^T)[1,2] = E[2,1] = 1
-                Hp[0 + 2, 3 + 1] += -mu1 * 1.0       # (E^T)[2,1] = E[1,2] = -1
-                Hp[3 + 1, 0 + 2] += -mu1 * 1.0       # E[1,2]
-                Hp[3 + 2, 0 + 1] += mu1 * 1.0        # E[2,1]
-            for i in range(21):
+                        Q[b, cc] = -s * d0 * gee + ree
+            for b in range(2):
                 for j in range(21):
-                    Hp[i, j] *= w[p]
+                    u[b, j] = t[b, j] + Q[b, 0] * eta[p, 0, j] + Q[b, 1] * eta[p, 1, j]
+            wp = w[p]
+            Hp = H[p]
+            for i in range(21):
+                j0, j1, j2 = J[p, 0, i], J[p, 1, i], J[p, 2, i]
+                e0, e1_, t0, t1 = eta[p, 0, i], eta[p, 1, i], t[0, i], t[1, i]
+                for j in range(21):
+                    Hp[i, j] = wp * (j0 * M[0, j] + j1 * M[1, j] + j2 * M[2, j]
+                                     + e0 * u[0, j] + e1_ * u[1, j] + t0 * eta[p, 0, j] + t1 * eta[p, 1, j])
+            if full:
+                for i in range(3):
+                    for j in range(3):
+                        Hp[i, j] += wp * s * d0 * Pis[i, j]
+                        Hp[3 + i, 3 + j] -= wp * s * d0 * Pim[i, j]
+                # r_zz: mu_1 (e1 x x_l) . x_m
+                Hp[1, 5] += wp * mu1
+                Hp[2, 4] -= wp * mu1
+                Hp[4, 2] -= wp * mu1
+                Hp[5, 1] += wp * mu1
         return H
 
 
@@ -469,3 +459,209 @@ def contact_blocks(Hz, N0s, RT, es, N, T, dT, ddT, em, pidx, Kss, Kmm, Ksm) -> N
     f = np.ascontiguousarray
     _contact_blocks(f(Hz), f(N0s), f(RT), f(es, dtype=np.int64), f(N), f(T), f(dT), f(ddT), f(em, dtype=np.int64),
                     f(pidx, dtype=np.int64), Kss, Kmm, Ksm)
+
+
+if HAVE_NUMBA:
+    @numba.njit(cache=True)
+    def _kl_blocks(D, N, T, dT, ddT, el, Ke):  # pragma: no cover
+        m = D.shape[0]
+        nl = N.shape[2]
+        bc = np.array([0, 1, 1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5])
+        bd = np.array([0, 0, 1, 0, 2, 0, 1, 3, 0, 1, 2, 4, 0, 2, 5])
+        bm = np.array([0, 1, 0, 2, 0, 3, 1, 0, 4, 2, 1, 0, 5, 2, 0])
+        bf = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0])
+        Mats = np.empty((6, 3, 3))
+        HF = np.empty((18, 18))
+        Hp = np.empty((18, 18))
+        U = np.empty((nl, 3, 18))
+        for p in range(m):
+            for a in range(3):
+                for b in range(3):
+                    Mats[0, a, b] = T[p, a, b]
+                    Mats[1, a, b] = dT[p, 0, a, b]
+                    Mats[2, a, b] = dT[p, 1, a, b]
+                    Mats[3, a, b] = ddT[p, 0, a, b]
+                    Mats[4, a, b] = ddT[p, 1, a, b]
+                    Mats[5, a, b] = ddT[p, 2, a, b]
+            HF[:, :] = 0.0
+            for blk in range(15):
+                c, d, mi, fac = bc[blk], bd[blk], bm[blk], bf[blk]
+                for r in range(18):
+                    for y in range(3):
+                        h = D[p, r, 3 * c + y] * fac
+                        if h == 0.0:
+                            continue
+                        for l in range(3):
+                            HF[r, 3 * d + l] += h * Mats[mi, y, l]
+            Hp[:, :] = 0.0
+            for blk in range(15):
+                c, d, mi, fac = bc[blk], bd[blk], bm[blk], bf[blk]
+                for k in range(3):
+                    for x in range(3):
+                        f = Mats[mi, x, k] * fac
+                        if f == 0.0:
+                            continue
+                        for col in range(18):
+                            Hp[3 * d + k, col] += f * HF[3 * c + x, col]
+            for I in range(nl):
+                for k in range(3):
+                    for col in range(18):
+                        acc = 0.0
+                        for d in range(6):
+                            acc += N[p, d, I] * Hp[3 * d + k, col]
+                        U[I, k, col] = acc
+            K = Ke[el[p]]
+            for I in range(nl):
+                for k in range(3):
+                    for J in range(nl):
+                        for l in range(3):
+                            acc = 0.0
+                            for e in range(6):
+                                acc += U[I, k, 3 * e + l] * N[p, e, J]
+                            K[3 * I + k, 3 * J + l] += acc
+
+
+def kl_blocks(D, N, T, dT, ddT, el, Ke) -> None:
+    """Add ``B^T D B`` of points (D (m,18,18), weights included) to the element blocks ``Ke[el]`` in place,
+    with ``B`` the kinematic operator of :func:`shellfe.kernel.kinematic_operator` built from the basis rows
+    ``N`` (m,6,nloc) and the frame derivatives, without forming ``B``."""
+    f = np.ascontiguousarray
+    _kl_blocks(f(D), f(N), f(T), f(dT), f(ddT), f(el, dtype=np.int64), Ke)
+
+
+if HAVE_NUMBA:
+    @numba.njit(cache=True)
+    def _surface_jet(N, U, X, dX, ddX, T, dT, ddT):  # pragma: no cover
+        m, _, nl = N.shape
+        out = np.empty((m, 6, 3))          # x, a1, a2, a11, a12, a22
+        J = np.empty((6, 3))
+        for p in range(m):
+            for d in range(6):
+                for k in range(3):
+                    acc = 0.0
+                    for I in range(nl):
+                        acc += N[p, d, I] * U[p, I, k]
+                    J[d, k] = acc
+            for x in range(3):
+                t0 = 0.0
+                a1 = 0.0
+                a2 = 0.0
+                a11 = 0.0
+                a12 = 0.0
+                a22 = 0.0
+                for k in range(3):
+                    t0 += T[p, x, k] * J[0, k]
+                    a1 += dT[p, 0, x, k] * J[0, k] + T[p, x, k] * J[1, k]
+                    a2 += dT[p, 1, x, k] * J[0, k] + T[p, x, k] * J[2, k]
+                    a11 += ddT[p, 0, x, k] * J[0, k] + 2.0 * dT[p, 0, x, k] * J[1, k] + T[p, x, k] * J[3, k]
+                    a12 += (ddT[p, 1, x, k] * J[0, k] + dT[p, 0, x, k] * J[2, k] + dT[p, 1, x, k] * J[1, k]
+                            + T[p, x, k] * J[4, k])
+                    a22 += ddT[p, 2, x, k] * J[0, k] + 2.0 * dT[p, 1, x, k] * J[2, k] + T[p, x, k] * J[5, k]
+                out[p, 0, x] = X[p, x] + t0
+                out[p, 1, x] = dX[p, 0, x] + a1
+                out[p, 2, x] = dX[p, 1, x] + a2
+                out[p, 3, x] = ddX[p, 0, x] + a11
+                out[p, 4, x] = ddX[p, 1, x] + a12
+                out[p, 5, x] = ddX[p, 2, x] + a22
+        return out
+
+    @numba.njit(cache=True)
+    def _contact_gradient(gxs, N0s, Ts, sdofs, wd, N, T, dT, mdofs, fs, fm):  # pragma: no cover
+        m = gxs.shape[0]
+        nls = N0s.shape[1]
+        nlm = N.shape[2]
+        for p in range(m):
+            # slave: d x_own / d q = N0 T_s; gxs = (w dPsi/dx_l) Rb (own frame)
+            for k in range(3):
+                gk = gxs[p, 0] * Ts[p, 0, k] + gxs[p, 1] * Ts[p, 1, k] + gxs[p, 2] * Ts[p, 2, k]
+                for I in range(nls):
+                    fs[sdofs[p, 3 * I + k]] += N0s[p, I] * gk
+            # master: rows (x, a1, a2) of its kinematic operator
+            for k in range(3):
+                c0 = 0.0
+                c1 = 0.0
+                c2 = 0.0
+                for x in range(3):
+                    c0 += wd[p, 3 + x] * T[p, x, k] + wd[p, 6 + x] * dT[p, 0, x, k] + wd[p, 9 + x] * dT[p, 1, x, k]
+                    c1 += wd[p, 6 + x] * T[p, x, k]
+                    c2 += wd[p, 9 + x] * T[p, x, k]
+                for J in range(nlm):
+                    fm[mdofs[p, 3 * J + k]] += N[p, 0, J] * c0 + N[p, 1, J] * c1 + N[p, 2, J] * c2
+
+
+def surface_jet(N, U, X, dX, ddX, T, dT, ddT) -> np.ndarray:
+    """(m, 6, 3): x, a_1, a_2, a_11, a_12, a_22 of ``x = X + T N U`` (basis rows N (m,6,nloc), frame
+    components U (m,nloc,3) of the points' control points)."""
+    f = np.ascontiguousarray
+    return _surface_jet(f(N), f(U, dtype=float), f(X), f(dX), f(ddX), f(T), f(dT), f(ddT))
+
+
+def contact_gradient(gxs, N0s, Ts, sdofs, wd, N, T, dT, mdofs, fs, fm) -> None:
+    """Scatter the contact gradient of points into the slave (``fs``) and master (``fm``) dof vectors."""
+    f = np.ascontiguousarray
+    _contact_gradient(f(gxs), f(N0s), f(Ts), f(sdofs, dtype=np.int64), f(wd), f(N), f(T), f(dT),
+                      f(mdofs, dtype=np.int64), fs, fm)
+
+
+if HAVE_NUMBA:
+    @numba.njit(cache=True)
+    def _basis_derivatives(knots, p, span, u, nd):  # pragma: no cover
+        n = u.shape[0]
+        ders = np.zeros((nd + 1, p + 1, n))
+        ndu = np.zeros((p + 1, p + 1))
+        left = np.zeros(p + 1)
+        right = np.zeros(p + 1)
+        a = np.zeros((2, nd + 1))
+        fac = np.ones(nd + 1)
+        for k in range(1, nd + 1):
+            f = 1.0
+            if k <= p:
+                for i in range(p - k + 1, p + 1):
+                    f *= i
+            else:
+                f = 0.0
+            fac[k] = f
+        for q in range(n):
+            sp = span[q]
+            x = u[q]
+            ndu[0, 0] = 1.0
+            for j in range(1, p + 1):
+                left[j] = x - knots[sp + 1 - j]
+                right[j] = knots[sp + j] - x
+                saved = 0.0
+                for r in range(j):
+                    ndu[j, r] = right[r + 1] + left[j - r]
+                    temp = ndu[r, j - 1] / ndu[j, r]
+                    ndu[r, j] = saved + right[r + 1] * temp
+                    saved = left[j - r] * temp
+                ndu[j, j] = saved
+            for j in range(p + 1):
+                ders[0, j, q] = ndu[j, p]
+            for r in range(p + 1):
+                a[:, :] = 0.0
+                a[0, 0] = 1.0
+                s1, s2 = 0, 1
+                for k in range(1, nd + 1):
+                    d = 0.0
+                    rk, pk = r - k, p - k
+                    if r >= k:
+                        a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
+                        d += a[s2, 0] * ndu[rk, pk]
+                    j1 = 1 if rk >= -1 else -rk
+                    j2 = k - 1 if r - 1 <= pk else p - r
+                    for j in range(j1, j2 + 1):
+                        a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
+                        d += a[s2, j] * ndu[rk + j, pk]
+                    if r <= pk:
+                        a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
+                        d += a[s2, k] * ndu[r, pk]
+                    if k <= p:
+                        ders[k, r, q] = d * fac[k]
+                    s1, s2 = s2, s1
+        return ders
+
+
+def basis_derivatives(knots, p, span, u, nd) -> np.ndarray:
+    """Compiled :func:`shellfe.bspline.basis_derivatives` (same arguments and result)."""
+    return _basis_derivatives(np.ascontiguousarray(knots, dtype=float), int(p),
+                              np.ascontiguousarray(span, dtype=np.int64), np.ascontiguousarray(u, dtype=float), int(nd))

@@ -82,12 +82,17 @@ def _jet_operator(N: np.ndarray, T: np.ndarray, dT: np.ndarray) -> np.ndarray:
     return B.transpose(0, 1, 3, 2, 4).reshape(m, 9, nloc * 3)
 
 
-def _surface_jet(model: ShellModel, q: np.ndarray, xi: np.ndarray):
+def _surface_jet(model: ShellModel, q: np.ndarray, xi: np.ndarray, compiled: bool | None = None):
     """Current x, a_a (m,3) and a_ab (m,3,3 as 11,12,22) of a wall at parameters ``xi`` (own frame)."""
+    from . import compiled as cmp
+
     sp_ = model.space
     nodes, N = sp_.basis_at(xi)
     geo = sp_.surface.evaluate(xi)
     U = np.asarray(q).reshape(-1, 3)[nodes]                     # (m, nloc, 3) frame components
+    if cmp.enabled() if compiled is None else compiled:
+        jet = cmp.surface_jet(N, U, geo.X, geo.dX, geo.ddX, geo.T, geo.dT, geo.ddT)
+        return jet[:, 0], jet[:, 1], jet[:, 2], jet[:, 3:], nodes, N, geo
     J = np.einsum("mdi,mik->mdk", N, U)                         # U, U_1, U_2, U_11, U_12, U_22
     T, dT, ddT = geo.T, geo.dT, geo.ddT
     Tv = lambda M, v: np.einsum("mxk,mk->mx", M, v)             # noqa: E731
@@ -172,7 +177,7 @@ class WallPairContact:
                     raise ProjectionError(f"{int(off.sum())} slave points project beyond the end of the master wall "
                                           f"(axial range [{a:.4g}, {b:.4g}] nm): use a periodic cell or a longer "
                                           "master")
-            x, a1, a2, aab, nodes, N, geo = _surface_jet(self.master, qm, xi)
+            x, a1, a2, aab, nodes, N, geo = _surface_jet(self.master, qm, xi, self.compiled)
             r = np.stack([x[:, 0] - xl[:, 0], np.einsum("mi,mi->m", c, x)], -1)
             A = np.empty((len(xi), 2, 2))
             A[:, 0, 0], A[:, 0, 1] = a1[:, 0], a2[:, 0]
@@ -227,14 +232,20 @@ class WallPairContact:
         dPsi_dy = -np.einsum("mk,mky->my", ev.traction, J)          # dPsi/dy (m,12)
         wd = self.w[:, None] * dPsi_dy
         gx = wd[:, 0:3]                                            # w dPsi/dx_l
-        Bm = _jet_operator(N, geo.T, geo.dT)                       # (m,9,nd_m) in the master's own frame
-        gs = np.einsum("mx,mxd->md", gx @ Rb, self.Bs)              # x_l = Rb x_own + ...
-        gm = np.einsum("my,myd->md", wd[:, 3:12], Bm)
         mdofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(mpt, -1)
         fs = np.zeros(self.slave.n_dofs)
         fm = np.zeros(self.master.n_dofs)
-        np.add.at(fs, self.sdofs.ravel(), gs.ravel())
-        np.add.at(fm, mdofs.ravel(), gm.ravel())
+        from . import compiled as cmp
+
+        if cmp.enabled() if self.compiled is None else self.compiled:
+            cmp.contact_gradient(gx @ Rb, self._slave_N0(), self.slave.space.geo.T, self.sdofs, wd, N, geo.T, geo.dT,
+                                 mdofs, fs, fm)
+        else:
+            Bm = _jet_operator(N, geo.T, geo.dT)                   # (m,9,nd_m) in the master's own frame
+            gs = np.einsum("mx,mxd->md", gx @ Rb, self.Bs)          # x_l = Rb x_own + ...
+            gm = np.einsum("my,myd->md", wd[:, 3:12], Bm)
+            np.add.at(fs, self.sdofs.ravel(), gs.ravel())
+            np.add.at(fm, mdofs.ravel(), gm.ravel())
         # frame forces: d x_l/du_s = e1 = -d x_l/du_m; d x_l/dalpha_s = e1 x (x_l - axial) = -d/dalpha_m
         Fu = float(gx[:, 0].sum())
         Fa = float(np.einsum("mi,mi->", gx, np.cross(_E1, xl)))
@@ -263,14 +274,11 @@ class WallPairContact:
             ksm, pidx = np.unique(e_s * ne_m + e_m, return_inverse=True)
             Ksm = np.zeros((len(ksm), nd, self.master.edofs.shape[1]))
             Kss[:] = 0.0
-            if not hasattr(self, "_N0s"):
-                ne, nq_ = self.slave.space.weights.shape
-                self._N0s = np.ascontiguousarray(self.slave.space.N[:, :, 0, :].reshape(ne * nq_, -1))
             RT = np.einsum("xy,myk->mxk", Rb, self.slave.space.geo.T)
             for e0 in range(0, ne_s, per):                           # slave elements in chunks: bounded memory
                 p = slice(e0 * nq, min(ne_s, e0 + per) * nq)
                 Hz = kin.hessian(p, dPsi[p], d2Psi[p], full=full, weights=self.w[p], compiled=True)
-                cmp.contact_blocks(Hz, self._N0s[p], RT[p], e_s[p], N[p], geo.T[p], geo.dT[p], geo.ddT[p], e_m[p],
+                cmp.contact_blocks(Hz, self._slave_N0()[p], RT[p], e_s[p], N[p], geo.T[p], geo.dT[p], geo.ddT[p], e_m[p],
                                    pidx[p], Kss, Kmm_el, Ksm)
         else:
             Kss, Kmm_el, ksm, Ksm = self._blocks_numpy(kin, dPsi, d2Psi, full, per, Rb, N, geo, e_m, ne_m, Kss,
@@ -280,6 +288,13 @@ class WallPairContact:
         out.update(element_blocks_slave=Kss, element_blocks_master=Kmm_el,
                    coupling=(self.slave.edofs[es_k], self.master.edofs[em_k], Ksm), coupling_key=ksm.tobytes())
         return out
+
+    def _slave_N0(self) -> np.ndarray:
+        """Scalar basis values of the slave at its quadrature points (m, nloc), cached."""
+        if getattr(self, "_N0s", None) is None:
+            ne, nq = self.slave.space.weights.shape
+            self._N0s = np.ascontiguousarray(self.slave.space.N[:, :, 0, :].reshape(ne * nq, -1))
+        return self._N0s
 
     def _blocks_numpy(self, kin, dPsi, d2Psi, full, per, Rb, N, geo, e_m, ne_m, Kss, Kmm_el):
         """NumPy reference of the contact tangent blocks (Kss, Kmm, pair keys, Ksm)."""

@@ -177,3 +177,17 @@ def test_compiled_and_numpy_fe_both_paths_give_the_same_curve():
     assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
     assert np.abs(K1 - K0).max() <= 1e-12 * np.abs(K0).max()
     assert np.all(np.isfinite(fast)) and abs(fast[1]) > 0.1
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+@pytest.mark.parametrize("degree", [2, 3, 4])
+def test_compiled_bspline_derivatives_equal_the_numpy_reference(degree):
+    from shellfe.bspline import BSplineBasis1D, basis_derivatives
+
+    for kind in ("open", "periodic"):
+        b = BSplineBasis1D(degree, 7, -1.0, 2.5, kind)
+        t = np.random.default_rng(degree).uniform(-1.0, 2.5, 300)
+        span = b.element_of(t) + degree
+        ref = basis_derivatives(b.knots, degree, span, t, 2, compiled=False)
+        got = basis_derivatives(b.knots, degree, span, t, 2, compiled=True)
+        assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
