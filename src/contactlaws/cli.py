@@ -319,7 +319,7 @@ def cmd_auto(args: argparse.Namespace) -> int:
     from . import archive, fidelity
 
     scene = _scene(args)
-    ds = fidelity.auto(scene, args.tol)
+    ds = fidelity.auto(scene, args.tol, progress=not getattr(args, "quiet", False))
     print(f"# {scene.describe()}")
     print(f"chosen: {ds.attrs['fidelity']} ({ds.attrs['auto_reason']})")
     for step in json.loads(ds.attrs["auto"]):
@@ -454,6 +454,7 @@ def build_parser() -> argparse.ArgumentParser:
             s.set_defaults(func=cmd_compare)
         else:
             s.add_argument("--tol", type=float, default=0.01, help="relative tolerance on the output (default: 0.01)")
+            s.add_argument("--quiet", action="store_true", help="no progress messages")
             s.set_defaults(func=cmd_auto)
 
     s = sub.add_parser("study", help="a sweep over scenes and fidelities (in process or on dask)")

@@ -26,9 +26,11 @@ process, or as the peak resident set of a fresh child process with
 """
 from __future__ import annotations
 
+import contextvars
 import importlib
 import json
 import math
+import sys
 import threading
 import time
 import tracemalloc
@@ -52,6 +54,10 @@ RUNNERS: dict[str, str] = {
     "atomistic": "contactlaws.fidelity:run_atomistic",
 }
 ORDER = tuple(RUNNERS)
+
+
+#: whether the engines show a progress bar over their load steps (set by compare/auto with progress=True)
+ENGINE_PROGRESS: contextvars.ContextVar[bool] = contextvars.ContextVar("engine_progress", default=False)
 
 
 class FidelityUnavailable(RuntimeError):
@@ -224,7 +230,7 @@ def _run_engine(run: Callable[..., xr.Dataset], cfg: Any, scene: Scene, what: st
         if policy != "warn":
             warnings.simplefilter(policy, ConservativeRangeWarning)
         try:
-            ds = run(cfg, progress=False)
+            ds = run(cfg, progress=ENGINE_PROGRESS.get())
         except ConservativeRangeWarning as exc:
             raise GapError(str(exc)) from None
     if not int(ds.attrs.get("converged", 0)):
@@ -343,7 +349,9 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
                          energy=scale * ds["interaction_energy"].values,
                          newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
                          integration=cfg.integration, r_inner_relaxed=float(radii[0]),
-                         r_outer_relaxed=float(radii[1]))
+                         r_outer_relaxed=float(radii[1]),
+                         **{k: ds.attrs[k] for k in ("wall_time_relax_s", "wall_time_path_s", "evaluations")
+                            if k in ds.attrs})
     for name in ds.data_vars:
         if name.startswith(("pressure_step", "t1_step", "t2_step", "g_n_step")):
             res[name] = ds[name]
@@ -353,7 +361,7 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
 #: coarsest element size of the automatic mesh ladder [nm] and its B-spline degree; level k halves the
 #: element size in both directions (so 4^k times the dofs)
 AUTO_MESH_H0 = 0.8
-AUTO_MESH_DEGREE = 2
+AUTO_MESH_DEGREE = 3
 AUTO_MESH_MAX_LEVEL = 4
 
 
@@ -373,7 +381,7 @@ def auto_mesh_level(scene: Scene, fidelity: str, level: int) -> dict[str, int]:
         length = cfg.resolved()["length"]
         radius = scene.tubes.pair.inner.radius if cfg.slave == "inner" else scene.tubes.pair.outer.radius
     h = AUTO_MESH_H0 / 2 ** level
-    return {"degree": degree, "n_axial": max(degree + 2, math.ceil(length / h - 1e-9)),
+    return {"degree": degree, "n_axial": max(degree + 1, math.ceil(length / h - 1e-9)),
             "n_circ": max(8, math.ceil(2 * math.pi * radius / h - 1e-9))}
 
 
@@ -414,9 +422,12 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     """The curve on the coarsest mesh of the ladder (:func:`auto_mesh_level`) that meets ``fe.tolerance``.
 
     Two-level check: the full curve on level k, then level k+1 at the load values where level k has its
-    maximum and minimum (a two-state probe, each solved from the relaxed state). The error of level k
-    is estimated as ``2 max |y_k - y_{k+1}|`` at the probe (exact for first-order convergence, an upper
-    bound for faster), against ``tolerance x amplitude(y_k)``; a round-off curve (amplitude below
+    maximum and minimum (a two-state probe, each solved from the relaxed state). With
+    ``d_k = max |y_k - y_{k+1}|`` at the probe and errors contracting by ``r`` per level,
+    ``d_k = e_k (1 - r)``: the error of level k is estimated as ``d_k / (1 - r)`` with the observed
+    ``r = d_k / d_{k-1}`` (clamped to [0.1, 0.75]) once two differences are known, else ``r = 1/2``
+    (first-order convergence, twice the difference), against ``tolerance x amplitude(y_k)``; a
+    round-off curve (amplitude below
     1e-9) is accepted when the probe agrees to 1e-9. Not met: level k+1's full curve is run and checked
     against level k+2, up to ``AUTO_MESH_MAX_LEVEL``. The result records every level tried, the chosen
     mesh, the estimate and why (attribute ``mesh_selection``, JSON)."""
@@ -425,6 +436,7 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     tol = scene.fe.tolerance
     out, mode = scene.loading.output, scene.loading.mode
     trail: list[dict[str, Any]] = []
+    diffs: list[float] = []
     level = 0
     mesh = auto_mesh_level(scene, fidelity, level)
     t0 = time.perf_counter()
@@ -443,11 +455,15 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
                                          outputs={"fields": False, "field_steps": []}))
         yp = probe[out].values
         diff = float(np.max(np.abs(yp - y[idx])))
-        estimate = 2.0 * diff
+        diffs.append(diff)
+        # error of level k from diff_k = e_k (1 - r): r the observed contraction per level once two
+        # differences are known (clamped to [0.1, 0.75]), else 1/2 (first-order convergence)
+        rate = min(max(diffs[-1] / diffs[-2], 0.1), 0.75) if len(diffs) >= 2 and diffs[-2] > 0 else 0.5
+        estimate = diff / (1.0 - rate)
         floor = 1e-9
         ok = estimate <= tol * amp or (amp < floor and estimate < floor)
         trail.append({"level": level + 1, "mesh": finer, "dofs": int(probe.attrs["size"]), "path": "probe",
-                      "load_values": [float(v) for v in values], "difference": diff,
+                      "load_values": [float(v) for v in values], "difference": diff, "rate": rate,
                       "wall_time_s": time.perf_counter() - t0})
         if ok or level + 1 >= AUTO_MESH_MAX_LEVEL:
             break
@@ -503,9 +519,14 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
             else "rigid ideal tubes, no relaxation (the counterpart of the rigid quadrature)",
             f"interlayer potential {scene.atomistic.potential}; the scene's continuum law and radii are not used"]
     atoms = int(ds.attrs.get("atoms", ds.attrs.get("n_atoms", -1)))
-    return curve_dataset(scene, ds[var].values, ds[out].values, "atomistic", None, simp, size=atoms,
-                         size_kind="atoms", energy=ds["interaction_energy"].values if "interaction_energy" in ds else None,
-                         potential=scene.atomistic.potential, relax=int(scene.atomistic.relax))
+    timing = {k: float(ds.attrs[k]) for k in ("wall_time_relax_s", "wall_time_per_step_s") if k in ds.attrs}
+    res = curve_dataset(scene, ds[var].values, ds[out].values, "atomistic", None, simp, size=atoms,
+                        size_kind="atoms", energy=ds["interaction_energy"].values if "interaction_energy" in ds else None,
+                        potential=scene.atomistic.potential, relax=int(scene.atomistic.relax), **timing)
+    for name in ("wall_time", "min_iterations"):            # per-step cost of the reference, kept
+        if name in ds:
+            res[name] = ds[name]
+    return res
 
 
 def _run_flat_atomistic(scene: Scene) -> xr.Dataset:
@@ -628,10 +649,8 @@ def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[
     for label, (f, _) in specs.items():
         if f not in RUNNERS:
             raise ValueError(f"unknown fidelity {f!r} (for {label!r}); known: {', '.join(ORDER)}")
-    values = scene.path_values()
-    var, out = scene.loading.variable, scene.loading.output
-    curves, status, attrs = {}, {}, {}
     iterator: Iterable[str] = fids
+    token = ENGINE_PROGRESS.set(bool(progress))          # engines show their load steps too
     if progress:
         try:
             from tqdm import tqdm
@@ -639,7 +658,20 @@ def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[
             iterator = tqdm(fids, desc=scene.name, unit="fidelity")
         except ImportError:
             pass
+    try:
+        ds = _compare_runs(scene, specs, fids, iterator, isolate, reference)
+    finally:
+        ENGINE_PROGRESS.reset(token)
+    return ds
+
+
+def _compare_runs(scene, specs, fids, iterator, isolate, reference):
+    values = scene.path_values()
+    var, out = scene.loading.variable, scene.loading.output
+    curves, status, attrs = {}, {}, {}
     for f in iterator:
+        if hasattr(iterator, "set_postfix_str"):
+            iterator.set_postfix_str(f)
         fid_name, changes = specs[f]
         try:
             ds = run(scene.with_changes(**changes) if changes else scene, fid_name, isolate=isolate)
@@ -694,17 +726,19 @@ def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[
 
 
 def auto(scene: Scene, tolerance: float, *, levels: Sequence[Sequence[tuple[str, dict[str, Any]]]] | None = None,
-         max_fe_refinements: int = 3) -> xr.Dataset:
+         max_fe_refinements: int = 3, progress: bool = False) -> xr.Dataset:
     """The cheapest model whose output is converged to a relative ``tolerance``.
 
     ``levels`` are models of increasing richness; each level lists equivalent
     alternatives in order of cost (the first that can run represents it).
+    Level *i* is accepted when ``max |out_i - out_{i+1}| <= tolerance * amplitude(out_{i+1})``.
     Default: rigid tubes (``analytical``, else ``rigid``: the same physics, the
-    closed form is cheaper), then ``fe`` on meshes refined by 2 in each
-    direction up to ``max_fe_refinements`` times. Level *i* is accepted when
-    ``max |out_i - out_{i+1}| <= tolerance * amplitude(out_{i+1})``. The trail
-    of decisions is stored in the attribute ``auto`` (JSON); if no two
-    successive levels agree, the richest result is returned with
+    closed form is cheaper), then ``fe`` on its automatic mesh with ``fe.tolerance = tolerance``
+    (which climbs its own mesh ladder from the coarsest level with two-level checks, see
+    :func:`run_auto_mesh`): rigid is chosen when it agrees with the converged shell, else the
+    shell. With an explicit (``fixed``) scene mesh, ``fe`` on that mesh refined by 2 in each
+    direction up to ``max_fe_refinements`` times. The trail of decisions is stored in the
+    attribute ``auto`` (JSON); a result whose convergence is not established has
     ``auto_converged = 0``.
     """
     if not (tolerance > 0 and math.isfinite(tolerance)):
@@ -715,12 +749,16 @@ def auto(scene: Scene, tolerance: float, *, levels: Sequence[Sequence[tuple[str,
             mesh = scene.fe.fixed_mesh()
             levels += [[("fe", {"n_axial": mesh["n_axial"] * 2**k, "n_circ": mesh["n_circ"] * 2**k})]
                        for k in range(max_fe_refinements + 1)]
-        elif scene.kind == "tubes":        # climb the automatic ladder from its coarsest mesh
-            try:
-                levels += [[("fe", {"mesh": "fixed", **auto_mesh_level(scene, "fe", k)})]
-                           for k in range(max_fe_refinements + 1)]
-            except FidelityUnavailable:
-                pass                        # the scene has no shell FE model; the rigid levels remain
+        elif scene.kind == "tubes":        # the shell on its own tolerance-driven mesh
+            levels += [[("fe", {"tolerance": min(tolerance, 0.5)})]]
+    token = ENGINE_PROGRESS.set(bool(progress))
+    try:
+        return _auto_levels(scene, tolerance, levels, progress)
+    finally:
+        ENGINE_PROGRESS.reset(token)
+
+
+def _auto_levels(scene, tolerance, levels, progress):
     out = scene.loading.output
     trail: list[dict[str, Any]] = []
     previous: tuple[str, xr.Dataset] | None = None
@@ -729,6 +767,8 @@ def auto(scene: Scene, tolerance: float, *, levels: Sequence[Sequence[tuple[str,
         for fid, fe_changes in level:
             sc = scene.with_changes(fe=fe_changes) if fe_changes else scene
             label = f"{fid}{' ' + json.dumps(fe_changes) if fe_changes else ''}"
+            if progress:
+                print(f"auto: running {label}", file=sys.stderr, flush=True)
             try:
                 ds = run(sc, fid)
                 break
@@ -751,6 +791,13 @@ def auto(scene: Scene, tolerance: float, *, levels: Sequence[Sequence[tuple[str,
         previous = (label, ds)
     if previous is None:
         raise FidelityUnavailable("no candidate fidelity could run this scene")
-    previous[1].attrs.update(auto=json.dumps(trail), auto_converged=0,
-                             auto_reason="no two successive levels agreed within the tolerance; richest result returned")
-    return previous[1]
+    label, ds = previous
+    if int(ds.attrs.get("mesh_tolerance_met", 0)):
+        sel = json.loads(ds.attrs["mesh_selection"])
+        ds.attrs.update(auto=json.dumps(trail), auto_converged=1,
+                        auto_reason=f"{label} on its automatic mesh ({sel['reason']}); the cheaper levels differ by "
+                                    f"more than the tolerance")
+        return ds
+    ds.attrs.update(auto=json.dumps(trail), auto_converged=0,
+                    auto_reason="no two successive levels agreed within the tolerance; richest result returned")
+    return ds

@@ -72,9 +72,52 @@ class BlockAssembler:
         n = self.n
         if self.dense:
             return _flat(blocks, n), _flat(mirrored, n)
-        flat = _flat(list(blocks) + list(mirrored) + [(c, r, v) for r, c, v in mirrored], n)
+        allb = list(blocks) + list(mirrored) + [(c, r, v) for r, c, v in mirrored]
+        if n % 3 == 0 and all(_node_major(r) and _node_major(c) for r, c, _ in allb):
+            return _node_pattern(allb, n)
+        flat = _flat(allb, n)
         uniq, pos = np.unique(flat, return_inverse=True)
         rows = uniq // n
         indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]).astype(np.int64)
         indices = (uniq % n).astype(np.int32 if n < 2 ** 31 else np.int64)
         return pos.astype(np.int64), indptr, indices
+
+
+def _node_major(d: np.ndarray) -> bool:
+    """Whether block dofs come in node triples ``3 node + (0, 1, 2)`` (the shell's dof layout)."""
+    if d.shape[1] % 3:
+        return False
+    t = d.reshape(d.shape[0], -1, 3)
+    return bool(np.all(t[:, :, 0] % 3 == 0) and np.all(t[:, :, 1] == t[:, :, 0] + 1)
+                and np.all(t[:, :, 2] == t[:, :, 0] + 2))
+
+
+def _node_pattern(allb, n: int):
+    """CSR structure and block-entry positions from the node-level pattern (9x fewer keys to sort):
+    row ``3a + k`` holds columns ``3b + l`` for the nodes b coupled to a, so the position of
+    entry (3a+k, 3b+l) is ``9 indptr_a + 3 k len_a + 3 rank_a(b) + l``."""
+    nn = n // 3
+    keys = np.concatenate([((r[:, 0::3] // 3)[:, :, None].astype(np.int64) * nn + (c[:, 0::3] // 3)[:, None, :]).ravel()
+                           for r, c, _ in allb])
+    uniq, inv = np.unique(keys, return_inverse=True)
+    a_of = uniq // nn
+    node_indptr = np.concatenate([[0], np.cumsum(np.bincount(a_of, minlength=nn))]).astype(np.int64)
+    rowlen = np.diff(node_indptr)
+    rank = np.arange(len(uniq)) - node_indptr[a_of]
+    base = 9 * node_indptr[a_of] + 3 * rank                  # position of (3a, 3b) before the k, l offsets
+    k3 = np.arange(3)
+    pos, off = [], 0
+    for r, c, _ in allb:
+        nb, nla, nlb = r.shape[0], r.shape[1] // 3, c.shape[1] // 3
+        u = inv[off:off + nb * nla * nlb].reshape(nb, nla, nlb)
+        off += nb * nla * nlb
+        p = (base[u][:, :, None, :, None] + (3 * rowlen[a_of[u]])[:, :, None, :, None] * k3[None, None, :, None, None]
+             + k3[None, None, None, None, :])                # (nb, nla, k, nlb, l)
+        pos.append(p.reshape(-1))
+    cols3 = (3 * (uniq % nn)[:, None] + k3).ravel()
+    lens = np.repeat(3 * rowlen, 3)
+    starts = np.repeat(3 * node_indptr[:-1], 3)
+    indptr = np.concatenate([[0], np.cumsum(lens)]).astype(np.int64)
+    idx = np.repeat(starts - indptr[:-1], lens) + np.arange(indptr[-1])
+    indices = cols3[idx].astype(np.int32 if n < 2 ** 31 else np.int64)
+    return np.concatenate(pos), indptr, indices

@@ -123,18 +123,12 @@ class NewtonOptions:
             raise ValueError(f"max_iter must be >= 1 (got {self.max_iter})")
 
 
-def _solve_inertia_dense(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, int]:
-    """Dense symmetric ``A x = b`` with the inertia: Cholesky when A is positive definite (0 negative
-    eigenvalues), else Bunch-Kaufman ``L D L^T`` (LAPACK sytrf), whose 1x1 and 2x2 pivot blocks count the
-    negative eigenvalues (law of inertia)."""
+def _inertia_ldl(A: np.ndarray) -> int:
+    """Negative eigenvalues of a dense symmetric ``A`` from its Bunch-Kaufman ``L D L^T`` (LAPACK sytrf):
+    the 1x1 and 2x2 pivot blocks of D have the inertia of A (Sylvester's law of inertia)."""
     import scipy.linalg as sla
 
-    try:
-        c = sla.cho_factor(A, lower=True, check_finite=False)
-        return sla.cho_solve(c, b, check_finite=False), 0
-    except np.linalg.LinAlgError:
-        pass
-    lu, d, perm = sla.ldl(A, lower=True, check_finite=False)
+    _, d, _ = sla.ldl(A, lower=True, check_finite=False)
     diag, off = np.diag(d).copy(), np.diag(d, -1).copy()
     n_neg, i, n = 0, 0, len(diag)
     while i < n:
@@ -145,37 +139,59 @@ def _solve_inertia_dense(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, int]
         else:
             n_neg += int(diag[i] < 0)
             i += 1
-    x = sla.solve(A, b, assume_a="sym", check_finite=False)
-    if not np.all(np.isfinite(x)):
-        raise RuntimeError("singular dense tangent")
-    return x, n_neg
+    return n_neg
 
 
-def _solve_inertia(A, b: np.ndarray) -> tuple[np.ndarray, int]:
-    """Solve ``A x = b`` for a symmetric sparse ``A``; returns (x, number of negative eigenvalues of A or -1).
+def _factor_dense(A: np.ndarray):
+    """(solve, negative eigenvalues) of a dense symmetric ``A``: Cholesky when A is positive definite,
+    else Bunch-Kaufman for the inertia and a symmetric solve."""
+    import scipy.linalg as sla
+
+    try:
+        c = sla.cho_factor(A, lower=True, check_finite=False)
+        return (lambda b: sla.cho_solve(c, b, check_finite=False)), 0
+    except np.linalg.LinAlgError:
+        pass
+    n_neg = _inertia_ldl(A)
+    lu = sla.lu_factor(A, check_finite=False)
+
+    def solve(b):
+        x = sla.lu_solve(lu, b, check_finite=False)
+        if not np.all(np.isfinite(x)):
+            raise RuntimeError("singular dense tangent")
+        return x
+    return solve, n_neg
+
+
+def _factor_sparse(A) -> tuple:
+    """(solve, negative eigenvalues or -1) of a symmetric sparse ``A``.
 
     SuperLU with minimum-degree ordering on A^T + A (about 10x faster than COLAMD for shell tangents)
     and diagonal pivoting: for symmetric A this is ``L D L^T`` (``perm_r == perm_c``), whose negative
     pivots count the negative eigenvalues (law of inertia). If that factorization fails or is
-    inaccurate (relative residual > 1e-8, possible for indefinite A), threshold pivoting (symmetric
-    mode first, then COLAMD) is used and the inertia is unknown (-1). A dense ndarray ``A`` (small
-    problems, see :class:`shellfe.assembly.BlockAssembler`) goes to :func:`_solve_inertia_dense`."""
-    if isinstance(A, np.ndarray):
-        return _solve_inertia_dense(A, b)
+    inaccurate (relative residual > 1e-8 on a probe, possible for indefinite A), threshold pivoting
+    (symmetric mode first, then COLAMD) is used and the inertia is unknown (-1)."""
     A = sp.csc_matrix(A)
     try:
         lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
-        x = lu.solve(b)
-        bn = float(np.linalg.norm(b))
-        if np.all(np.isfinite(x)) and float(np.linalg.norm(A @ x - b)) <= 1e-8 * max(bn, 1e-300):
+        probe = np.cos(np.arange(A.shape[0], dtype=float))
+        x = lu.solve(probe)
+        if np.all(np.isfinite(x)) and float(np.linalg.norm(A @ x - probe)) <= 1e-8 * float(np.linalg.norm(probe)):
             n_neg = int((lu.U.diagonal() < 0).sum()) if np.array_equal(lu.perm_r, lu.perm_c) else -1
-            return x, n_neg
+            return lu.solve, n_neg
     except RuntimeError:
         pass
     try:
-        return spla.splu(A, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)).solve(b), -1
+        return spla.splu(A, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)).solve, -1
     except RuntimeError:
-        return spla.splu(A, permc_spec="COLAMD").solve(b), -1
+        return spla.splu(A, permc_spec="COLAMD").solve, -1
+
+
+def _solve_inertia(A, b: np.ndarray) -> tuple[np.ndarray, int]:
+    """Solve ``A x = b`` for a symmetric ``A`` (sparse, or dense ndarray for small problems); returns
+    (x, number of negative eigenvalues of A or -1 where unknown). See :func:`_factor_sparse`."""
+    solve, n_neg = _factor_dense(A) if isinstance(A, np.ndarray) else _factor_sparse(A)
+    return solve(b), n_neg
 
 
 def _linsolve(A: sp.spmatrix, b: np.ndarray) -> np.ndarray:
@@ -190,19 +206,83 @@ def reduce_tangent(PT: sp.csr_matrix, K, P: sp.csr_matrix):
     return (PT @ K @ P).tocsc()
 
 
-def _shifted_direction(K, r: np.ndarray, mu: float, opt: "NewtonOptions", info: "StepInfo"):
-    """Descent direction from ``K + mu diag|K|`` with the smallest ``mu = shift_start * 10^k >= mu``
+#: a constraint row of P with more entries than this is a dense tie (e.g. a mean-displacement tie)
+DENSE_TIE_ROW = 64
+
+
+class ReducedTangent:
+    """The reduced tangent ``K_r = P^T K P`` of ``q = P z + g``, factorized for solves with its inertia.
+
+    Ties such as "the mean axial displacement of a wall is zero" express one dof through all the
+    others, a dense row of ``P`` that makes ``P^T K P`` dense. For a sparse ``K`` those k rows ``D``
+    are split off: ``P = P_s + S_D W^T`` (``P_s`` the rest of P, ``W = P[D]^T``), so
+    ``K_r = A + U M U^T`` with the sparse ``A = P_s^T K P_s`` (the tangent with the k dependent dofs
+    held, nonsingular when the ties remove the zero-energy modes), ``U = [P_s^T K S_D, W]`` and
+    ``M = [[0, I], [I, K_DD]]``. Solves use the Woodbury identity with one sparse factorization of
+    ``A`` and a 2k x 2k capacitance matrix; the inertia follows from Haynsworth's formula,
+    ``n_-(K_r) = n_-(A) + n_-(-M^-1 - U^T A^-1 U) - n_-(-M^-1)``. The shift of the stabilized
+    Newton is ``mu diag|K_r|`` in the dense and plain cases and ``mu diag|A|`` in the split case.
+    """
+
+    def __init__(self, PT: sp.csr_matrix, K, P: sp.csr_matrix) -> None:
+        self.split = False
+        if isinstance(K, np.ndarray) or not sp.issparse(P):
+            self.Kr = reduce_tangent(PT, K, P)
+            return
+        P = sp.csr_matrix(P)
+        dense_rows = np.flatnonzero(np.diff(P.indptr) > DENSE_TIE_ROW)
+        if dense_rows.size == 0:
+            self.Kr = reduce_tangent(PT, K, P)
+            return
+        self.split = True
+        keep = np.ones(P.shape[0])
+        keep[dense_rows] = 0.0
+        Ps = (sp.diags(keep) @ P).tocsr()
+        Ps.eliminate_zeros()
+        K = sp.csr_matrix(K)
+        KD = K[:, dense_rows]
+        self.A = (Ps.T @ K @ Ps).tocsc()
+        B = np.asarray((Ps.T @ KD).todense())
+        W = np.asarray(P[dense_rows].todense()).T
+        Kdd = np.asarray(KD[dense_rows].todense())
+        k = dense_rows.size
+        self.U = np.hstack([B, W])
+        self.Minv = np.block([[-Kdd, np.eye(k)], [np.eye(k), np.zeros((k, k))]])
+
+    def diagonal(self) -> np.ndarray:
+        M = self.A if self.split else self.Kr
+        return np.diag(M).copy() if isinstance(M, np.ndarray) else M.diagonal()
+
+    def solve(self, b: np.ndarray, mu: float = 0.0) -> tuple[np.ndarray, int]:
+        """``(K_r + mu D) x = b``: (x, negative eigenvalues of the shifted K_r, -1 where unknown)."""
+        M = self.A if self.split else self.Kr
+        if mu > 0:
+            d = np.abs(self.diagonal())
+            d[d == 0] = d.max() if d.max() > 0 else 1.0
+            M = M + mu * (np.diag(d) if isinstance(M, np.ndarray) else sp.diags(d, format="csc"))
+        solve, n_neg = _factor_dense(M) if isinstance(M, np.ndarray) else _factor_sparse(M)
+        if not self.split:
+            return solve(b), n_neg
+        AiU = solve(self.U)
+        Aib = solve(b)
+        C = self.Minv + self.U.T @ AiU                         # capacitance M^-1 + U^T A^-1 U
+        x = Aib - AiU @ np.linalg.solve(C, self.U.T @ Aib)
+        if n_neg >= 0:
+            ev_schur = np.linalg.eigvalsh(-0.5 * (C + C.T))        # -M^-1 - U^T A^-1 U
+            ev_m = np.linalg.eigvalsh(-self.Minv)
+            n_neg = n_neg + int((ev_schur < 0).sum()) - int((ev_m < 0).sum())
+        return x, n_neg
+
+
+def _shifted_direction(Kred: "ReducedTangent", r: np.ndarray, mu: float, opt: "NewtonOptions", info: "StepInfo"):
+    """Descent direction from ``K_r + mu D`` with the smallest ``mu = shift_start * 10^k >= mu``
     that is positive definite (known inertia 0) and gives ``dz . r < 0``; (dz, mu) or (None, mu)."""
-    dense = isinstance(K, np.ndarray)
-    d = np.abs(np.diag(K) if dense else K.diagonal())
-    d[d == 0] = d.max() if d.max() > 0 else 1.0
-    D = np.diag(d) if dense else sp.diags(d, format="csc")
     mu = max(mu, opt.shift_start)
     while mu <= opt.shift_max * (1 + 1e-12):
         info.factorizations += 1
         try:
-            dz, n_neg = _solve_inertia(K + mu * D, -r)
-        except RuntimeError:
+            dz, n_neg = Kred.solve(-r, mu)
+        except (RuntimeError, np.linalg.LinAlgError):
             dz, n_neg = None, 1
         if dz is not None and n_neg <= 0 and float(dz @ r) < 0:    # inertia 0, or unknown and descent
             return dz, mu
@@ -270,10 +350,10 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
         tol = max(opt.atol, opt.rtol * r_ref)
         trial_order = 1 if (contraction is not None and contraction * rn * rn <= 0.1 * tol) else 2
         t0 = time.perf_counter()
-        Kr = reduce_tangent(PT, K, P)
+        Kr = ReducedTangent(PT, K, P)
         info.factorizations += 1
         try:
-            dz, n_neg = _solve_inertia(Kr, -r)
+            dz, n_neg = Kr.solve(-r)
         except (RuntimeError, np.linalg.LinAlgError) as exc:
             info.message = f"singular tangent: {exc}"
             return q, info

@@ -366,7 +366,9 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
                         max_cuts=cfg.newton.max_cuts, stabilize=cfg.newton.stabilize,
                         progress=cfg.progress if progress is None else progress)
+    t_relax = time.perf_counter()
     relax = solve_path(system, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
+    t_relax = time.perf_counter() - t_relax
     geo = system.geo
     attrs = {"scene": cfg.model_dump(mode="json"), "geometry": geo, "n_dofs": system.n_dofs,
              "n_walls": len(system.models), "integration": cfg.integration, "periodic": int(cfg.periodic),
@@ -376,7 +378,9 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
         return xr.Dataset(attrs=archive.provenance(fidelity="fe-both", law=system.law, converged=0,
                                                    failure=_failure(relax.failure), **attrs))
     values = cfg.loading.path(geo["load_max"])
+    t_path = time.perf_counter()
     res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
+    t_path = time.perf_counter() - t_path
     n_ok = len(res.states)
     coord = "u" if kind == "pullout" else "phi"
     main = "pullout_force" if kind == "pullout" else "twisting_moment"
@@ -425,7 +429,8 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
         failure=_failure(res.failure) if res.failure else "",
         relaxed_radii=[float(r) for r in r_relaxed],
         relaxation_iterations=relax.steps[0].iterations, relaxation_residuals=relax.steps[0].residuals,
-        wall_time=time.perf_counter() - t0, **attrs))
+        wall_time=time.perf_counter() - t0, wall_time_relax_s=t_relax, wall_time_path_s=t_path,
+        evaluations=int(sum(st.evaluations for st in res.steps)), **attrs))
     return ds
 
 

@@ -191,3 +191,57 @@ def test_compiled_bspline_derivatives_equal_the_numpy_reference(degree):
         ref = basis_derivatives(b.knots, degree, span, t, 2, compiled=False)
         got = basis_derivatives(b.knots, degree, span, t, 2, compiled=True)
         assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("shift", [0.0, 0.3])
+def test_split_reduced_tangent_solves_and_counts_like_the_dense_reduction(shift):
+    """Mean ties make dense rows of P; the Woodbury split keeps the factorization sparse and gives the same
+    solution and the same number of negative eigenvalues (Haynsworth) as the dense P^T K P."""
+    from shellfe.assembly import BlockAssembler
+    from shellfe.solve import ReducedTangent, reduce_tangent
+
+    system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 3, "n_axial": 5, "n_circ": 12}))
+    system._assembler = BlockAssembler(system.n_dofs, dense_limit=0)
+    q = 2e-3 * np.random.default_rng(4).standard_normal(system.n_dofs)
+    K = system.evaluate(q, 0.05, 2)[2]
+    assert sp.issparse(K)
+    P, g, free = system.constraints(0.05)
+    PT = P.T.tocsr()
+    Kd = reduce_tangent(PT, K.toarray(), P)
+    lam = np.linalg.eigvalsh(Kd)
+    K = K - shift * lam.max() * sp.identity(K.shape[0], format="csr")      # indefinite for shift > 0
+    Kd = reduce_tangent(PT, K.toarray(), P)
+    red = ReducedTangent(PT, K, P)
+    assert red.split
+    b = np.random.default_rng(5).standard_normal(Kd.shape[0])
+    x, n_neg = red.solve(b)
+    assert np.linalg.norm(Kd @ x - b) <= 1e-8 * np.linalg.norm(b) * np.abs(Kd).max() / np.abs(np.diag(Kd)).min()
+    expected = int((np.linalg.eigvalsh(Kd) < 0).sum())
+    assert n_neg in (expected, -1)
+    if shift == 0.0:
+        assert n_neg == 0 and expected == 0
+    else:
+        assert expected > 0
+
+
+def test_node_level_pattern_equals_the_generic_pattern():
+    """Blocks in the shell's dof layout (node triples) take the node-level pattern: same matrix."""
+    from shellfe.assembly import _node_major
+
+    rng = np.random.default_rng(7)
+    n_nodes, n = 30, 90
+
+    def blocks(nb, nl):
+        nodes = np.stack([rng.choice(n_nodes, nl, replace=False) for _ in range(nb)])
+        d = (3 * nodes[:, :, None] + np.arange(3)).reshape(nb, -1)
+        return d
+
+    b = [(blocks(6, 4), blocks(6, 4), None)]
+    b = [(r, c, rng.standard_normal((6, 12, 12))) for r, c, _ in b]
+    m = [(blocks(5, 4), blocks(5, 3), None)]
+    m = [(r, c, rng.standard_normal((5, 12, 9))) for r, c, _ in m]
+    assert _node_major(b[0][0]) and not _node_major(np.array([[0, 1, 3]]))
+    node = BlockAssembler(n, dense_limit=0).assemble(b, m, pattern_key=1)
+    dense = BlockAssembler(n, dense_limit=n).assemble(b, m, pattern_key=1)
+    assert np.abs(node.toarray() - dense).max() < 1e-13
+    assert node.has_sorted_indices or np.all(np.diff(node.indices[node.indptr[0]:node.indptr[1]]) > 0)
