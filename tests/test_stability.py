@@ -37,6 +37,12 @@ EXTREMES = {
 }
 
 
+#: scenes whose rigid force (or moment) vanishes: by the lattice symmetry (the paper's Cases 2-3 argument) or,
+#: for the 1.9 nm gap, because the corrugation decays exponentially with the gap (Eq. Psif)
+ZERO_BY_SYMMETRY = {"chiral angle near 0: (20,1)@(40,2)", "chiral angle near 30 deg: (16,15)@(32,30)",
+                    "very large gap (10,0)@(60,0)", "twist through several turns"}
+
+
 @pytest.mark.parametrize("name", list(EXTREMES))
 def test_rigid_fidelities_are_finite_and_consistent(name):
     scene = EXTREMES[name]
@@ -49,9 +55,19 @@ def test_rigid_fidelities_are_finite_and_consistent(name):
     for ds in (a, r, r_in):
         assert np.all(np.isfinite(ds[out].values))
         assert json.loads(ds.attrs["warnings"]) == []
-    scale = max(1.0, np.abs(r[out].values).max())
-    np.testing.assert_allclose(a[out].values, r[out].values, atol=1e-9 * scale)
-    np.testing.assert_allclose(r_in[out].values, r[out].values, atol=1e-9 * scale)
+    # the interaction energy is non-zero in every scene: the consistency check is never zero against zero
+    E = r["interaction_energy"].values
+    assert np.abs(E).min() > 1e-3
+    np.testing.assert_allclose(a["interaction_energy"].values, E, rtol=1e-9)
+    if name in ZERO_BY_SYMMETRY:
+        # zero to round-off of the energy, stated as such
+        assert np.abs(r[out].values).max() <= 1e-12 * np.abs(E).max()
+        assert np.abs(a[out].values).max() <= 1e-12 * np.abs(E).max()
+        return
+    amp = float(np.ptp(r[out].values))
+    assert amp > 1e-3                                   # a real curve is being compared
+    np.testing.assert_allclose(a[out].values, r[out].values, atol=1e-9 * amp)
+    np.testing.assert_allclose(r_in[out].values, r[out].values, atol=1e-9 * amp)
 
 
 def test_compressed_walls_warn_and_the_warning_is_recorded():

@@ -64,17 +64,46 @@ class _Fragile:
         return self.p.evaluate(q, s, order)
 
 
-def test_step_cutting_and_failure_report():
+class _StiffeningSpring:
+    """One dof, E = cosh(q) - 1 - s q [any units]: R = sinh(q) - s, exact solution q = asinh(s). Evaluation
+    beyond |q| > 3.5 raises (like a GapError), so a large load increment fails and must be cut."""
+
+    n_dofs = 1
+
+    def constraints(self, s):
+        import scipy.sparse as sp
+
+        return sp.identity(1, format="csr"), np.zeros(1), np.arange(1)
+
+    def evaluate(self, q, s, order):
+        import scipy.sparse as sp
+
+        if abs(q[0]) > 3.5:
+            raise ValueError("gap out of range")
+        E = float(np.cosh(q[0]) - 1 - s * q[0])
+        R = np.array([np.sinh(q[0]) - s]) if order >= 1 else None
+        K = sp.csr_matrix([[np.cosh(q[0])]]) if order >= 2 else None
+        return E, R, K
+
+
+def test_step_cutting_recovers_a_failing_increment_and_reaches_the_exact_state():
+    opt = NewtonOptions(max_iter=4, predictor=False)
+    res = solve_path(_StiffeningSpring(), [10.0], options=opt)
+    assert res.converged
+    assert "cut" in res.steps[-1].message                     # the full increment failed and was cut
+    assert res.q[0] == pytest.approx(np.arcsinh(10.0), abs=1e-10)
+    # without cuts the same increment fails, and nothing false is kept
+    bad = solve_path(_StiffeningSpring(), [10.0], options=NewtonOptions(max_iter=4, predictor=False, max_cuts=0))
+    assert not bad.converged and bad.failure is not None and len(bad.states) == 0 and bad.failure.message
+    with pytest.raises(RuntimeError):
+        bad.q
+
+
+def test_failure_report_keeps_only_converged_steps():
     prob, space = cantilever(4.0)
-    res = solve_path(_Fragile(prob, 3.0), [1.0], options=NewtonOptions(max_iter=3))
-    # either it converged by cutting, or it reports the failure and keeps nothing false
     res2 = solve_path(_Fragile(prob, 1e-3), [0.5, 1.0], options=NewtonOptions(max_iter=5, max_cuts=3))
     assert not res2.converged and res2.failure is not None and len(res2.states) == 0
     assert res2.failure.message
-    if res.converged:
-        assert "cut" in res.steps[-1].message or res.steps[-1].converged
-    with pytest.raises(RuntimeError):
-        res2.q
 
 
 def test_options_validation():

@@ -191,8 +191,14 @@ def test_fe_both_fidelity_in_the_ladder():
     assert ds.attrs["fidelity"] == "fe-both" and ds.attrs["size_kind"] == "degrees of freedom"
     simp = " ".join(__import__("json").loads(ds.attrs["simplifications"]))
     assert "no rigid master" in simp and "scaled to the tube length" in simp
-    # periodic cell (5 periods) scaled to the 24-period tube: the peak force of a 10 nm tube, ~4 nN p-p
-    assert 1.5 < abs(ds.pullout_force.values[-1]) < 2.5
+    # exact: the fidelity's force is the periodic cell's force times (tube length / cell length), with
+    # the cell a whole number of periods (5 here) and the tube 24 periods (Table cnt_geo)
+    cfg = fidelity.fe_both_config(sc)
+    cell = run_walls(cfg)
+    L_cell, L_tube = cfg.resolved()["lengths"][0], sc.tubes.resolved_length
+    assert L_cell == pytest.approx(5 * 3 * 0.1397, rel=1e-12) and L_tube == pytest.approx(24 * 3 * 0.1397, rel=1e-12)
+    assert np.allclose(ds.pullout_force.values, cell.pullout_force.values * L_tube / L_cell, rtol=1e-12, atol=0)
+    assert abs(ds.pullout_force.values[-1]) > 1.0            # a real force, not zero against zero
 
 
 def test_compressed_walls_warn_then_push_apart():
