@@ -70,11 +70,13 @@ def main() -> None:
             try:
                 ds = fidelity.run(md, "atomistic")
                 t = time.perf_counter() - t0
-                md_step = t / (args.md_steps + 1)
-                rec["atomistic"] = {"atoms": int(ds.attrs["size"]), "s_per_step": md_step, "total_s": t,
-                                    "amplitude_partial": amplitude(ds, out)}
+                md_step = float(ds.attrs.get("wall_time_per_step_s", t / (args.md_steps + 1)))
+                md_relax = float(ds.attrs.get("wall_time_relax_s", float("nan")))
+                iters = ds["min_iterations"].values.tolist() if "min_iterations" in ds else []
+                rec["atomistic"] = {"atoms": int(ds.attrs["size"]), "s_per_step": md_step, "relax_s": md_relax,
+                                    "total_s": t, "cg_iterations": iters}
                 print(f"  {'atomistic (LAMMPS)':<22} {ds.attrs['size']:>8} {md_step:>9.3f} {t:>8.1f} {'1':>8} "
-                      f"{'(' + str(args.md_steps) + ' steps)':>11}")
+                      f"{'-':>11}   relax {md_relax:.1f} s, CG iterations {iters}")
             except fidelity.FidelityUnavailable as exc:
                 print(f"  atomistic unavailable: {exc}")
         curves = {}
@@ -82,15 +84,19 @@ def main() -> None:
             t0 = time.perf_counter()
             ds = fidelity.run(sc, fid)
             t = time.perf_counter() - t0
-            per = t / (args.steps + 1)
+            # per load step: the chosen mesh's path (relaxation and mesh selection excluded, as for LAMMPS);
+            # the total includes relaxation, the auto-mesh probes and the aliasing check
+            per = float(ds.attrs.get("wall_time_path_s", t)) / args.steps
             sel = json.loads(ds.attrs["mesh_selection"])
             curves[fid] = ds
             ratio = f"{md_step / per:.0f}x" if md_step else "-"
             m = sel["chosen"]
             label = f"{fid} auto {m['n_axial']}x{m['n_circ']}p{m['degree']}"
-            print(f"  {label:<22} {ds.attrs['size']:>8} {per:>9.4f} {t:>8.2f} {ratio:>8} {amplitude(ds, out):>11.5f}")
+            print(f"  {label:<22} {ds.attrs['size']:>8} {per:>9.4f} {t:>8.2f} {ratio:>8} {amplitude(ds, out):>11.5f}"
+                  f"   estimate {sel['relative_error_estimate']:.2%}")
             rec[fid] = {"mesh": m, "dofs": int(ds.attrs["size"]), "s_per_step": per, "total_s": t,
                         "amplitude": amplitude(ds, out), "ratio": (md_step / per) if md_step else None,
+                        "ratio_total": (md_step * args.steps / t) if md_step else None,
                         "auto_estimate": sel["relative_error_estimate"]}
         # mesh-converged reference at the auto curve's extremes
         y = curves["fe-both"][out].values

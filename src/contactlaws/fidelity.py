@@ -264,7 +264,8 @@ def _run_fe_fixed(scene: Scene) -> xr.Dataset:
                         energy=scale * ds["interaction_energy"].values,
                         newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
                         slave_axial_strain=float(ds.attrs.get("slave_axial_strain", math.nan)),
-                        slave_radius_relaxed=float(ds.attrs.get("slave_radius_relaxed", math.nan)))
+                        slave_radius_relaxed=float(ds.attrs.get("slave_radius_relaxed", math.nan)),
+                        **{k: ds.attrs[k] for k in ("wall_time_path_s", "evaluations") if k in ds.attrs})
     for name in ds.data_vars:
         if name.startswith(("pressure_step", "t1_step", "t2_step", "g_n_step")):
             res[name] = ds[name]

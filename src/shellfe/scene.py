@@ -426,7 +426,9 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
         prob.set_constraints(twist_constraints(sp_, q_relax))
     values = cfg.loading.path(geo["load_max"])                                    # u or phi (relative, inner)
     loads = sign * values                                                         # master u_m or alpha
+    t_path = time.perf_counter()
     res: PathResult = solve_path(prob, loads, q0=q_relax, options=opt, s0=0.0)
+    t_path = time.perf_counter() - t_path
     n_ok = len(res.states)
     force, react, e_c, e_s, iters, rfin, t_asm, t_sol, nneg, nshift, nfac = ([] for _ in range(11))
     hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
@@ -500,7 +502,8 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
         relaxation_negative_pivots=relax_info.negative_pivots, relaxation_shifts=relax_info.shifts,
         relaxation_factorizations=relax_info.factorizations, relaxation_time_assembly=relax_info.time_assembly,
         relaxation_time_solve=relax_info.time_solve,
-        wall_time=time.perf_counter() - t_start, **attrs_extra))
+        wall_time=time.perf_counter() - t_start, wall_time_path_s=t_path,
+        evaluations=int(sum(st.evaluations for st in res.steps)), **attrs_extra))
     return ds
 
 
