@@ -35,7 +35,8 @@ Energy ``Pi_c = sum_qp w Psi(g)`` [nN nm] (per reference slave area, as in
 gives ``dg/dz`` and ``d2g/dz2`` in ``z = (x_s, x_m, a_1, a_2, a_11, a_12, a_22)``
 by implicit differentiation of ``r`` on the master's second-order Taylor
 surface at the pairing; ``r`` involves ``x_m`` itself (not its tangents), so its
-second derivatives need only ``a_ab`` and the Hessian is exact (FD agreement 3e-10),
+second derivatives need only ``a_ab`` and the Hessian is exact (the tests check it against central
+differences of the residual to 1e-7 at generic deformed states, for every integration choice),
 mapped to the dofs with the kinematic operators of both walls and assembled
 as element blocks of each wall plus slave-master coupling blocks, in chunks of
 slave elements (bounded memory). ``tangent="gauss-newton"`` keeps only the law
