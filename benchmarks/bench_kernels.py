@@ -62,7 +62,7 @@ def main() -> None:
     gap = out["gap"]
     print(f"Case 1 periodic cell, mesh {args.mesh} degree {args.degree}: {m} quadrature points per wall, "
           f"{system.n_dofs} dofs; compiled kernels available: {compiled.enabled()}")
-    print(f"  {'kernel':<30} {'NumPy [ns/pt]':>14} {'compiled [ns/pt]':>17}")
+    print(f"  {'kernel':<30} {'NumPy [ns/pt]':>14} {'compiled [ns/pt]':>17}   (per quadrature point of one wall)")
 
     def row(name, f_np, f_c=None):
         t_np = median_time(f_np, args.repeat) / m * 1e9
@@ -75,8 +75,14 @@ def main() -> None:
         lambda: K.shell_energy(*args_k, compiled=True))
     row("shell element tangent", lambda: _with(model, False, lambda: model.evaluate(qs, 2, blocks=True)),
         lambda: _with(model, True, lambda: model.evaluate(qs, 2, blocks=True)))
-    row("pairing (radial projection)", lambda: term._project(out["xl"] if "xl" in out else _xl(term, qs, frames, i, j), qm))
-    row("law order 2", lambda: term.law.evaluate(gap, 2, **term.fields))
+    xl = _xl(term, qs, frames, i, j)
+
+    def pairing(c):
+        term.compiled = c
+        return term._project(xl, qm)
+
+    row("pairing (radial projection)", lambda: pairing(False), lambda: pairing(True))
+    row("law order 2 (plugin, NumPy)", lambda: term.law.evaluate(gap, 2, **term.fields))
 
     def half(c):
         term.compiled = c
@@ -90,6 +96,16 @@ def main() -> None:
     row("contact Hessian", lambda: hess(False), lambda: hess(True))
     row("contact half-pass order 2", lambda: half(False), lambda: half(True))
     row("system order 2 (both halves)", lambda: _system(system, q, s, False), lambda: _system(system, q, s, True))
+    outs = [t.evaluate(q[system.sl(a)], q[system.sl(b)], frames[a], frames[b], order=2) for a, b, t in system.terms]
+    blocks = [(m.edofs + system.offsets[k], m.edofs + system.offsets[k], m.evaluate(q[system.sl(k)], 2, blocks=True)[2])
+              for k, m in enumerate(system.models)]
+    coupling = [(o["coupling"][0] + system.offsets[a], o["coupling"][1] + system.offsets[b], o["coupling"][2])
+                for (a, b, _), o in zip(system.terms, outs)]
+    from shellfe.assembly import BlockAssembler
+
+    dense, sparse = BlockAssembler(system.n_dofs), BlockAssembler(system.n_dofs, dense_limit=0)
+    row("global assembly (dense | CSR)", lambda: dense.assemble(blocks, coupling, pattern_key=1),
+        lambda: sparse.assemble(blocks, coupling, pattern_key=1))
 
 
 def _with(model, flag, fn):

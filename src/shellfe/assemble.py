@@ -68,10 +68,10 @@ class ShellModel:
         self.edofs = (3 * sp_.conn[:, :, None] + np.arange(3)).reshape(ne, nloc * 3)
         self.nq = nq
         self._assembler = BlockAssembler(self.n_dofs, dense_limit=self.dense_limit)   # pattern built once
-        # the kinematic operator depends on the reference only: cache it when it fits
+        # the kinematic operator depends on the reference only: the NumPy path caches it when it fits
+        # (built on first use; the compiled path works from the basis rows and frames and never forms it)
         self._Bcache = None
-        if ne * nq * 18 * nloc * 3 * 8 / 2 ** 20 <= self.cache_limit_mb:
-            self._Bcache = [self._B_compute(el) for el in self._chunks()]
+        self._B_fits = ne * nq * 18 * nloc * 3 * 8 / 2 ** 20 <= self.cache_limit_mb
 
     @property
     def n_dofs(self) -> int:
@@ -83,9 +83,28 @@ class ShellModel:
             yield np.arange(s, min(ne, s + self.chunk))
 
     def _B(self, el: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if getattr(self, "_Bcache", None) is not None:
+        if self._Bcache is None and self._B_fits:
+            self._Bcache = [self._B_compute(e) for e in self._chunks()]
+        if self._Bcache is not None:
             return self._Bcache[el[0] // self.chunk]
         return self._B_compute(el)
+
+    def _use_compiled(self) -> bool:
+        from . import compiled as cmp
+
+        return cmp.enabled() if self.compiled is None else bool(self.compiled)
+
+    def _jet(self, q: np.ndarray, el: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Y (m,18) and the flat point indices of the elements ``el`` (compiled path, no B)."""
+        from . import compiled as cmp
+
+        sp_, nq = self.space, self.nq
+        idx = (el[:, None] * nq + np.arange(nq)).ravel()
+        g = sp_.geo
+        U = np.repeat(q.reshape(-1, 3)[sp_.conn[el]], nq, axis=0)           # (m, nloc, 3)
+        jet = cmp.surface_jet(sp_.N[el].reshape(len(idx), 6, -1), U, g.X[idx], g.dX[idx], g.ddX[idx], g.T[idx],
+                              g.dT[idx], g.ddT[idx])
+        return jet.reshape(len(idx), 18), idx
 
     def _B_compute(self, el: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         sp_, nq = self.space, self.nq
@@ -108,14 +127,18 @@ class ShellModel:
             raise ValueError(f"q must have shape ({self.n_dofs},), got {q.shape}")
         from . import compiled as cmp
 
-        use_compiled = cmp.enabled() if self.compiled is None else self.compiled
+        use_compiled = self._use_compiled()
         E = 0.0
         f = np.zeros(self.n_dofs) if order >= 1 else None
         vals = []
+        nd = self.edofs.shape[1]
         for el in self._chunks():
-            B, idx = self._B(el)
-            qe = q[self.edofs[el]]                                       # (nc, nd)
-            Y = self.Yref[idx] + np.matmul(B, np.repeat(qe, self.nq, axis=0)[:, :, None])[:, :, 0]
+            if use_compiled:
+                Y, idx = self._jet(q, el)
+            else:
+                B, idx = self._B(el)
+                qe = q[self.edofs[el]]                                       # (nc, nd)
+                Y = self.Yref[idx] + np.matmul(B, np.repeat(qe, self.nq, axis=0)[:, :, None])[:, :, 0]
             m = len(idx)
             W = np.zeros(m)
             G = np.zeros((m, 18)) if order >= 1 else None
@@ -139,10 +162,14 @@ class ShellModel:
             w = self.w[idx]
             E += float(w @ W)
             if order >= 1:
-                fe = np.matmul((G * w[:, None])[:, None, :], B)[:, 0].reshape(len(el), self.nq, -1).sum(1)
-                np.add.at(f, self.edofs[el].ravel(), fe.ravel())
+                if use_compiled:
+                    g = self.space.geo
+                    cmp.kl_forces(G * w[:, None], self.space.N[el].reshape(len(idx), 6, -1), g.T[idx], g.dT[idx],
+                                  g.ddT[idx], np.repeat(self.edofs[el], self.nq, axis=0), f)
+                else:
+                    fe = np.matmul((G * w[:, None])[:, None, :], B)[:, 0].reshape(len(el), self.nq, -1).sum(1)
+                    np.add.at(f, self.edofs[el].ravel(), fe.ravel())
             if order >= 2:
-                nd = B.shape[2]
                 if use_compiled:               # B^T D B through the basis rows and frames, B not formed
                     Ke = np.zeros((len(el), nd, nd))
                     g = self.space.geo
@@ -167,6 +194,10 @@ class ShellModel:
         """Current positions x at all quadrature points (ne*nq, 3)."""
         x = np.empty((len(self.w), 3))
         for el in self._chunks():
+            if self._use_compiled():
+                Y, idx = self._jet(np.asarray(q, float), el)
+                x[idx] = Y[:, :3]
+                continue
             B, idx = self._B(el)
             qe = np.repeat(q[self.edofs[el]], self.nq, axis=0)
             x[idx] = self.Yref[idx, :3] + np.matmul(B[:, :3], qe[:, :, None])[:, :, 0]

@@ -665,3 +665,43 @@ def basis_derivatives(knots, p, span, u, nd) -> np.ndarray:
     """Compiled :func:`shellfe.bspline.basis_derivatives` (same arguments and result)."""
     return _basis_derivatives(np.ascontiguousarray(knots, dtype=float), int(p),
                               np.ascontiguousarray(span, dtype=np.int64), np.ascontiguousarray(u, dtype=float), int(nd))
+
+
+if HAVE_NUMBA:
+    @numba.njit(cache=True)
+    def _kl_forces(G, N, T, dT, ddT, pdofs, f):  # pragma: no cover
+        m = G.shape[0]
+        nl = N.shape[2]
+        bc = np.array([0, 1, 1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5])
+        bd = np.array([0, 0, 1, 0, 2, 0, 1, 3, 0, 1, 2, 4, 0, 2, 5])
+        bf = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0])
+        bm = np.array([0, 1, 0, 2, 0, 3, 1, 0, 4, 2, 1, 0, 5, 2, 0])
+        Gp = np.empty(18)
+        for p in range(m):
+            Gp[:] = 0.0
+            for blk in range(15):
+                c, d, mi, fac = bc[blk], bd[blk], bm[blk], bf[blk]
+                for k in range(3):
+                    acc = 0.0
+                    for x in range(3):
+                        if mi == 0:
+                            mat = T[p, x, k]
+                        elif mi <= 2:
+                            mat = dT[p, mi - 1, x, k]
+                        else:
+                            mat = ddT[p, mi - 3, x, k]
+                        acc += mat * G[p, 3 * c + x]
+                    Gp[3 * d + k] += fac * acc
+            for I in range(nl):
+                for k in range(3):
+                    acc = 0.0
+                    for d in range(6):
+                        acc += N[p, d, I] * Gp[3 * d + k]
+                    f[pdofs[p, 3 * I + k]] += acc
+
+
+def kl_forces(G, N, T, dT, ddT, pdofs, f) -> None:
+    """Add ``B^T G`` of points (G (m,18), weights included) to the dof vector ``f`` at the points' element dofs
+    ``pdofs`` (m, nloc*3), without forming ``B`` (see :func:`kl_blocks`)."""
+    c = np.ascontiguousarray
+    _kl_forces(c(G), c(N), c(T), c(dT), c(ddT), c(pdofs, dtype=np.int64), f)

@@ -245,3 +245,26 @@ def test_node_level_pattern_equals_the_generic_pattern():
     dense = BlockAssembler(n, dense_limit=n).assemble(b, m, pattern_key=1)
     assert np.abs(node.toarray() - dense).max() < 1e-13
     assert node.has_sorted_indices or np.all(np.diff(node.indices[node.indptr[0]:node.indptr[1]]) > 0)
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+def test_compiled_shell_model_equals_the_numpy_reference_on_a_general_frame():
+    """Energy, residual, tangent and positions of the B-free compiled path against the cached-B NumPy path,
+    on a surface whose frame varies along both directions (tests/shellfe/test_kernel_frames.py)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_kernel_frames import _model
+
+    model, q = _model(3)
+    model.compiled = True
+    E1, f1, K1 = model.evaluate(q)
+    x1 = model.positions(q)
+    model.compiled = False
+    E0, f0, K0 = model.evaluate(q)
+    x0 = model.positions(q)
+    assert E1 == pytest.approx(E0, rel=1e-13)
+    assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
+    assert abs(K1 - K0).max() <= 1e-12 * abs(K0).max()
+    assert np.abs(x1 - x0).max() <= 1e-14 * np.abs(x0).max()
