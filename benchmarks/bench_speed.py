@@ -6,7 +6,8 @@
 For each tube pair (about 10 nm, chirality radii, axially periodic), in one process on one machine:
 
 * ``atomistic``: LAMMPS molecular statics (flexible walls, AIREBO = REBO + LJ) through the fidelity
-  layer, ``--md-steps`` load steps (their per-minimization time is what a curve costs per step);
+  layer, ``--md-steps`` load steps of the FE curve's increment (one period / ``--steps``): their
+  mean minimization time is what a curve costs per step (the first relaxation is reported apart);
 * ``fe-both`` and ``fe`` with the default (automatic) mesh over a full ``--steps`` curve, relaxation
   included;
 * a mesh-converged reference (``fe-both``, cubic, ladder level ``--ref-level``) at the two load values
@@ -65,7 +66,9 @@ def main() -> None:
         print(f"  {'model':<22} {'size':>8} {'s/step':>9} {'total s':>8} {'ratio':>8} {'amplitude':>11}")
         md_step = None
         if not args.no_md:
-            md = sc.with_changes(loading={"steps": args.md_steps})
+            # the same load increment as the FE curve (one period in --steps steps), a few steps of it
+            du = float(sc.path_values()[1] - sc.path_values()[0])
+            md = sc.with_changes(loading={"stop": du * args.md_steps, "steps": args.md_steps})
             t0 = time.perf_counter()
             try:
                 ds = fidelity.run(md, "atomistic")

@@ -47,8 +47,7 @@ def main() -> int:
     tests = ", ".join(f'"{t}"' for t in args.tests)
     cfg = (ROOT / "pyproject.toml").read_text()
     cfg += (f'\n[tool.mutmut]\nsource_paths = ["src/"]\nonly_mutate = ["{module.as_posix()}"]\n'
-            f'pytest_add_cli_args_test_selection = [{tests}]\npytest_add_cli_args = ["-x", "-q", "-p", "no:cacheprovider"]\n'
-            f'also_copy = ["plugins/"]\n')
+            f'pytest_add_cli_args_test_selection = [{tests}]\nalso_copy = ["plugins/"]\n')
     (work / "pyproject.toml").write_text(cfg)
     env = {**os.environ, "SHELLFE_COMPILED": "0", "OPENBLAS_NUM_THREADS": "1",
            "PYTHONPATH": os.pathsep.join([str(work / "mutants" / "src"), os.environ.get("PYTHONPATH", "")])}

@@ -188,6 +188,17 @@ def _check_fe_scene(scene: Scene, fidelity: str) -> None:
         raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
 
 
+#: Newton's relative residual tolerance of the shell fidelities as a fraction of ``fe.tolerance``: 0.01 x 0.5 %
+#: = 5e-5 converges every Case 1-2 load step in one correction and moves the force by 1e-6 of its amplitude
+#: against rtol = 1e-8 (measured; docs/performance.md)
+NEWTON_RTOL_PER_TOLERANCE = 0.01
+
+
+def newton_for(scene: Scene) -> dict[str, float]:
+    """Newton settings of a scene's shell run: ``rtol`` from the accuracy the scene asks for."""
+    return {"rtol": min(1e-4, NEWTON_RTOL_PER_TOLERANCE * scene.fe.tolerance)}
+
+
 def fe_config(scene: Scene, **overrides: Any):
     """The :class:`shellfe.scene.SceneConfig` of a scene (slave deformable, master rigid)."""
     _check_fe_scene(scene, "fe")
@@ -210,6 +221,7 @@ def fe_config(scene: Scene, **overrides: Any):
     if fe.periodic:
         # cell: fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
         data.update(periodic=True, length=fe.cell_length, mesh={**data["mesh"], "n_axial": mesh["n_axial"]})
+    data["newton"] = newton_for(scene)
     data.update(fe.options)
     data.update(overrides)
     try:
@@ -255,7 +267,8 @@ def _run_fe_fixed(scene: Scene) -> xr.Dataset:
     scale, cell_note = _cell_scale(scene, cfg.resolved()["length"])
     simp = ["rigid master at its (relaxed) radius: only the slave wall deforms (the paper's model)",
             "the slave starts at its chirality radius and relaxes; tubes.radii sets the master radius only",
-            "law evaluated to order 2 (Newton tangent), order 0 in line searches"]
+            "law evaluated to order 2 (Newton tangent), order 0 in line searches",
+            f"Newton residual tolerance rtol = {newton_for(scene)['rtol']:.2g} (0.01 x fe.tolerance)"]
     simp.append("surface fields at the requested steps" if scene.outputs.fields else "no field output (not requested)")
     if cell_note:
         simp.append(cell_note)
@@ -303,6 +316,7 @@ def fe_both_config(scene: Scene, **overrides: Any):
                 loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
                          "n_steps": scene.loading.steps}, integration=fe.integration, progress=False,
                 fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else ())
+    data["newton"] = newton_for(scene)
     if fe.periodic:
         data.update(periodic=True, length=fe.cell_length)
     else:
@@ -337,6 +351,7 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
             f"integration over the {cfg.integration} wall" + (" (symmetric two-half-pass)" if cfg.integration ==
                                                                "both" else ""),
             "exact contact tangent (law tangent and the curvature terms Psi_,g d2g/dy2 of the radial pairing)",
+            f"Newton residual tolerance rtol = {newton_for(scene)['rtol']:.2g} (0.01 x fe.tolerance)",
             "surface fields on the integrated wall's quadrature grid at the requested steps" if scene.outputs.fields
             else "no field output (not requested)"]
     if cell_note:

@@ -449,14 +449,3 @@ def segment_sums(A: np.ndarray, B: np.ndarray, keys: np.ndarray, chunk: int = 20
         out.append(np.add.reduceat(P, starts, axis=0))
         ks.append(k[starts])
     return np.concatenate(ks), np.concatenate(out)
-
-
-def assemble_blocks(entries: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n: int) -> sp.csr_matrix:
-    """Sparse (n x n) sum of dense blocks (row dofs (nb,da), col dofs (nb,db), values (nb,da,db))."""
-    rows, cols, vals = [], [], []
-    for rd, cd, V in entries:
-        rows.append(np.broadcast_to(rd[:, :, None], V.shape).ravel())
-        cols.append(np.broadcast_to(cd[:, None, :], V.shape).ravel())
-        vals.append(V.ravel())
-    return sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(n, n)).tocsr()
