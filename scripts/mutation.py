@@ -7,10 +7,11 @@
 mutmut (https://mutmut.readthedocs.io) makes one small plausible bug at a time (operators, constants,
 dropped arguments) in the module and runs the tests against it; a *survivor* is a bug no test caught.
 The run happens in a copy (``--workdir``, default a new temporary directory, kept for ``mutmut show``)
-so the checkout is never touched. The NumPy reference paths are mutated: the compiled (numba) kernels
-are not mutable by mutmut's trampolines, and they are pinned to the NumPy paths by equivalence tests
-(``tests/shellfe/test_fast_paths.py``), so ``SHELLFE_COMPILED=0`` during the run. Prints the counts and
-the survivors; review each (equivalent mutants are recorded as such in ``docs/testing.md``).
+so the checkout is never touched. mutmut cannot mutate numba-compiled functions (``shellfe.compiled``);
+the Python around them (dispatch, NumPy reference paths) is mutated. Include
+``tests/shellfe/test_fast_paths.py`` (compiled against NumPy to 1e-12) in the tests so that both branches
+are exercised; ``--numpy`` runs everything on the NumPy paths instead (``SHELLFE_COMPILED=0``). Prints the
+counts and the survivors; review each (equivalent mutants are recorded as such in ``docs/testing.md``).
 """
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ def main() -> int:
     ap.add_argument("tests", nargs="+", help="test files or node ids that should catch the mutants")
     ap.add_argument("--workdir", default="", help="scratch copy (default: a new temporary directory)")
     ap.add_argument("--max-children", type=int, default=2)
+    ap.add_argument("--numpy", action="store_true", help="run on the NumPy paths only (SHELLFE_COMPILED=0)")
     args = ap.parse_args()
     module = Path(args.module)
     if not (ROOT / module).is_file() or module.suffix != ".py":
@@ -49,7 +51,8 @@ def main() -> int:
     cfg += (f'\n[tool.mutmut]\nsource_paths = ["src/"]\nonly_mutate = ["{module.as_posix()}"]\n'
             f'pytest_add_cli_args_test_selection = [{tests}]\nalso_copy = ["plugins/"]\n')
     (work / "pyproject.toml").write_text(cfg)
-    env = {**os.environ, "SHELLFE_COMPILED": "0", "OPENBLAS_NUM_THREADS": "1",
+    env = {**os.environ, "SHELLFE_COMPILED": "0" if args.numpy else os.environ.get("SHELLFE_COMPILED", "1"),
+           "OPENBLAS_NUM_THREADS": "1",
            "PYTHONPATH": os.pathsep.join([str(work / "mutants" / "src"), os.environ.get("PYTHONPATH", "")])}
     print(f"mutating {module} against {', '.join(args.tests)} in {work}", flush=True)
     rc = subprocess.call([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children)],
