@@ -11,8 +11,8 @@ element size. One Newton iteration = one tangent evaluation (order 2: shells, co
 one factorization and solve of the reduced tangent (:class:`shellfe.solve.ReducedTangent`) and one
 residual evaluation (the trial of the full step), timed at a pulled state (u = l_a / 8, undeformed
 walls) and reported with its parts. Exponents ``b`` of ``time ~ dofs^b`` are least-squares fits in
-log-log. ``--five-walls-um`` adds one real pull-out load step (Newton from rest to u = l_a / 8) of a
-five-wall 1 um tube.
+log-log. ``--five-walls-um`` adds the relaxation and one pull-out load step (u = l_a / 24, the curve's
+increment) of a five-wall tube of ``--five-walls-length`` nm (default 1 um).
 """
 from __future__ import annotations
 
@@ -74,6 +74,7 @@ def main() -> None:
     ap.add_argument("--h", type=float, default=0.8, help="element size [nm] (the auto mesh's level 0)")
     ap.add_argument("--integration", default="inner", choices=("inner", "outer", "both"))
     ap.add_argument("--five-walls-um", action="store_true", help="one pull-out step of a five-wall 1 um tube")
+    ap.add_argument("--five-walls-length", type=float, default=1000.0, help="length of that tube [nm]")
     ap.add_argument("--json", default="")
     args = ap.parse_args()
     from contactlaws.nanotube import Nanotube
@@ -114,23 +115,28 @@ def main() -> None:
         from shellfe.solve import NewtonOptions, newton_step
         from shellfe.walls import WallSystem
 
-        L = 1000.0
+        L = args.five_walls_length
         cfg = WallsConfig(walls=walls_of(5), periodic=False, lengths=tuple(L + 2.0 * k for k in range(5)),
                           mesh=mesh(L), integration="inner")
         t0 = time.perf_counter()
         system = WallSystem(cfg)
         t_setup = time.perf_counter() - t0
         system.scale = float(np.linalg.norm(system.evaluate(np.zeros(system.n_dofs), 0.0, 1, shell=False)[1]))
+        opt = NewtonOptions(progress=False)
         t0 = time.perf_counter()
-        q, info = newton_step(system, np.zeros(system.n_dofs), L_A / 8, NewtonOptions())
+        q, info0 = newton_step(system, np.zeros(system.n_dofs), 0.0, opt)           # relaxation at u = 0
+        t_relax = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        q, info = newton_step(system, q, L_A / 24, opt)                              # one load step of the curve
         t = time.perf_counter() - t0
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-        print(f"\nfive walls, 1 um: {system.n_dofs} dofs, setup {t_setup:.1f} s; one pull-out step (u = l_a/8 from "
-              f"rest): {t:.1f} s, {info.iterations} iterations, {info.evaluations} evaluations, converged "
-              f"{info.converged}; max RSS {rss:.0f} MiB")
-        out["five_walls_um"] = {"dofs": int(system.n_dofs), "step_s": t, "setup_s": t_setup,
-                                "iterations": info.iterations, "evaluations": info.evaluations,
-                                "converged": bool(info.converged), "rss_mib": rss}
+        print(f"\nfive walls, {L:g} nm: {system.n_dofs} dofs, setup {t_setup:.1f} s, relaxation {t_relax:.1f} s "
+              f"({info0.iterations} iterations, converged {info0.converged}); one pull-out load step (l_a/24): "
+              f"{t:.1f} s, {info.iterations} iterations, {info.evaluations} evaluations, converged {info.converged}; "
+              f"max RSS {rss:.0f} MiB", flush=True)
+        out["five_walls"] = {"length_nm": L, "dofs": int(system.n_dofs), "step_s": t, "relax_s": t_relax,
+                             "setup_s": t_setup, "iterations": info.iterations, "evaluations": info.evaluations,
+                             "converged": bool(info.converged), "rss_mib": rss}
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(out, fh, indent=1)

@@ -27,7 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     w = sub.add_parser("walls", help="run a multi-walled tube with every wall deformable (TOML of WallsConfig)")
     w.add_argument("scene", help="TOML file with the fields of shellfe.walls.WallsConfig")
     w.add_argument("-o", "--output", required=True, help="output .nc file")
-    w.add_argument("--progress", action="store_true", help="show a progress bar")
+    w.add_argument("--no-progress", action="store_true", help="do not show a progress bar")
     o = sub.add_parser("obstacle", help="run the shell obstacle course on the documented meshes")
     o.add_argument("--degree", type=int, default=3)
     args = ap.parse_args(argv)
@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = _load(load_walls, args.scene, "walls scene")
         if cfg is None:
             return 2
-        ds = run_walls(cfg, progress=args.progress)
+        ds = run_walls(cfg, progress=not args.no_progress)
         archive.write(ds, args.output)
         main_var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
         if main_var in ds:
