@@ -23,7 +23,9 @@ def _scene(inner, outer, radii="unrelaxed", **kw):
 
 
 def test_high_curvature_converges_with_the_rigid_period():
-    sc = _scene([9, 0], [18, 0], loading={"steps": 6})   # u = k l_a / 6
+    # the period to 1e-6 needs equilibria to a tight Newton tolerance: the fidelity's default follows
+    # fe.tolerance (rtol 5e-5, which moves this force by 2e-5 of itself)
+    sc = _scene([9, 0], [18, 0], loading={"steps": 6}, fe={**COARSE, "options": {"newton": {"rtol": 1e-9}}})
     ds = fidelity.run(sc, "fe")
     P = ds.pullout_force.values
     assert np.all(np.isfinite(P)) and np.abs(P).max() > 0.1

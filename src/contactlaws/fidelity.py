@@ -190,7 +190,7 @@ def _check_fe_scene(scene: Scene, fidelity: str) -> None:
 
 #: Newton's relative residual tolerance of the shell fidelities as a fraction of ``fe.tolerance``: 0.01 x 0.5 %
 #: = 5e-5 converges every Case 1-2 load step in one correction and moves the force by 1e-6 of its amplitude
-#: against rtol = 1e-8 (measured; docs/performance.md)
+#: against rtol = 1e-8 (2e-5 for the high-curvature (9,0)@(18,0); measured): far inside fe.tolerance
 NEWTON_RTOL_PER_TOLERANCE = 0.01
 
 
