@@ -33,6 +33,7 @@ def main() -> int:
     ap.add_argument("--workdir", default="", help="scratch copy (default: a new temporary directory)")
     ap.add_argument("--max-children", type=int, default=2)
     ap.add_argument("--numpy", action="store_true", help="run on the NumPy paths only (SHELLFE_COMPILED=0)")
+    ap.add_argument("--only", default="", help="mutant names to run (mutmut glob, e.g. 'shellfe.wallcontact.x*_RadialKinematics*')")
     args = ap.parse_args()
     module = Path(args.module)
     if not (ROOT / module).is_file() or module.suffix != ".py":
@@ -55,8 +56,10 @@ def main() -> int:
            "OPENBLAS_NUM_THREADS": "1",
            "PYTHONPATH": os.pathsep.join([str(work / "mutants" / "src"), os.environ.get("PYTHONPATH", "")])}
     print(f"mutating {module} against {', '.join(args.tests)} in {work}", flush=True)
-    rc = subprocess.call([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children)],
-                         cwd=work, env=env)
+    cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children)]
+    if args.only:
+        cmd.append(args.only)
+    rc = subprocess.call(cmd, cwd=work, env=env)
     out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=work, env=env,
                          capture_output=True, text=True)
     lines = [ln.strip() for ln in out.stdout.splitlines() if ":" in ln]

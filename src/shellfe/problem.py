@@ -5,7 +5,6 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-import scipy.sparse as sp
 
 from .assemble import ShellModel
 from .constraints import Constraints

@@ -55,7 +55,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
 from .assemble import ShellModel
 
@@ -392,7 +391,7 @@ class _RadialKinematics:
             return H
         s = self.s
         a = (self.a[0][p], self.a[1][p])
-        aab, xl, xm, c = self.aab[p], self.xl[p], self.xm[p], self.c[p]
+        aab, c = self.aab[p], self.c[p]
         hs, hm, rs, rm = self.hs[p], self.hm[p], self.rho_s[p], self.rho_m[p]
         m = len(rs)
         Pp = np.diag([0.0, 1.0, 1.0])

@@ -35,7 +35,6 @@ from typing import Literal
 
 import numpy as np
 import scipy.linalg as sla
-import scipy.sparse as sp
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .assemble import ShellModel
