@@ -45,12 +45,12 @@ def main() -> int:
     if work.exists() and any(work.iterdir()):
         shutil.rmtree(work)
     work.mkdir(parents=True, exist_ok=True)
-    for d in ("src", "tests", "plugins"):
+    for d in ("src", "tests", "plugins", "examples", "benchmarks"):
         shutil.copytree(ROOT / d, work / d, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     tests = ", ".join(f'"{t}"' for t in args.tests)
     cfg = (ROOT / "pyproject.toml").read_text()
     cfg += (f'\n[tool.mutmut]\nsource_paths = ["src/"]\nonly_mutate = ["{module.as_posix()}"]\n'
-            f'pytest_add_cli_args_test_selection = [{tests}]\nalso_copy = ["plugins/"]\n')
+            f'pytest_add_cli_args_test_selection = [{tests}]\nalso_copy = ["plugins/", "examples/", "benchmarks/"]\n')
     (work / "pyproject.toml").write_text(cfg)
     env = {**os.environ, "SHELLFE_COMPILED": "0" if args.numpy else os.environ.get("SHELLFE_COMPILED", "1"),
            "OPENBLAS_NUM_THREADS": "1",
@@ -60,8 +60,17 @@ def main() -> int:
     if args.only:
         cmd.append(args.only)
     rc = subprocess.call(cmd, cwd=work, env=env)
-    out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=work, env=env,
-                         capture_output=True, text=True)
+
+    def results() -> str:
+        return subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=work, env=env,
+                              capture_output=True, text=True).stdout
+
+    if all(ln.strip().endswith("not checked") for ln in results().splitlines() if ":" in ln):
+        # mutmut 3.10 in a freshly generated tree can stop after its stats phase with "could not find any
+        # test case" although the tests do reach the code; a second run in the same tree works
+        print("\nno mutant was checked: running mutmut a second time in the same tree", flush=True)
+        rc = subprocess.call(cmd, cwd=work, env=env)
+    out = subprocess.CompletedProcess([], 0, stdout=results())
     lines = [ln.strip() for ln in out.stdout.splitlines() if ":" in ln]
     counts: dict[str, int] = {}
     for ln in lines:
