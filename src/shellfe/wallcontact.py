@@ -360,7 +360,6 @@ class _RadialKinematics:
         rz[:, 0, _XM] = _E1
         rz[:, 1, _XL] = np.cross(xm, _E1)
         rz[:, 1, _XM] = self.c
-        self.rz = rz
         self.eta = -np.matmul(self.Ainv, rz)                                   # (m,2,21)
         gz = np.zeros((m, 21))
         gz[:, _XL] = s * self.hs
