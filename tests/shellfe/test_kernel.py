@@ -111,9 +111,9 @@ def test_uniform_stretch_energy_matches_svk():
     assert E == pytest.approx(2.0 * (0.5 * mat.lam * E11 ** 2 + mat.mu * E11 ** 2), rel=1e-12)
 
 
-def test_cylinder_bending_energy_matches_cb():
+@pytest.mark.parametrize("R", [1.0, 1.7])          # R != 1: A_11 != A_22, so a swapped metric shows up
+def test_cylinder_bending_energy_matches_cb(R):
     mat = get_material("graphene", "DFT")
-    R = 1.0
     mdl = _model(Cylinder(R), ("open", "periodic"), (2, 2), (2, 6), ((0, 1), (0, 2 * np.pi)), mat)
     # flattening test: curvature change from the reference only; check energy of a uniform expansion
     dR = 0.01
@@ -127,6 +127,26 @@ def test_cylinder_bending_energy_matches_cb():
     Kphys = (r - R) / R ** 2                      # K_22 = b_22 - B_22 = r - R, physical / R^2
     Wb = 0.5 * mat.c_b * Kphys ** 2
     assert E == pytest.approx((Wm + Wb) * 2 * np.pi * R * 1.0, rel=1e-10)
+
+
+def test_stretched_and_expanded_cylinder_energy_is_exact():
+    """Axial stretch s and radial expansion dR of a cylinder of radius R != 1 (A_11 = 1, A_22 = R^2), both
+    exact in the space: the membrane couples both directions through lam, so a wrong metric inverse in
+    either direction changes the energy (a mutant that swaps A_11 and A_22 survived the tests before)."""
+    mat = get_material("graphene", "REBO+LJ")
+    R, L, s, dR = 1.7, 1.3, 0.02, 0.015
+    mdl = _model(Cylinder(R), ("open", "periodic"), (2, 3), (2, 7), ((0, L), (0, 2 * np.pi)), mat)
+    q = np.zeros((mdl.space.n_nodes, 3))
+    g1 = np.tile(mdl.space.basis1.greville(), mdl.space.basis2.n_functions)
+    q[:, 0] = s * g1
+    q[:, 1] = dR
+    E, _, _ = mdl.evaluate(q.ravel(), order=0)
+    r = R + dR
+    e11 = 0.5 * ((1 + s) ** 2 - 1)                    # physical Green-Lagrange strains
+    e22 = 0.5 * (r ** 2 / R ** 2 - 1)
+    Wm = 0.5 * mat.lam * (e11 + e22) ** 2 + mat.mu * (e11 ** 2 + e22 ** 2)
+    Wb = 0.5 * mat.c_b * ((r - R) / R ** 2) ** 2     # K_22 / A_22; K_11 = K_12 = 0
+    assert E == pytest.approx((Wm + Wb) * 2 * np.pi * R * L, rel=1e-10)
 
 
 def test_material_validation():
