@@ -165,7 +165,11 @@ class WallPairContact:
         """Radial projection onto the master (own frame): the master point with the slave point's axial
         coordinate and polar angle, ``r = (e1.(x_m - x_l), (e1 x x_l).x_m) = 0``."""
         if self._xi is not None and self._xi.shape[0] == xl.shape[0]:
+            # warm start: the last pairing moved with the slave points (their axial and polar change)
             xi = self._xi.copy()
+            d_ang = np.arctan2(xl[:, 2], xl[:, 1]) - np.arctan2(self._xl[:, 2], self._xl[:, 1])
+            xi[:, 0] += xl[:, 0] - self._xl[:, 0]
+            xi[:, 1] += np.mod(d_ang + math.pi, 2.0 * math.pi) - math.pi
         else:
             xi = np.stack([xl[:, 0], np.arctan2(xl[:, 2], xl[:, 1])], -1)
         c = np.cross(_E1, xl)
@@ -194,7 +198,7 @@ class WallPairContact:
             xi = xi + step
         if np.any(np.einsum("mi,mi->m", x[:, 1:], xl[:, 1:]) <= 0):
             raise ProjectionError("radial projection landed on the far side of the master wall")
-        self._xi = xi
+        self._xi, self._xl = xi, xl.copy()
         return xi, x, a1, a2, aab, A, nodes, N, geo
 
     # -- kinematics + law ---------------------------------------------------------------
