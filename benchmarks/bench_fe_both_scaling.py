@@ -60,6 +60,18 @@ def fit(rows: list[dict], key: str) -> float:
     return float(np.polyfit(x, y, 1)[0]) if len(rows) >= 2 else float("nan")
 
 
+def row(label: str, r: dict) -> dict:
+    """Print one measured case and return it."""
+    print(f"  {label:<28} {r['dofs']:>8} {r['iteration_s']:>14.4f} {r['tangent_s']:>9.4f} {r['solve_s']:>9.4f} "
+          f"{r['residual_s']:>9.4f} {r['rss_mib']:>8.0f}", flush=True)
+    return r
+
+
+def exponents(rows: list[dict]) -> None:
+    print(f"  exponent b (iteration ~ dofs^b): {fit(rows, 'iteration_s'):.2f}  "
+          f"(tangent {fit(rows, 'tangent_s'):.2f}, solve {fit(rows, 'solve_s'):.2f})")
+
+
 def walls_of(n: int) -> tuple:
     return tuple((26 + 9 * k, 0) for k in range(n))
 
@@ -93,24 +105,16 @@ def main() -> None:
             cfg = WallsConfig(walls=walls_of(n), mesh=mesh(2.0), integration=args.integration)
             cfg = cfg.model_copy(update={"mesh": cfg.mesh.model_copy(update={"n_axial": max(
                 args.degree + 1, int(np.ceil(cfg.resolved()["lengths"][0] / args.h)))})})
-            r = {"walls": n, **iteration_cost(cfg)}
-            out["walls"].append(r)
-            print(f"  {str(n) + ' walls':<28} {r['dofs']:>8} {r['iteration_s']:>14.4f} {r['tangent_s']:>9.4f} "
-                  f"{r['solve_s']:>9.4f} {r['residual_s']:>9.4f} {r['rss_mib']:>8.0f}", flush=True)
-        print(f"  exponent b (iteration ~ dofs^b): {fit(out['walls'], 'iteration_s'):.2f}  "
-              f"(tangent {fit(out['walls'], 'tangent_s'):.2f}, solve {fit(out['walls'], 'solve_s'):.2f})")
+            out["walls"].append(row(f"{n} walls", {"walls": n, **iteration_cost(cfg)}))
+        exponents(out["walls"])
     if args.lengths:
         print(f"\nfinite tubes (26,0)@(35,0), outer wall 2 nm longer (degree {args.degree}, h = {args.h} nm)")
         print(head)
         for L in args.lengths:
             cfg = WallsConfig(walls=walls_of(2), periodic=False, lengths=(L, L + 2.0), mesh=mesh(L),
                               integration="inner")
-            r = {"length": L, **iteration_cost(cfg)}
-            out["lengths"].append(r)
-            print(f"  {f'L = {L:g} nm':<28} {r['dofs']:>8} {r['iteration_s']:>14.4f} {r['tangent_s']:>9.4f} "
-                  f"{r['solve_s']:>9.4f} {r['residual_s']:>9.4f} {r['rss_mib']:>8.0f}", flush=True)
-        print(f"  exponent b (iteration ~ dofs^b): {fit(out['lengths'], 'iteration_s'):.2f}  "
-              f"(tangent {fit(out['lengths'], 'tangent_s'):.2f}, solve {fit(out['lengths'], 'solve_s'):.2f})")
+            out["lengths"].append(row(f"L = {L:g} nm", {"length": L, **iteration_cost(cfg)}))
+        exponents(out["lengths"])
     if args.five_walls_um:
         from shellfe.solve import NewtonOptions, newton_step
         from shellfe.walls import WallSystem

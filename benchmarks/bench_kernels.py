@@ -55,7 +55,7 @@ def main() -> None:
     model = system.models[i]
     m = len(model.w)
     el = np.arange(model.space.n_elements)
-    B, idx = model._B(el) if model._Bcache is not None else model._B_compute(el)
+    B, idx = model._B_compute(el)
     Y = model.Yref[idx] + np.matmul(B, np.repeat(q[system.sl(i)][model.edofs[el]], model.nq, axis=0)[:, :, None])[:, :, 0]
     args_k = (Y, model.Aref[idx], model.Bref[idx], model.Cm[idx], model.Cb[idx], 2)
     out = term.evaluate(qs, qm, frames[i], frames[j], order=1)

@@ -253,6 +253,7 @@ def _run_engine(run: Callable[..., xr.Dataset], cfg: Any, scene: Scene, what: st
 def run_fe(scene: Scene) -> xr.Dataset:
     """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`shellfe.scene.run_scene`;
     ``fe.mesh = "auto"``: on the coarsest mesh that meets ``fe.tolerance`` (:func:`run_auto_mesh`)."""
+    check_path_aliasing(scene)
     if scene.fe.mesh == "auto":
         return run_auto_mesh(scene, "fe")
     return _run_fe_fixed(scene)
@@ -334,6 +335,7 @@ def fe_both_config(scene: Scene, **overrides: Any):
 def run_fe_both(scene: Scene) -> xr.Dataset:
     """Both tubes deformable (no rigid master, no rigid-master error), via :func:`shellfe.walls.run_walls`;
     ``fe.mesh = "auto"``: on the coarsest mesh that meets ``fe.tolerance`` (:func:`run_auto_mesh`)."""
+    check_path_aliasing(scene)
     if scene.fe.mesh == "auto":
         return run_auto_mesh(scene, "fe-both")
     return _run_fe_both_fixed(scene)
@@ -448,7 +450,6 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     against level k+2, up to ``AUTO_MESH_MAX_LEVEL``. The result records every level tried, the chosen
     mesh, the estimate and why (attribute ``mesh_selection``, JSON)."""
     fixed = _run_fe_fixed if fidelity == "fe" else _run_fe_both_fixed
-    check_path_aliasing(scene)
     tol = scene.fe.tolerance
     out, mode = scene.loading.output, scene.loading.mode
     trail: list[dict[str, Any]] = []

@@ -333,19 +333,78 @@ def shell_energy(Y, Aref, Bref, Cm, Cb, order):
     return W, (G if order >= 1 else None), (D if order >= 2 else None)
 
 
+#: nonzero 3x3 blocks F[c, d] of the kinematic operator (rows c: x, a1, a2, a11, a12, a22; basis rows
+#: d: N, N1, N2, N11, N12, N22; see shellfe.kernel.kinematic_operator): row c, basis row d, frame matrix
+#: (0: T, 1: dT1, 2: dT2, 3: ddT11, 4: ddT12, 5: ddT22) and factor
+_BC = np.array([0, 1, 1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5])
+_BD = np.array([0, 0, 1, 0, 2, 0, 1, 3, 0, 1, 2, 4, 0, 2, 5])
+_BM = np.array([0, 1, 0, 2, 0, 3, 1, 0, 4, 2, 1, 0, 5, 2, 0])
+_BF = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0])
+
+
+if HAVE_NUMBA:
+    @numba.njit(cache=True, inline="always")
+    def _frame_mats(T, dT, ddT, p, Mats):  # pragma: no cover
+        """The six frame matrices of point p: T, T_,1, T_,2, T_,11, T_,12, T_,22."""
+        for a in range(3):
+            for b in range(3):
+                Mats[0, a, b] = T[p, a, b]
+                Mats[1, a, b] = dT[p, 0, a, b]
+                Mats[2, a, b] = dT[p, 1, a, b]
+                Mats[3, a, b] = ddT[p, 0, a, b]
+                Mats[4, a, b] = ddT[p, 1, a, b]
+                Mats[5, a, b] = ddT[p, 2, a, b]
+
+    @numba.njit(cache=True, inline="always")
+    def _frame_project(H, p, off, Mats, HF, Hp):  # pragma: no cover
+        """Hp = F^T H F for the 18 x 18 block of H[p] at (off, off): rows (c, x) -> (d, k)."""
+        HF[:, :] = 0.0
+        for blk in range(15):
+            c, d, mi, fac = _BC[blk], _BD[blk], _BM[blk], _BF[blk]
+            for r in range(18):
+                for y in range(3):
+                    h = H[p, off + r, off + 3 * c + y] * fac
+                    if h == 0.0:
+                        continue
+                    for l in range(3):
+                        HF[r, 3 * d + l] += h * Mats[mi, y, l]
+        Hp[:, :] = 0.0
+        for blk in range(15):
+            c, d, mi, fac = _BC[blk], _BD[blk], _BM[blk], _BF[blk]
+            for k in range(3):
+                for x in range(3):
+                    f = Mats[mi, x, k] * fac
+                    if f == 0.0:
+                        continue
+                    for col in range(18):
+                        Hp[3 * d + k, col] += f * HF[3 * c + x, col]
+
+    @numba.njit(cache=True, inline="always")
+    def _basis_add(Hp, N, p, nl, U, K):  # pragma: no cover
+        """K[(I,k),(J,l)] += sum_{d,e} N_d(I) Hp[(d,k),(e,l)] N_e(J) at point p."""
+        for I in range(nl):
+            for k in range(3):
+                for col in range(18):
+                    acc = 0.0
+                    for d in range(6):
+                        acc += N[p, d, I] * Hp[3 * d + k, col]
+                    U[I, k, col] = acc
+        for I in range(nl):
+            for k in range(3):
+                for J in range(nl):
+                    for l in range(3):
+                        acc = 0.0
+                        for e in range(6):
+                            acc += U[I, k, 3 * e + l] * N[p, e, J]
+                        K[3 * I + k, 3 * J + l] += acc
+
+
 if HAVE_NUMBA:
     @numba.njit(cache=True)
     def _contact_blocks(Hz, N0s, RT, es, N, T, dT, ddT, em, pidx, Kss, Kmm, Ksm):  # pragma: no cover
         m = Hz.shape[0]
         nls = N0s.shape[1]
         nlm = N.shape[2]
-        # nonzero 3x3 blocks F[c, d] of the master's kinematic operator (rows c: x, a1, a2, a11, a12, a22;
-        # basis rows d: N, N1, N2, N11, N12, N22): (c, d, which matrix, factor); matrices 0: T, 1: dT1, 2: dT2,
-        # 3: ddT11, 4: ddT12, 5: ddT22
-        bc = np.array([0, 1, 1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5])
-        bd = np.array([0, 0, 1, 0, 2, 0, 1, 3, 0, 1, 2, 4, 0, 2, 5])
-        bm = np.array([0, 1, 0, 2, 0, 3, 1, 0, 4, 2, 1, 0, 5, 2, 0])
-        bf = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0])
         Mats = np.empty((6, 3, 3))
         HF = np.empty((18, 18))        # Hmm F: rows (c', x), cols (d, l)
         Hp = np.empty((18, 18))        # F^T Hmm F: rows (d, k), cols (e, l)
@@ -355,42 +414,16 @@ if HAVE_NUMBA:
         V = np.empty((nlm, 3, 3))
         U = np.empty((nlm, 3, 18))
         for p in range(m):
-            for a in range(3):
-                for b in range(3):
-                    Mats[0, a, b] = T[p, a, b]
-                    Mats[1, a, b] = dT[p, 0, a, b]
-                    Mats[2, a, b] = dT[p, 1, a, b]
-                    Mats[3, a, b] = ddT[p, 0, a, b]
-                    Mats[4, a, b] = ddT[p, 1, a, b]
-                    Mats[5, a, b] = ddT[p, 2, a, b]
-            # HF = Hmm F  (Hmm = Hz[3:, 3:])
-            HF[:, :] = 0.0
-            HsF[:, :] = 0.0
+            _frame_mats(T, dT, ddT, p, Mats)
+            _frame_project(Hz, p, 3, Mats, HF, Hp)          # the master block Hz[3:, 3:]
+            HsF[:, :] = 0.0                                 # Hsm F, Hsm = Hz[0:3, 3:]
             for blk in range(15):
-                c, d, mi, fac = bc[blk], bd[blk], bm[blk], bf[blk]
-                for r in range(18):
-                    for y in range(3):
-                        h = Hz[p, 3 + r, 3 + 3 * c + y] * fac
-                        if h == 0.0:
-                            continue
-                        for l in range(3):
-                            HF[r, 3 * d + l] += h * Mats[mi, y, l]
+                c, d, mi, fac = _BC[blk], _BD[blk], _BM[blk], _BF[blk]
                 for r in range(3):
                     for y in range(3):
                         h = Hz[p, r, 3 + 3 * c + y] * fac
                         for l in range(3):
                             HsF[r, 3 * d + l] += h * Mats[mi, y, l]
-            # Hp = F^T HF
-            Hp[:, :] = 0.0
-            for blk in range(15):
-                c, d, mi, fac = bc[blk], bd[blk], bm[blk], bf[blk]
-                for k in range(3):
-                    for x in range(3):
-                        f = Mats[mi, x, k] * fac
-                        if f == 0.0:
-                            continue
-                        for col in range(18):
-                            Hp[3 * d + k, col] += f * HF[3 * c + x, col]
             # E = RT^T HsF ; Css = RT^T Hss RT
             for k in range(3):
                 for col in range(18):
@@ -432,23 +465,8 @@ if HAVE_NUMBA:
                     for J in range(nlm):
                         for l in range(3):
                             Kc[3 * I + k, 3 * J + l] += nI * V[J, k, l]
-            # master-master: U[I, k, (e, l)] = sum_d N_d(I) Hp[(d, k), (e, l)]; K += sum_e U[I, k, e, l] N_e(J)
-            for I in range(nlm):
-                for k in range(3):
-                    for col in range(18):
-                        acc = 0.0
-                        for d in range(6):
-                            acc += N[p, d, I] * Hp[3 * d + k, col]
-                        U[I, k, col] = acc
-            Km = Kmm[em[p]]
-            for I in range(nlm):
-                for k in range(3):
-                    for J in range(nlm):
-                        for l in range(3):
-                            acc = 0.0
-                            for e in range(6):
-                                acc += U[I, k, 3 * e + l] * N[p, e, J]
-                            Km[3 * I + k, 3 * J + l] += acc
+            # master-master: sum_{d,e} N_d(I) Hp[(d, k), (e, l)] N_e(J)
+            _basis_add(Hp, N, p, nlm, U, Kmm[em[p]])
 
 
 def contact_blocks(Hz, N0s, RT, es, N, T, dT, ddT, em, pidx, Kss, Kmm, Ksm) -> None:
@@ -466,59 +484,14 @@ if HAVE_NUMBA:
     def _kl_blocks(D, N, T, dT, ddT, el, Ke):  # pragma: no cover
         m = D.shape[0]
         nl = N.shape[2]
-        bc = np.array([0, 1, 1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5])
-        bd = np.array([0, 0, 1, 0, 2, 0, 1, 3, 0, 1, 2, 4, 0, 2, 5])
-        bm = np.array([0, 1, 0, 2, 0, 3, 1, 0, 4, 2, 1, 0, 5, 2, 0])
-        bf = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0])
         Mats = np.empty((6, 3, 3))
         HF = np.empty((18, 18))
         Hp = np.empty((18, 18))
         U = np.empty((nl, 3, 18))
         for p in range(m):
-            for a in range(3):
-                for b in range(3):
-                    Mats[0, a, b] = T[p, a, b]
-                    Mats[1, a, b] = dT[p, 0, a, b]
-                    Mats[2, a, b] = dT[p, 1, a, b]
-                    Mats[3, a, b] = ddT[p, 0, a, b]
-                    Mats[4, a, b] = ddT[p, 1, a, b]
-                    Mats[5, a, b] = ddT[p, 2, a, b]
-            HF[:, :] = 0.0
-            for blk in range(15):
-                c, d, mi, fac = bc[blk], bd[blk], bm[blk], bf[blk]
-                for r in range(18):
-                    for y in range(3):
-                        h = D[p, r, 3 * c + y] * fac
-                        if h == 0.0:
-                            continue
-                        for l in range(3):
-                            HF[r, 3 * d + l] += h * Mats[mi, y, l]
-            Hp[:, :] = 0.0
-            for blk in range(15):
-                c, d, mi, fac = bc[blk], bd[blk], bm[blk], bf[blk]
-                for k in range(3):
-                    for x in range(3):
-                        f = Mats[mi, x, k] * fac
-                        if f == 0.0:
-                            continue
-                        for col in range(18):
-                            Hp[3 * d + k, col] += f * HF[3 * c + x, col]
-            for I in range(nl):
-                for k in range(3):
-                    for col in range(18):
-                        acc = 0.0
-                        for d in range(6):
-                            acc += N[p, d, I] * Hp[3 * d + k, col]
-                        U[I, k, col] = acc
-            K = Ke[el[p]]
-            for I in range(nl):
-                for k in range(3):
-                    for J in range(nl):
-                        for l in range(3):
-                            acc = 0.0
-                            for e in range(6):
-                                acc += U[I, k, 3 * e + l] * N[p, e, J]
-                            K[3 * I + k, 3 * J + l] += acc
+            _frame_mats(T, dT, ddT, p, Mats)
+            _frame_project(D, p, 0, Mats, HF, Hp)
+            _basis_add(Hp, N, p, nl, U, Ke[el[p]])
 
 
 def kl_blocks(D, N, T, dT, ddT, el, Ke) -> None:
@@ -672,25 +645,17 @@ if HAVE_NUMBA:
     def _kl_forces(G, N, T, dT, ddT, pdofs, f):  # pragma: no cover
         m = G.shape[0]
         nl = N.shape[2]
-        bc = np.array([0, 1, 1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5])
-        bd = np.array([0, 0, 1, 0, 2, 0, 1, 3, 0, 1, 2, 4, 0, 2, 5])
-        bf = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0])
-        bm = np.array([0, 1, 0, 2, 0, 3, 1, 0, 4, 2, 1, 0, 5, 2, 0])
+        Mats = np.empty((6, 3, 3))
         Gp = np.empty(18)
         for p in range(m):
-            Gp[:] = 0.0
+            _frame_mats(T, dT, ddT, p, Mats)
+            Gp[:] = 0.0                                    # F^T G
             for blk in range(15):
-                c, d, mi, fac = bc[blk], bd[blk], bm[blk], bf[blk]
+                c, d, mi, fac = _BC[blk], _BD[blk], _BM[blk], _BF[blk]
                 for k in range(3):
                     acc = 0.0
                     for x in range(3):
-                        if mi == 0:
-                            mat = T[p, x, k]
-                        elif mi <= 2:
-                            mat = dT[p, mi - 1, x, k]
-                        else:
-                            mat = ddT[p, mi - 3, x, k]
-                        acc += mat * G[p, 3 * c + x]
+                        acc += Mats[mi, x, k] * G[p, 3 * c + x]
                     Gp[3 * d + k] += fac * acc
             for I in range(nl):
                 for k in range(3):

@@ -78,6 +78,7 @@ class StepInfo:
     shifts: list[float] = field(default_factory=list)
     factorizations: int = 0
     evaluations: int = 0
+    contraction: float | None = None   #: observed C in r_{k+1} ~ C r_k^2 (seeds the next step's trial order)
 
 
 @dataclass
@@ -290,8 +291,11 @@ def _shifted_direction(Kred: "ReducedTangent", r: np.ndarray, mu: float, opt: "N
     return None, mu
 
 
-def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOptions) -> tuple[np.ndarray, StepInfo]:
-    """Solve one load step from the initial guess ``q0``."""
+def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOptions,
+                contraction: float | None = None) -> tuple[np.ndarray, StepInfo]:
+    """Solve one load step from the initial guess ``q0``; ``contraction`` is the quadratic contraction
+    observed on an earlier step (``StepInfo.contraction``), which decides whether the first trial
+    evaluation needs its tangent."""
     P, g, free = problem.constraints(s)
     PT = P.T.tocsr()
     z = np.asarray(q0, float)[free].copy()
@@ -301,21 +305,28 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
     mu_last = 0.0
     scale = float(problem.reference_force(s)) if hasattr(problem, "reference_force") else 0.0
     trial = None                      # (E, r, rn, K or None) of the accepted full step
-    contraction = getattr(problem, "_newton_contraction", None)   # C in r_{k+1} ~ C r_k^2 (last step's)
-    for it in range(opt.max_iter + 1):
+
+    def tangent_at(q):
+        """(E, reduced residual, tangent) at q, or None with the failure in info.message."""
         t0 = time.perf_counter()
+        try:
+            E, R, K = problem.evaluate(q, s, 2)
+        except (ValueError, FloatingPointError, ArithmeticError) as exc:
+            info.message = f"evaluation failed: {type(exc).__name__}: {exc}"
+            return None
+        info.evaluations += 1
+        info.time_assembly += time.perf_counter() - t0
+        return E, PT @ R, K
+
+    for it in range(opt.max_iter + 1):
         if trial is not None and it > 0:
             E, r, rn, K = trial
         else:
-            try:
-                E, R, K = problem.evaluate(q, s, 2)
-            except (ValueError, FloatingPointError, ArithmeticError) as exc:
-                info.message = f"evaluation failed: {type(exc).__name__}: {exc}"
+            ev = tangent_at(q)
+            if ev is None:
                 return q, info
-            info.evaluations += 1
-            r = PT @ R
+            E, r, K = ev
             rn = float(np.linalg.norm(r))
-        info.time_assembly += time.perf_counter() - t0
         if not np.isfinite(rn) or not np.isfinite(E):
             info.message = "non-finite residual or energy"
             return q, info
@@ -328,23 +339,15 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
         if (it > 0 and rn <= opt.rtol * r_ref) or rn <= opt.atol or (it == 0 and rn <= opt.rtol * scale):
             info.converged = True
             info.iterations = it
-            try:
-                problem._newton_contraction = contraction
-            except AttributeError:
-                pass
+            info.contraction = contraction
             return q, info
         if it == opt.max_iter:
             break
         if K is None:                 # an order-1 trial did not converge: the tangent at the new state
-            t0 = time.perf_counter()
-            try:
-                E, R, K = problem.evaluate(q, s, 2)
-            except (ValueError, FloatingPointError, ArithmeticError) as exc:
-                info.message = f"evaluation failed: {type(exc).__name__}: {exc}"
+            ev = tangent_at(q)
+            if ev is None:
                 return q, info
-            info.evaluations += 1
-            r = PT @ R
-            info.time_assembly += time.perf_counter() - t0
+            E, r, K = ev
         trial = None
         # the full step's trial evaluation doubles as the next tangent unless it is expected to converge
         tol = max(opt.atol, opt.rtol * r_ref)
@@ -465,6 +468,7 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
         except ImportError:  # progress is optional
             bar = None
     s_last = float(s0)
+    contraction = None                  # quadratic contraction observed on the last converged step
     for s_target in loads:
         s_from = s_last if s_last is not None else s_target
         ds = s_target - s_from
@@ -475,12 +479,13 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
             guess = q
             if opt.predictor and np.abs(s_try - s_cur) >= abs(s_target - s_from) - 1e-14:   # not after a cut
                 guess = _extrapolate(res.loads, res.states, s_try, q)
-            qn, info = newton_step(problem, guess, s_try, opt)
+            qn, info = newton_step(problem, guess, s_try, opt, contraction)
             if not info.converged and guess is not q:
-                qn, info = newton_step(problem, q, s_try, opt)
+                qn, info = newton_step(problem, q, s_try, opt, contraction)
             info.message = (info.message + f" (increment cut {cuts}x)").strip() if cuts else info.message
             if info.converged:
                 q, s_cur = qn, s_try
+                contraction = info.contraction if info.contraction is not None else contraction
                 if abs(s_cur - s_target) <= 1e-14 * max(1.0, abs(s_target)):
                     break
                 continue

@@ -90,7 +90,8 @@ def test_predictor_is_exact_on_a_quadratic_path():
     assert np.allclose(guess, q(0.4), atol=1e-14)
     assert np.allclose(_extrapolate(loads[:2], [q(s) for s in loads[:2]], 0.2, q(0.1)),
                        q(0.1) + (q(0.1) - q(0.0)), atol=1e-14)                     # linear with two states
-    assert _extrapolate([0.0], [q(0.0)], 0.1, q(0.0)) is not None
+    last = q(0.0)
+    assert _extrapolate([0.0], [last], 0.1, last) is last                            # one state: no predictor
 
 
 def test_a_load_step_costs_at_most_two_iterations_and_three_evaluations():
@@ -217,11 +218,8 @@ def test_split_reduced_tangent_solves_and_counts_like_the_dense_reduction(shift)
     x, n_neg = red.solve(b)
     assert np.linalg.norm(Kd @ x - b) <= 1e-8 * np.linalg.norm(b) * np.abs(Kd).max() / np.abs(np.diag(Kd)).min()
     expected = int((np.linalg.eigvalsh(Kd) < 0).sum())
-    assert n_neg in (expected, -1)
-    if shift == 0.0:
-        assert n_neg == 0 and expected == 0
-    else:
-        assert expected > 0
+    assert n_neg == expected                             # Haynsworth's count equals the dense eigenvalue count
+    assert (expected == 0) if shift == 0.0 else (expected > 0)
 
 
 def test_node_level_pattern_equals_the_generic_pattern():
