@@ -279,11 +279,19 @@ def _run_fe_fixed(scene: Scene) -> xr.Dataset:
                         newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
                         slave_axial_strain=float(ds.attrs.get("slave_axial_strain", math.nan)),
                         slave_radius_relaxed=float(ds.attrs.get("slave_radius_relaxed", math.nan)),
+                        force_resolution=_force_resolution(ds, scale),
                         **{k: ds.attrs[k] for k in ("wall_time_path_s", "evaluations") if k in ds.attrs})
     for name in ds.data_vars:
         if name.startswith(("pressure_step", "t1_step", "t2_step", "g_n_step")):
             res[name] = ds[name]
     return res
+
+
+def _force_resolution(ds: xr.Dataset, scale: float) -> float:
+    """What an engine curve resolves: the largest free-dof residual norm [nN] at convergence along its path,
+    times the cell scale. Force differences below it are convergence noise, not signal."""
+    r = ds["final_residual"].values if "final_residual" in ds else np.zeros(1)
+    return float(scale * np.max(r)) if r.size else 0.0
 
 
 def _cell_scale(scene: Scene, cell: float) -> tuple[float, str]:
@@ -367,7 +375,7 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
                          energy=scale * ds["interaction_energy"].values,
                          newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
                          integration=cfg.integration, r_inner_relaxed=float(radii[0]),
-                         r_outer_relaxed=float(radii[1]),
+                         r_outer_relaxed=float(radii[1]), force_resolution=_force_resolution(ds, scale),
                          **{k: ds.attrs[k] for k in ("wall_time_relax_s", "wall_time_path_s", "evaluations")
                             if k in ds.attrs})
     for name in ds.data_vars:
@@ -445,8 +453,8 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     ``d_k = e_k (1 - r)``: the error of level k is estimated as ``d_k / (1 - r)`` with the observed
     ``r = d_k / d_{k-1}`` (clamped to [0.1, 0.75]) once two differences are known, else ``r = 1/2``
     (first-order convergence, twice the difference), against ``tolerance x amplitude(y_k)``; a
-    round-off curve (amplitude below
-    1e-9) is accepted when the probe agrees to 1e-9. Not met: level k+1's full curve is run and checked
+    zero curve (amplitude below 1e-9 or ten times the curves' ``force_resolution``, their convergence
+    noise) is accepted when the probe agrees within the same floor. Not met: level k+1's full curve is run and checked
     against level k+2, up to ``AUTO_MESH_MAX_LEVEL``. The result records every level tried, the chosen
     mesh, the estimate and why (attribute ``mesh_selection``, JSON)."""
     fixed = _run_fe_fixed if fidelity == "fe" else _run_fe_both_fixed
@@ -477,7 +485,10 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
         # differences are known (clamped to [0.1, 0.75]), else 1/2 (first-order convergence)
         rate = min(max(diffs[-1] / diffs[-2], 0.1), 0.75) if len(diffs) >= 2 and diffs[-2] > 0 else 0.5
         estimate = diff / (1.0 - rate)
-        floor = 1e-9
+        # a curve within its own convergence noise (or round-off) is a zero curve: accepted when the probe
+        # agrees within that noise
+        floor = max(1e-9, 10.0 * max(float(ds.attrs.get("force_resolution", 0.0)),
+                                     float(probe.attrs.get("force_resolution", 0.0))))
         ok = estimate <= tol * amp or (amp < floor and estimate < floor)
         trail.append({"level": level + 1, "mesh": finer, "dofs": int(probe.attrs["size"]), "path": "probe",
                       "load_values": [float(v) for v in values], "difference": diff, "rate": rate,

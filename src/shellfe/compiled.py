@@ -670,3 +670,221 @@ def kl_forces(G, N, T, dT, ddT, pdofs, f) -> None:
     ``pdofs`` (m, nloc*3), without forming ``B`` (see :func:`kl_blocks`)."""
     c = np.ascontiguousarray
     _kl_forces(c(G), c(N), c(T), c(dT), c(ddT), c(pdofs, dtype=np.int64), f)
+
+
+# -- radial projection onto a deformed cylindrical wall, in one pass ----------------------------------
+#: status codes of :func:`radial_projection`
+PROJ_OK, PROJ_OFF_END, PROJ_NONFINITE, PROJ_NO_CONVERGENCE, PROJ_FAR_SIDE = 0, 1, 2, 3, 4
+
+if HAVE_NUMBA:
+    @numba.njit(cache=True)
+    def _ders_point(knots, p, span, x, nd, out, ndu, left, right, a):  # pragma: no cover
+        # out (nd+1, p+1): the nonzero B-splines at x and their derivatives (as _basis_derivatives)
+        ndu[0, 0] = 1.0
+        for j in range(1, p + 1):
+            left[j] = x - knots[span + 1 - j]
+            right[j] = knots[span + j] - x
+            saved = 0.0
+            for r in range(j):
+                ndu[j, r] = right[r + 1] + left[j - r]
+                temp = ndu[r, j - 1] / ndu[j, r]
+                ndu[r, j] = saved + right[r + 1] * temp
+                saved = left[j - r] * temp
+            ndu[j, j] = saved
+        for k in range(nd + 1):
+            for j in range(p + 1):
+                out[k, j] = 0.0
+        for j in range(p + 1):
+            out[0, j] = ndu[j, p]
+        for r in range(p + 1):
+            a[:, :] = 0.0
+            a[0, 0] = 1.0
+            s1, s2 = 0, 1
+            for k in range(1, nd + 1):
+                d = 0.0
+                rk, pk = r - k, p - k
+                if r >= k:
+                    a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
+                    d += a[s2, 0] * ndu[rk, pk]
+                j1 = 1 if rk >= -1 else -rk
+                j2 = k - 1 if r - 1 <= pk else p - r
+                for j in range(j1, j2 + 1):
+                    a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
+                    d += a[s2, j] * ndu[rk + j, pk]
+                if r <= pk:
+                    a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
+                    d += a[s2, k] * ndu[r, pk]
+                if k <= p:
+                    f = 1.0
+                    for i in range(p - k + 1, p + 1):
+                        f *= i
+                    out[k, r] = d * f
+                s1, s2 = s2, s1
+
+    @numba.njit(cache=True)
+    def _radial_projection(xi, xl, U, kn1, p1, ne1, a1, b1, per1, kn2, p2, ne2, a2, b2, per2, nf1, R, cyl,
+                           tol, max_iter, N, nodes, X, dX, ddX, T, dT, ddT, jet, A, info):  # pragma: no cover
+        m = xi.shape[0]
+        w1 = np.zeros((3, p1 + 1))
+        w2 = np.zeros((3, p2 + 1))
+        pm = max(p1, p2) + 1
+        ndu = np.zeros((pm, pm))
+        left = np.zeros(pm)
+        right = np.zeros(pm)
+        aw = np.zeros((2, 3))
+        Jd = np.zeros((6, 3))
+        worst = 0.0
+        size = 0.0
+        h1 = (b1 - a1) / ne1
+        h2 = (b2 - a2) / ne2
+        n1 = p1 + 1
+        nl = n1 * (p2 + 1)
+        for q in range(m):
+            c1, c2 = -xl[q, 2], xl[q, 1]                  # c = e1 x x_l = (0, -x_l3, x_l2)
+            t1, t2 = xi[q, 0], xi[q, 1]
+            done = False
+            for it in range(max_iter + 1):
+                # basis rows, reference geometry (the cylinder about e1) and jet x = X + T N U at (t1, t2)
+                u1, u2 = t1, t2
+                X[q, 0] = u1                                   # the reference surface at the unwrapped parameters
+                c = np.cos(u2)
+                s = np.sin(u2)
+                if per1:
+                    u1 = a1 + (u1 - a1) % (b1 - a1)
+                elif u1 < a1 - 1e-12 * h1 or u1 > b1 + 1e-12 * h1:
+                    info[0] = 1
+                    info[1] = q
+                    return
+                if per2:
+                    u2 = a2 + (u2 - a2) % (b2 - a2)
+                e1 = min(max(int(np.floor((u1 - a1) / h1)), 0), ne1 - 1)
+                e2 = min(max(int(np.floor((u2 - a2) / h2)), 0), ne2 - 1)
+                _ders_point(kn1, p1, e1 + p1, u1, 2, w1, ndu, left, right, aw)
+                _ders_point(kn2, p2, e2 + p2, u2, 2, w2, ndu, left, right, aw)
+                for j in range(p2 + 1):
+                    k2 = (e2 + j) % ne2 if per2 else e2 + j
+                    for i in range(n1):
+                        k1 = (e1 + i) % ne1 if per1 else e1 + i
+                        I = j * n1 + i
+                        nodes[q, I] = k1 + nf1 * k2
+                        N[q, 0, I] = w1[0, i] * w2[0, j]
+                        N[q, 1, I] = w1[1, i] * w2[0, j]
+                        N[q, 2, I] = w1[0, i] * w2[1, j]
+                        N[q, 3, I] = w1[2, i] * w2[0, j]
+                        N[q, 4, I] = w1[1, i] * w2[1, j]
+                        N[q, 5, I] = w1[0, i] * w2[2, j]
+                X[q, 1], X[q, 2] = R * c, R * s
+                for d in range(2):
+                    for x in range(3):
+                        dX[q, d, x] = 0.0
+                for d in range(3):
+                    for x in range(3):
+                        ddX[q, d, x] = 0.0
+                dX[q, 0, 0] = 1.0
+                dX[q, 1, 1], dX[q, 1, 2] = -R * s, R * c
+                ddX[q, 2, 1], ddX[q, 2, 2] = -R * c, -R * s
+                for x in range(3):
+                    for k in range(3):
+                        T[q, x, k] = 0.0
+                        for d in range(2):
+                            dT[q, d, x, k] = 0.0
+                        for d in range(3):
+                            ddT[q, d, x, k] = 0.0
+                if cyl:
+                    T[q, 0, 0] = 1.0
+                    T[q, 1, 1], T[q, 2, 1] = c, s            # e_r
+                    T[q, 1, 2], T[q, 2, 2] = -s, c           # e_theta
+                    dT[q, 1, 1, 1], dT[q, 1, 2, 1] = -s, c   # d e_r = e_theta
+                    dT[q, 1, 1, 2], dT[q, 1, 2, 2] = -c, -s  # d e_theta = -e_r
+                    ddT[q, 2, 1, 1], ddT[q, 2, 2, 1] = -c, -s
+                    ddT[q, 2, 1, 2], ddT[q, 2, 2, 2] = s, -c
+                else:
+                    for x in range(3):
+                        T[q, x, x] = 1.0
+                # jet: x = X + T N U and its derivatives
+                for d in range(6):
+                    for k in range(3):
+                        acc = 0.0
+                        for I in range(nl):
+                            acc += N[q, d, I] * U[nodes[q, I], k]
+                        Jd[d, k] = acc
+                for x in range(3):
+                    t0 = 0.0
+                    g1 = 0.0
+                    g2 = 0.0
+                    g11 = 0.0
+                    g12 = 0.0
+                    g22 = 0.0
+                    for k in range(3):
+                        t0 += T[q, x, k] * Jd[0, k]
+                        g1 += dT[q, 0, x, k] * Jd[0, k] + T[q, x, k] * Jd[1, k]
+                        g2 += dT[q, 1, x, k] * Jd[0, k] + T[q, x, k] * Jd[2, k]
+                        g11 += ddT[q, 0, x, k] * Jd[0, k] + 2.0 * dT[q, 0, x, k] * Jd[1, k] + T[q, x, k] * Jd[3, k]
+                        g12 += (ddT[q, 1, x, k] * Jd[0, k] + dT[q, 0, x, k] * Jd[2, k] + dT[q, 1, x, k] * Jd[1, k]
+                                + T[q, x, k] * Jd[4, k])
+                        g22 += ddT[q, 2, x, k] * Jd[0, k] + 2.0 * dT[q, 1, x, k] * Jd[2, k] + T[q, x, k] * Jd[5, k]
+                    jet[q, 0, x] = X[q, x] + t0
+                    jet[q, 1, x] = dX[q, 0, x] + g1
+                    jet[q, 2, x] = dX[q, 1, x] + g2
+                    jet[q, 3, x] = ddX[q, 0, x] + g11
+                    jet[q, 4, x] = ddX[q, 1, x] + g12
+                    jet[q, 5, x] = ddX[q, 2, x] + g22
+                r0 = jet[q, 0, 0] - xl[q, 0]
+                r1 = c1 * jet[q, 0, 1] + c2 * jet[q, 0, 2]
+                A00, A01 = jet[q, 1, 0], jet[q, 2, 0]
+                A10 = c1 * jet[q, 1, 1] + c2 * jet[q, 1, 2]
+                A11 = c1 * jet[q, 2, 1] + c2 * jet[q, 2, 2]
+                A[q, 0, 0], A[q, 0, 1], A[q, 1, 0], A[q, 1, 1] = A00, A01, A10, A11
+                det = A00 * A11 - A01 * A10
+                s0 = -(A11 * r0 - A01 * r1) / det
+                s1 = -(-A10 * r0 + A00 * r1) / det
+                size = abs(s0) + R * abs(s1)
+                if not np.isfinite(size):
+                    info[0] = 2
+                    info[1] = q
+                    return
+                if it > 0 and size <= tol:
+                    done = True
+                    break
+                if it == max_iter:
+                    break
+                t1 += s0
+                t2 += s1
+            if not done:
+                worst = max(worst, size)
+                info[0] = 3
+                info[1] = q
+                info[2] = worst
+                return
+            xi[q, 0], xi[q, 1] = t1, t2
+            if jet[q, 0, 1] * xl[q, 1] + jet[q, 0, 2] * xl[q, 2] <= 0.0:
+                info[0] = 4
+                info[1] = q
+                return
+
+
+def radial_projection(xi0, xl, U, basis1, basis2, radius: float, cylindrical: bool, tol: float, max_iter: int):
+    """Radial projection of points ``xl`` (m,3) onto a deformed cylindrical wall ``x = X + T N U`` (control point
+    frame components ``U`` (ncp,3)), Newton from ``xi0`` (m,2), per point until its step is below ``tol`` [nm].
+
+    Returns (status, detail, xi, jet (m,6,3), N (m,6,nloc), nodes (m,nloc), (X, dX, ddX, T, dT, ddT), A (m,2,2)),
+    the jet and A evaluated at the returned ``xi``; status is one of ``PROJ_*`` (detail: the point or worst step)."""
+    m = xi0.shape[0]
+    n1, n2 = basis1.degree + 1, basis2.degree + 1
+    nl = n1 * n2
+    xi = np.array(xi0, dtype=float, order="C")
+    N = np.empty((m, 6, nl))
+    nodes = np.empty((m, nl), dtype=np.int64)
+    X, dX, ddX = np.empty((m, 3)), np.empty((m, 2, 3)), np.empty((m, 3, 3))
+    T, dT, ddT = np.empty((m, 3, 3)), np.empty((m, 2, 3, 3)), np.empty((m, 3, 3, 3))
+    jet = np.empty((m, 6, 3))
+    A = np.empty((m, 2, 2))
+    info = np.zeros(3)
+    _radial_projection(xi, np.ascontiguousarray(xl, dtype=float), np.ascontiguousarray(U, dtype=float),
+                       np.ascontiguousarray(basis1.knots, dtype=float), basis1.degree, basis1.n_elements,
+                       float(basis1.a), float(basis1.b), basis1.kind == "periodic",
+                       np.ascontiguousarray(basis2.knots, dtype=float), basis2.degree, basis2.n_elements,
+                       float(basis2.a), float(basis2.b), basis2.kind == "periodic", basis1.n_functions, float(radius),
+                       bool(cylindrical), float(tol), int(max_iter), N, nodes, X, dX, ddX, T, dT, ddT, jet, A, info)
+    return int(info[0]), (int(info[1]) if info[0] != PROJ_NO_CONVERGENCE else float(info[2])), xi, jet, N, nodes, \
+        (X, dX, ddX, T, dT, ddT), A

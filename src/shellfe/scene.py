@@ -139,6 +139,9 @@ class NewtonConfig(_Strict):
     max_cuts: int = Field(6, ge=0, le=30)
     stabilize: bool = Field(True, description="shift an indefinite tangent so that Newton descends to a stable "
                             "state (see shellfe.solve); False: plain Newton")
+    reuse_tangent: bool = Field(True, description="solve a load step with the kept tangent of an earlier stable "
+                                "state while it converges in at most two corrections (residual evaluations "
+                                "only; see shellfe.solve.KeptTangent); False: a fresh tangent every step")
 
 
 class SceneConfig(_Strict):
@@ -410,6 +413,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
     prob = NanotubeProblem(model, term, cons, kind, term.master, max(F0, 1e-12))
     opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
                         max_cuts=cfg.newton.max_cuts, stabilize=cfg.newton.stabilize,
+                        reuse_tangent=cfg.newton.reuse_tangent,
                         progress=cfg.progress if progress is None else progress)
     relax = solve_path(prob, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
     attrs_extra = {"scene": cfg.model_dump(mode="json"), "geometry": geo,
@@ -478,6 +482,9 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
     ds["strain_energy"].attrs.update(units="nN nm", long_name="shell strain energy of the slave")
     ds["newton_iterations"] = (coord, np.asarray(iters, int))
     ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
+    ds["kept_tangent_corrections"] = (coord, np.asarray([st.reused for st in res.steps[:n_ok]], int))
+    ds["kept_tangent_corrections"].attrs.update(units="1", long_name="corrections of the step made with a tangent "
+                                                "kept from an earlier state (0: fresh tangents only)")
     ds["negative_pivots"] = (coord, np.asarray(nneg, int))
     ds["negative_pivots"].attrs.update(units="1", long_name="negative eigenvalues of the last reduced tangent "
                                        "factorized in the step (0: stable; -1: unknown or no iteration)")

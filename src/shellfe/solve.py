@@ -51,6 +51,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Protocol
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -79,6 +80,8 @@ class StepInfo:
     factorizations: int = 0
     evaluations: int = 0
     contraction: float | None = None   #: observed C in r_{k+1} ~ C r_k^2 (seeds the next step's trial order)
+    reused: int = 0                    #: corrections made with a tangent kept from an earlier state
+    tangent_evaluations: int = 0       #: evaluations with the tangent (order 2), included in ``evaluations``
 
 
 @dataclass
@@ -113,6 +116,9 @@ class NewtonOptions:
     stabilize: bool = True
     shift_start: float = 1e-8
     shift_max: float = 1e2
+    reuse_tangent: bool = True
+    reuse_contraction: float = 0.25
+
 
     def __post_init__(self) -> None:
         if not 0 < self.shift_start <= self.shift_max:
@@ -122,13 +128,13 @@ class NewtonOptions:
                 raise ValueError(f"{name} must be >= 0 (got {getattr(self, name)})")
         if self.max_iter < 1:
             raise ValueError(f"max_iter must be >= 1 (got {self.max_iter})")
+        if not 0 < self.reuse_contraction < 1:
+            raise ValueError(f"reuse_contraction must lie in (0, 1) (got {self.reuse_contraction})")
 
 
 def _inertia_ldl(A: np.ndarray) -> int:
     """Negative eigenvalues of a dense symmetric ``A`` from its Bunch-Kaufman ``L D L^T`` (LAPACK sytrf):
     the 1x1 and 2x2 pivot blocks of D have the inertia of A (Sylvester's law of inertia)."""
-    import scipy.linalg as sla
-
     _, d, _ = sla.ldl(A, lower=True, check_finite=False)
     diag, off = np.diag(d).copy(), np.diag(d, -1).copy()
     n_neg, i, n = 0, 0, len(diag)
@@ -146,8 +152,6 @@ def _inertia_ldl(A: np.ndarray) -> int:
 def _factor_dense(A: np.ndarray):
     """(solve, negative eigenvalues) of a dense symmetric ``A``: Cholesky when A is positive definite,
     else Bunch-Kaufman for the inertia and a symmetric solve."""
-    import scipy.linalg as sla
-
     try:
         c = sla.cho_factor(A, lower=True, check_finite=False)
         return (lambda b: sla.cho_solve(c, b, check_finite=False)), 0
@@ -227,6 +231,7 @@ class ReducedTangent:
 
     def __init__(self, PT: sp.csr_matrix, K, P: sp.csr_matrix) -> None:
         self.split = False
+        self._plain = None            # (solve, inertia) of the unshifted K_r once factorized
         if isinstance(K, np.ndarray) or not sp.issparse(P):
             self.Kr = reduce_tangent(PT, K, P)
             return
@@ -255,24 +260,40 @@ class ReducedTangent:
         return np.diag(M).copy() if isinstance(M, np.ndarray) else M.diagonal()
 
     def solve(self, b: np.ndarray, mu: float = 0.0) -> tuple[np.ndarray, int]:
-        """``(K_r + mu D) x = b``: (x, negative eigenvalues of the shifted K_r, -1 where unknown)."""
+        """``(K_r + mu D) x = b``: (x, negative eigenvalues of the shifted K_r, -1 where unknown).
+
+        The factorization of the unshifted ``K_r`` is kept: later solves with ``mu = 0`` (a tangent
+        reused by a later load step, see :func:`newton_step`) cost only the triangular solves."""
+        if mu == 0 and self._plain is not None:
+            solve, n_neg = self._plain
+            return solve(b), n_neg
+        solve, n_neg = self._factorize(mu)
+        if mu == 0:
+            self._plain = (solve, n_neg)
+        return solve(b), n_neg
+
+    def _factorize(self, mu: float):
         M = self.A if self.split else self.Kr
         if mu > 0:
             d = np.abs(self.diagonal())
             d[d == 0] = d.max() if d.max() > 0 else 1.0
             M = M + mu * (np.diag(d) if isinstance(M, np.ndarray) else sp.diags(d, format="csc"))
-        solve, n_neg = _factor_dense(M) if isinstance(M, np.ndarray) else _factor_sparse(M)
+        solve_A, n_neg = _factor_dense(M) if isinstance(M, np.ndarray) else _factor_sparse(M)
         if not self.split:
-            return solve(b), n_neg
-        AiU = solve(self.U)
-        Aib = solve(b)
+            return solve_A, n_neg
+        AiU = solve_A(self.U)
         C = self.Minv + self.U.T @ AiU                         # capacitance M^-1 + U^T A^-1 U
-        x = Aib - AiU @ np.linalg.solve(C, self.U.T @ Aib)
         if n_neg >= 0:
             ev_schur = np.linalg.eigvalsh(-0.5 * (C + C.T))        # -M^-1 - U^T A^-1 U
             ev_m = np.linalg.eigvalsh(-self.Minv)
             n_neg = n_neg + int((ev_schur < 0).sum()) - int((ev_m < 0).sum())
-        return x, n_neg
+        C_lu = sla.lu_factor(C, check_finite=False)
+        U = self.U
+
+        def solve(b):
+            Aib = solve_A(b)
+            return Aib - AiU @ sla.lu_solve(C_lu, U.T @ Aib, check_finite=False)
+        return solve, n_neg
 
 
 def _shifted_direction(Kred: "ReducedTangent", r: np.ndarray, mu: float, opt: "NewtonOptions", info: "StepInfo"):
@@ -291,11 +312,56 @@ def _shifted_direction(Kred: "ReducedTangent", r: np.ndarray, mu: float, opt: "N
     return None, mu
 
 
+class KeptTangent:
+    """The tangent of an earlier state, kept for the next corrections of a path (modified Newton).
+
+    Holds either an assembled tangent ``K`` (reduced and factorized when first used) or a
+    :class:`ReducedTangent` whose factorization is already cached, with the ``P`` it belongs to.
+    :func:`newton_step` uses it only for the same constraints and only while its inertia is zero
+    (a stable state), and drops it when a correction with it contracts the residual by less than
+    ``NewtonOptions.reuse_contraction``. Reuse pays while a step converges in at most two corrections
+    with it (residual evaluations only); when the path's tolerance asks for more, reuse is switched
+    off for the rest of the path (``disabled``)."""
+
+    def __init__(self) -> None:
+        self.P = None
+        self.K = None
+        self.Kr: ReducedTangent | None = None
+        self.rho: float | None = None       #: residual ratio of the last correction made with it
+        self.disabled = False               #: the path's tolerance needs more than two such corrections
+
+    def clear(self) -> None:
+        self.P = self.K = self.Kr = self.rho = None
+
+    def keep(self, P, *, K=None, Kr: ReducedTangent | None = None) -> None:
+        self.P, self.K, self.Kr = P, K, Kr
+
+    def matches(self, P) -> bool:
+        Q = self.P
+        if Q is None:
+            return False
+        if Q is P:
+            return True
+        if not (sp.issparse(Q) and sp.issparse(P)) or Q.shape != P.shape or Q.nnz != P.nnz:
+            return False
+        return (Q != P).nnz == 0
+
+    def reduced(self, PT, P) -> ReducedTangent:
+        if self.Kr is None:
+            self.Kr, self.K = ReducedTangent(PT, self.K, P), None
+        return self.Kr
+
+
 def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOptions,
-                contraction: float | None = None) -> tuple[np.ndarray, StepInfo]:
-    """Solve one load step from the initial guess ``q0``; ``contraction`` is the quadratic contraction
-    observed on an earlier step (``StepInfo.contraction``), which decides whether the first trial
-    evaluation needs its tangent."""
+                contraction: float | None = None, kept: KeptTangent | None = None) -> tuple[np.ndarray, StepInfo]:
+    """Solve one load step from the initial guess ``q0``.
+
+    ``contraction`` is the quadratic contraction observed on an earlier step (``StepInfo.contraction``),
+    which decides whether the first trial evaluation needs its tangent. ``kept`` (with
+    ``opt.reuse_tangent``) is the tangent of an earlier state: while it is stable (no negative pivot)
+    and each correction with it contracts the residual by at least ``opt.reuse_contraction``, the step
+    is solved with it, residual evaluations only (``StepInfo.reused`` counts those corrections);
+    otherwise the tangent at the current state is evaluated and kept for later steps."""
     P, g, free = problem.constraints(s)
     PT = P.T.tocsr()
     z = np.asarray(q0, float)[free].copy()
@@ -305,24 +371,36 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
     mu_last = 0.0
     scale = float(problem.reference_force(s)) if hasattr(problem, "reference_force") else 0.0
     trial = None                      # (E, r, rn, K or None) of the accepted full step
+    reuse = bool(opt.reuse_tangent and kept is not None and not kept.disabled and kept.matches(P))
+    if reuse:
+        try:
+            Kr_kept = kept.reduced(PT, P)
+            _, n_kept = Kr_kept.solve(np.zeros(len(z)))          # factorizes once, then cached
+        except (RuntimeError, np.linalg.LinAlgError, ValueError):
+            n_kept = -1
+        reuse = n_kept == 0 or (n_kept > 0 and not opt.stabilize)
+        if not reuse:
+            kept.clear()
+    fresh_last = False                # the last correction used a tangent of its own state
 
-    def tangent_at(q):
-        """(E, reduced residual, tangent) at q, or None with the failure in info.message."""
+    def evaluate_at(q, order):
+        """(E, reduced residual, tangent or None) at q, or None with the failure in info.message."""
         t0 = time.perf_counter()
         try:
-            E, R, K = problem.evaluate(q, s, 2)
+            E, R, K = problem.evaluate(q, s, order)
         except (ValueError, FloatingPointError, ArithmeticError) as exc:
             info.message = f"evaluation failed: {type(exc).__name__}: {exc}"
             return None
         info.evaluations += 1
+        info.tangent_evaluations += int(order >= 2)
         info.time_assembly += time.perf_counter() - t0
-        return E, PT @ R, K
+        return E, PT @ R, (K if order >= 2 else None)
 
     for it in range(opt.max_iter + 1):
         if trial is not None and it > 0:
             E, r, rn, K = trial
         else:
-            ev = tangent_at(q)
+            ev = evaluate_at(q, 1 if reuse else 2)
             if ev is None:
                 return q, info
             E, r, K = ev
@@ -331,7 +409,7 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             info.message = "non-finite residual or energy"
             return q, info
         info.residuals.append(rn)
-        if len(info.residuals) >= 2 and info.residuals[-2] > 0 and rn > 0:
+        if fresh_last and len(info.residuals) >= 2 and info.residuals[-2] > 0 and rn > 0:
             contraction = rn / info.residuals[-2] ** 2
         if r_ref is None:
             r_ref = max(rn, scale)
@@ -340,28 +418,64 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             info.converged = True
             info.iterations = it
             info.contraction = contraction
+            if kept is not None and K is not None and opt.reuse_tangent:
+                kept.keep(P, K=K)                  # the tangent of the converged state, for the next step
             return q, info
         if it == opt.max_iter:
             break
-        if K is None:                 # an order-1 trial did not converge: the tangent at the new state
-            ev = tangent_at(q)
-            if ev is None:
-                return q, info
-            E, r, K = ev
-        trial = None
-        # the full step's trial evaluation doubles as the next tangent unless it is expected to converge
-        tol = max(opt.atol, opt.rtol * r_ref)
-        trial_order = 1 if (contraction is not None and contraction * rn * rn <= 0.1 * tol) else 2
+        if reuse:
+            tol = max(opt.atol, opt.rtol * r_ref)
+            if it > 0:
+                kept.rho = rn / info.residuals[-2]
+                if kept.rho > opt.reuse_contraction:
+                    reuse = False                  # the kept tangent no longer contracts: a fresh one
+                    kept.clear()
+                elif it >= 2 or rn * kept.rho > tol:
+                    reuse = False                  # the tolerance needs more corrections than reuse saves
+                    kept.disabled = True
+            elif kept.rho is not None and rn * kept.rho ** 2 > tol:
+                reuse = False
+                kept.disabled = True
         t0 = time.perf_counter()
-        Kr = ReducedTangent(PT, K, P)
-        info.factorizations += 1
-        try:
-            dz, n_neg = Kr.solve(-r)
-        except (RuntimeError, np.linalg.LinAlgError) as exc:
-            info.message = f"singular tangent: {exc}"
-            return q, info
+        dz = None
+        if reuse:
+            try:
+                dz, n_neg = Kr_kept.solve(-r)
+            except (RuntimeError, np.linalg.LinAlgError):
+                dz = None
+            if dz is None or not float(dz @ r) < 0:
+                reuse = False
+                kept.clear()
+        info.time_solve += time.perf_counter() - t0
+        if reuse:
+            Kr, trial_order = Kr_kept, 1
+            info.reused += 1
+            fresh_last = False
+        else:
+            if K is None:             # an order-1 evaluation did not converge: the tangent at this state
+                ev = evaluate_at(q, 2)
+                if ev is None:
+                    return q, info
+                E, r, K = ev
+            # the full step's trial evaluation doubles as the next tangent unless it is expected to converge
+            tol = max(opt.atol, opt.rtol * r_ref)
+            trial_order = 1 if (contraction is not None and contraction * rn * rn <= 0.1 * tol) else 2
+            t0 = time.perf_counter()
+            Kr = ReducedTangent(PT, K, P)
+            info.factorizations += 1
+            try:
+                dz, n_neg = Kr.solve(-r)
+            except (RuntimeError, np.linalg.LinAlgError) as exc:
+                info.message = f"singular tangent: {exc}"
+                return q, info
+            info.time_solve += time.perf_counter() - t0
+            if kept is not None and opt.reuse_tangent:
+                kept.keep(P, Kr=Kr)
+            fresh_last = True
+        trial = None
         info.negative_pivots = n_neg
         mu = 0.0
+        t0 = time.perf_counter()
         if opt.stabilize and (n_neg > 0 or not float(dz @ r) < 0):
             dz, mu = _shifted_direction(Kr, r, mu_last / 10, opt, info)
         info.time_solve += time.perf_counter() - t0
@@ -407,11 +521,13 @@ def _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted: bool = Fal
     alpha, phi0 = 1.0, float(dz @ r)
     for k in range(opt.max_backtracks + 1):
         qt = P @ (z + alpha * dz) + g
+        order = first_order if k == 0 else 1
         if info is not None:
             info.evaluations += 1
+            info.tangent_evaluations += int(order >= 2)
         Kt = None
         try:
-            Et, Rt, Kt = problem.evaluate(qt, s, first_order if k == 0 else 1)
+            Et, Rt, Kt = problem.evaluate(qt, s, order)
             rt_vec = PT @ Rt
             rt = float(np.linalg.norm(rt_vec))
             phi = float(dz @ rt_vec)
@@ -469,6 +585,7 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
             bar = None
     s_last = float(s0)
     contraction = None                  # quadratic contraction observed on the last converged step
+    kept = KeptTangent()                # the last tangent, for the next steps (opt.reuse_tangent)
     for s_target in loads:
         s_from = s_last if s_last is not None else s_target
         ds = s_target - s_from
@@ -479,9 +596,9 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
             guess = q
             if opt.predictor and np.abs(s_try - s_cur) >= abs(s_target - s_from) - 1e-14:   # not after a cut
                 guess = _extrapolate(res.loads, res.states, s_try, q)
-            qn, info = newton_step(problem, guess, s_try, opt, contraction)
+            qn, info = newton_step(problem, guess, s_try, opt, contraction, kept)
             if not info.converged and guess is not q:
-                qn, info = newton_step(problem, q, s_try, opt, contraction)
+                qn, info = newton_step(problem, q, s_try, opt, contraction, kept)
             info.message = (info.message + f" (increment cut {cuts}x)").strip() if cuts else info.message
             if info.converged:
                 q, s_cur = qn, s_try

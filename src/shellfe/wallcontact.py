@@ -172,6 +172,8 @@ class WallPairContact:
             xi[:, 1] += np.mod(d_ang + math.pi, 2.0 * math.pi) - math.pi
         else:
             xi = np.stack([xl[:, 0], np.arctan2(xl[:, 2], xl[:, 1])], -1)
+        if self._compiled_projection():
+            return self._project_compiled(xi, xl, qm)
         c = np.cross(_E1, xl)
         for it in range(self.max_projection_iter + 1):
             if self._master_open:
@@ -200,6 +202,40 @@ class WallPairContact:
             raise ProjectionError("radial projection landed on the far side of the master wall")
         self._xi, self._xl = xi, xl.copy()
         return xi, x, a1, a2, aab, A, nodes, N, geo
+
+    def _compiled_projection(self) -> bool:
+        """Whether the one-pass compiled projection applies: numba on, and a cylindrical master surface."""
+        from . import compiled as cmp
+        from .geometry import Cylinder
+
+        if not (cmp.enabled() if self.compiled is None else self.compiled):
+            return False
+        return isinstance(self.master.space.surface, Cylinder)
+
+    def _project_compiled(self, xi0: np.ndarray, xl: np.ndarray, qm: np.ndarray) -> tuple:
+        """:meth:`_project` in one compiled pass (:func:`shellfe.compiled.radial_projection`), same results."""
+        from . import compiled as cmp
+        from .geometry import SurfaceData
+
+        sp_ = self.master.space
+        surf = sp_.surface
+        status, detail, xi, jet, N, nodes, geo, A = cmp.radial_projection(
+            xi0, xl, np.asarray(qm).reshape(-1, 3), sp_.basis1, sp_.basis2, surf.radius, surf.frame == "cylindrical",
+            self.tol, self.max_projection_iter)
+        if status == cmp.PROJ_OFF_END:
+            a, b = self._master_range
+            raise ProjectionError(f"slave points project beyond the end of the master wall (axial range "
+                                  f"[{a:.4g}, {b:.4g}] nm; first at slave point {detail}): use a periodic cell or a "
+                                  "longer master")
+        if status == cmp.PROJ_NONFINITE:
+            raise ProjectionError("non-finite radial projection onto the master wall")
+        if status == cmp.PROJ_NO_CONVERGENCE:
+            raise ProjectionError(f"radial projection onto the master wall did not converge in "
+                                  f"{self.max_projection_iter} iterations (max step {detail:.3g} nm)")
+        if status == cmp.PROJ_FAR_SIDE:
+            raise ProjectionError("radial projection landed on the far side of the master wall")
+        self._xi, self._xl = xi, xl.copy()
+        return (xi, jet[:, 0], jet[:, 1], jet[:, 2], jet[:, 3:], A, nodes, N, SurfaceData(*geo))
 
     # -- kinematics + law ---------------------------------------------------------------
     def evaluate(self, qs: np.ndarray, qm: np.ndarray, frame_s: tuple[float, float], frame_m: tuple[float, float],

@@ -364,6 +364,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     system.scale = max(F0, 1e-12)
     opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
                         max_cuts=cfg.newton.max_cuts, stabilize=cfg.newton.stabilize,
+                        reuse_tangent=cfg.newton.reuse_tangent,
                         progress=cfg.progress if progress is None else progress)
     t_relax = time.perf_counter()
     relax = solve_path(system, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
@@ -416,6 +417,9 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     ds["wall_chirality"].attrs.update(units="1", long_name="chirality (n, m) of each wall")
     ds["newton_iterations"] = (coord, np.asarray(iters, int))
     ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
+    ds["kept_tangent_corrections"] = (coord, np.asarray([st.reused for st in res.steps[:n_ok]], int))
+    ds["kept_tangent_corrections"].attrs.update(units="1", long_name="corrections of the step made with a tangent "
+                                                "kept from an earlier state (0: fresh tangents only)")
     ds = add_solver_and_fields(ds, coord, rfin, hist[:n_ok], t_asm, t_sol, fields, values,
                                where=" on the integrated wall of pair 0")
     if fields:

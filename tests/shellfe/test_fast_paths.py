@@ -94,15 +94,76 @@ def test_predictor_is_exact_on_a_quadratic_path():
     assert _extrapolate([0.0], [last], 0.1, last) is last                            # one state: no predictor
 
 
-def test_a_load_step_costs_at_most_two_iterations_and_three_evaluations():
+def _case1_coarse():
     system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 2, "n_axial": 4, "n_circ": 8}))
     system.scale = float(np.linalg.norm(system.evaluate(np.zeros(system.n_dofs), 0.0, 1, shell=False)[1]))
+    return system
+
+
+def test_a_load_step_costs_at_most_two_iterations_and_three_evaluations():
+    """Tight tolerance (rtol 1e-8): after one probe step the kept tangent is switched off (it would need more
+    than two corrections), and every later step is two fresh-tangent iterations and three evaluations."""
+    system = _case1_coarse()
     opt = NewtonOptions()
     q0 = solve_path(system, [0.0], options=opt).q
     res = solve_path(system, 0.4191 * np.arange(1, 13) / 12, q0=q0, options=opt)
     assert res.converged
-    assert max(st.iterations for st in res.steps) <= 2
+    assert res.steps[1].reused == 1 and res.steps[1].evaluations <= 5             # the one probe
+    assert all(st.reused == 0 for st in res.steps[2:])
+    assert max(st.iterations for st in res.steps[2:]) <= 2
     assert max(st.evaluations for st in res.steps[2:]) <= 3          # from the third step: predictor + economy
+
+
+def test_kept_tangent_solves_load_steps_with_residual_evaluations_only():
+    """At the fidelity layer's tolerance (rtol 5e-5) every step after the first is solved with the tangent
+    kept from the first: no factorization, at most three (residual) evaluations, and the same states as
+    fresh tangents to within the tolerance."""
+    system = _case1_coarse()
+    loads = 0.4191 * np.arange(1, 13) / 12
+    runs = {}
+    for reuse in (False, True):
+        opt = NewtonOptions(rtol=5e-5, reuse_tangent=reuse)
+        q0 = solve_path(system, [0.0], options=opt).q
+        runs[reuse] = solve_path(system, loads, q0=q0, options=opt)
+        assert runs[reuse].converged
+    kept = runs[True]
+    assert all(st.factorizations == 0 and st.reused >= 1 and st.evaluations <= 3 and st.tangent_evaluations == 0
+               for st in kept.steps[1:])
+    assert all(st.reused == 0 and st.tangent_evaluations >= 1 for st in runs[False].steps)
+    # the same equilibria: generalized frame forces agree to a small multiple of the convergence tolerance
+    for s, qa, qb in zip(loads, runs[False].states, kept.states):
+        fa = system.evaluate(qa, s, 1, details=True)[3]["frame_forces"]
+        fb = system.evaluate(qb, s, 1, details=True)[3]["frame_forces"]
+        assert np.abs(fa - fb).max() <= 20 * 5e-5 * system.scale
+    P, g, free = system.constraints(loads[-1])
+    r = (P.T @ system.evaluate(kept.states[-1], loads[-1], 1)[1])
+    assert np.linalg.norm(r) <= 5e-5 * system.scale
+
+
+def test_a_stale_kept_tangent_is_replaced_and_an_unstable_one_never_used():
+    """A tangent that contracts the residual by less than reuse_contraction is replaced by a fresh one at the
+    current state; a kept tangent with negative pivots is never used (the stabilized Newton needs the inertia
+    of the state it is at)."""
+    from shellfe.solve import KeptTangent, newton_step
+
+    system = _case1_coarse()
+    opt = NewtonOptions(rtol=5e-5)
+    q0 = solve_path(system, [0.0], options=opt).q
+    P, g, free = system.constraints(0.0)
+    K = system.evaluate(q0, 0.0, 2)[2]
+    kept = KeptTangent()
+    kept.keep(P, K=3.0 * (K.toarray() if sp.issparse(K) else K))           # three times too stiff: rho = 2/3
+    q, info = newton_step(system, q0, 0.2, opt, kept=kept)
+    assert info.converged and info.reused == 1 and info.factorizations >= 1
+    assert (kept.K is not None or kept.Kr is not None) and kept.rho is None     # replaced by a fresh tangent
+    kept = KeptTangent()
+    Kd = K.toarray() if sp.issparse(K) else np.array(K)
+    kept.keep(P, K=Kd - 2.0 * np.abs(Kd).max() * np.eye(Kd.shape[0]))       # indefinite
+    q2, info2 = newton_step(system, q0, 0.2, opt, kept=kept)
+    assert info2.converged and info2.reused == 0 and info2.negative_pivots == 0
+    assert np.abs(q2 - q).max() <= 1e-3 * np.abs(q).max()
+    with pytest.raises(ValueError, match="reuse_contraction"):
+        NewtonOptions(reuse_contraction=1.5)
 
 
 def test_explicit_load_values():
@@ -266,3 +327,77 @@ def test_compiled_shell_model_equals_the_numpy_reference_on_a_general_frame():
     assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
     assert abs(K1 - K0).max() <= 1e-12 * abs(K0).max()
     assert np.abs(x1 - x0).max() <= 1e-14 * np.abs(x0).max()
+
+
+def _pair_term(periodic: bool, frame: str = "cylindrical", lengths=None):
+    """The inner-wall half of a Case 1 wall pair, its master's surface in the given displacement frame."""
+    from shellfe.assemble import ShellModel
+    from shellfe.geometry import Cylinder
+    from shellfe.space import ShellSpace
+
+    cfg = WallsConfig(walls=((26, 0), (35, 0)), periodic=periodic, lengths=lengths, integration="inner",
+                      mesh={"degree": 3, "n_axial": 5, "n_circ": 8})
+    system = WallSystem(cfg)
+    term = system.terms[0][2]
+    if frame != "cylindrical":
+        sp0 = term.master.space
+        space = ShellSpace(sp0.basis1, sp0.basis2, Cylinder(sp0.surface.radius, frame), n_gauss=cfg.mesh.n_gauss)
+        term.master = ShellModel(space, system.materials[1])
+    return system, term
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+@pytest.mark.parametrize("periodic,frame", [(True, "cylindrical"), (False, "cylindrical"), (True, "cartesian")])
+def test_compiled_radial_projection_equals_the_numpy_reference(periodic, frame):
+    system, term = _pair_term(periodic, frame, None if periodic else (8.0, 10.0))
+    rng = np.random.default_rng(5)
+    qs = 2e-2 * rng.standard_normal(term.slave.n_dofs)
+    qm = 2e-2 * rng.standard_normal(term.master.n_dofs)
+    xl = term.slave.positions(qs)
+    xl[:, 0] += 0.3                                        # a relative axial shift: pairings across elements
+    results = {}
+    for comp in (False, True):
+        term.compiled, term._xi = comp, None
+        cold = term._project(xl, qm)
+        warm = term._project(xl @ _rot_x(0.01).T, qm)         # warm start from the last pairing, rotated points
+        results[comp] = (cold, warm)
+    assert term._compiled_projection()
+    for ref, got in zip(results[False], results[True]):
+        xi0, x0, a10, a20, aab0, A0, nodes0, N0, geo0 = ref
+        xi1, x1, a11, a21, aab1, A1, nodes1, N1, geo1 = got
+        assert np.abs(xi1 - xi0).max() <= 1e-11
+        for u, v in ((x0, x1), (a10, a11), (a20, a21), (aab0, aab1), (A0, A1), (N0, N1),
+                     (geo0.X, geo1.X), (geo0.dX, geo1.dX), (geo0.ddX, geo1.ddX), (geo0.T, geo1.T),
+                     (geo0.dT, geo1.dT), (geo0.ddT, geo1.ddT)):
+            assert np.abs(u - v).max() <= 1e-11 * max(1.0, np.abs(u).max())
+        assert np.array_equal(nodes0, nodes1)
+    # the projection solves r = (e1.(x_m - x_l), (e1 x x_l).x_m) = 0 for the rotated points
+    xi, x = results[True][1][0], results[True][1][1]
+    xr = xl @ _rot_x(0.01).T
+    assert np.abs(x[:, 0] - xr[:, 0]).max() < 1e-12
+    assert np.abs((np.cross([1.0, 0, 0], xr)[:, 1:] * x[:, 1:]).sum(1)).max() < 1e-11
+
+
+def _rot_x(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+def test_compiled_radial_projection_reports_what_the_numpy_reference_reports():
+    from shellfe.wallcontact import ProjectionError
+
+    system, term = _pair_term(False, lengths=(10.0, 8.0))          # the master is shorter than the slave
+    xl = term.slave.positions(np.zeros(term.slave.n_dofs))
+    for comp in (False, True):
+        term.compiled, term._xi = comp, None
+        with pytest.raises(ProjectionError, match="beyond the end of the master wall"):
+            term._project(xl, np.zeros(term.master.n_dofs))
+    system, term = _pair_term(True)
+    xl = term.slave.positions(np.zeros(term.slave.n_dofs))
+    qm = 5e-2 * np.random.default_rng(2).standard_normal(term.master.n_dofs)        # a wavy master
+    for comp in (False, True):
+        term.compiled, term._xi = comp, None
+        term.max_projection_iter = 1                               # too few iterations from the cold start
+        with pytest.raises(ProjectionError, match="did not converge in 1 iterations"):
+            term._project(xl, qm)
