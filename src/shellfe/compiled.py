@@ -888,3 +888,54 @@ def radial_projection(xi0, xl, U, basis1, basis2, radius: float, cylindrical: bo
                        bool(cylindrical), float(tol), int(max_iter), N, nodes, X, dX, ddX, T, dT, ddT, jet, A, info)
     return int(info[0]), (int(info[1]) if info[0] != PROJ_NO_CONVERGENCE else float(info[2])), xi, jet, N, nodes, \
         (X, dX, ddX, T, dT, ddT), A
+
+
+if HAVE_NUMBA:
+    @numba.njit(cache=True)
+    def _radial_gap(xl, xm, xi, a1, a2, A, s, Rm, psi0, axial0, gxi0, Q, gap, nrm, J):  # pragma: no cover
+        # gap g = (g_n, Q (g^1, g^2)) of the radial pairing and its first derivative J = dg/d(x_l, x_m) (m,3,6)
+        # (the derivatives in a_1, a_2 vanish at first order), as _RadialKinematics.J[:, :, :6]
+        m = xl.shape[0]
+        two_pi = 2.0 * np.pi
+        for p in range(m):
+            rs = np.sqrt(xl[p, 1] ** 2 + xl[p, 2] ** 2)
+            rm = np.sqrt(xm[p, 1] ** 2 + xm[p, 2] ** 2)
+            hs1, hs2 = xl[p, 1] / rs, xl[p, 2] / rs
+            hm1, hm2 = xm[p, 1] / rm, xm[p, 2] / rm
+            gn = s * (rs - rm)
+            nrm[p, 0], nrm[p, 1], nrm[p, 2] = 0.0, s * hs1, s * hs2
+            d = xi[p, 1] - psi0[p] + np.pi
+            d = d - two_pi * np.floor(d / two_pi) - np.pi
+            g1 = xi[p, 0] - axial0[p]
+            g2 = -s * Rm * d - s * gxi0[p]
+            gap[p, 0] = gn
+            gap[p, 1] = Q[0, 0] * g1 + Q[0, 1] * g2
+            gap[p, 2] = Q[1, 0] * g1 + Q[1, 1] * g2
+            # eta_z = -A^-1 r_z, r_z rows: (-e1 | e1) and (x_m x e1 | e1 x x_l) in (x_l | x_m)
+            det = A[p, 0, 0] * A[p, 1, 1] - A[p, 0, 1] * A[p, 1, 0]
+            i00, i01 = A[p, 1, 1] / det, -A[p, 0, 1] / det
+            i10, i11 = -A[p, 1, 0] / det, A[p, 0, 0] / det
+            r0 = (-1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+            r1 = (0.0, xm[p, 2], -xm[p, 1], 0.0, -xl[p, 2], xl[p, 1])
+            ge0 = -s * (hm1 * a1[p, 1] + hm2 * a1[p, 2])
+            ge1 = -s * (hm1 * a2[p, 1] + hm2 * a2[p, 2])
+            gz = (0.0, s * hs1, s * hs2, 0.0, -s * hm1, -s * hm2)
+            for k in range(6):
+                e0 = -(i00 * r0[k] + i01 * r1[k])
+                e1 = -(i10 * r0[k] + i11 * r1[k])
+                J[p, 0, k] = gz[k] + ge0 * e0 + ge1 * e1
+                # g_cc = Q D eta, D = diag(1, -s R_m)
+                J[p, 1, k] = Q[0, 0] * e0 - s * Rm * Q[0, 1] * e1
+                J[p, 2, k] = Q[1, 0] * e0 - s * Rm * Q[1, 1] * e1
+
+
+def radial_gap(xl, xm, xi, a1, a2, A, s, Rm, psi0, axial0, gxi0, Q):
+    """(gap (m,3), normal n_p (m,3), dg/d(x_l, x_m) (m,3,6)) of the radial pairing (Eqs. np, gn, g1, g2, gcc);
+    ``gxi0 = G_n xibar_0`` [nm]. The compiled first-order part of :class:`shellfe.wallcontact._RadialKinematics`."""
+    m = xl.shape[0]
+    gap, nrm, J = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3, 6))
+    f = np.ascontiguousarray
+    _radial_gap(f(xl, dtype=float), f(xm, dtype=float), f(xi, dtype=float), f(a1, dtype=float), f(a2, dtype=float),
+                f(A, dtype=float), float(s), float(Rm), f(psi0, dtype=float), f(axial0, dtype=float),
+                f(gxi0, dtype=float), f(Q, dtype=float), gap, nrm, J)
+    return gap, nrm, J

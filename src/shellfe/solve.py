@@ -11,9 +11,14 @@ steps; each step is solved by Newton's method on the free dofs ``z``:
   the norm of the external load or of the contact forces; so that a tiny
   increment is not asked to beat round-off), and ``atol`` an absolute force
   floor in the problem's units (nN for nanotubes);
-* predictor (``predictor=True``, the default): the last converged increment
-  is extrapolated linearly (secant predictor); if Newton fails from there, the
-  step restarts from the last converged state;
+* predictor (``predictor=True``, the default): the polynomial through the last
+  (up to four) converged states is extrapolated to the new load; if Newton fails
+  from there, the step restarts from the last converged state;
+* kept tangent (``reuse_tangent=True``, the default): the last tangent of a
+  stable state is kept, factorized, for the next steps; a step is solved with it
+  (residual evaluations only) while it converges in at most two corrections that
+  each contract the residual by ``reuse_contraction``, and with a fresh tangent
+  otherwise (:class:`KeptTangent`; ``StepInfo.reused``);
 * line search only when the full step fails its test: the full step is
   evaluated once (order 1) and taken when the directional derivative
   ``dz . r(alpha)`` drops below ``eta`` times its start value, or the residual
@@ -319,9 +324,10 @@ class KeptTangent:
     :class:`ReducedTangent` whose factorization is already cached, with the ``P`` it belongs to.
     :func:`newton_step` uses it only for the same constraints and only while its inertia is zero
     (a stable state), and drops it when a correction with it contracts the residual by less than
-    ``NewtonOptions.reuse_contraction``. Reuse pays while a step converges in at most two corrections
-    with it (residual evaluations only); when the path's tolerance asks for more, reuse is switched
-    off for the rest of the path (``disabled``)."""
+    ``NewtonOptions.reuse_contraction`` (and then tries it again only after 1, 3, 7, ... steps while
+    it keeps being stale: a strongly nonlinear path). Reuse pays while a step converges in at most two
+    corrections with it (residual evaluations only); when the path's tolerance asks for more, reuse is
+    switched off for the rest of the path (``disabled``)."""
 
     def __init__(self) -> None:
         self.P = None
@@ -329,8 +335,11 @@ class KeptTangent:
         self.Kr: ReducedTangent | None = None
         self.rho: float | None = None       #: residual ratio of the last correction made with it
         self.disabled = False               #: the path's tolerance needs more than two such corrections
+        self.stale = 0                      #: consecutive steps on which a kept tangent was found stale
+        self.skip = 0                       #: steps left before a kept tangent is tried again
 
     def clear(self) -> None:
+        """Forget the tangent (the path's reuse statistics stay)."""
         self.P = self.K = self.Kr = self.rho = None
 
     def keep(self, P, *, K=None, Kr: ReducedTangent | None = None) -> None:
@@ -372,6 +381,9 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
     scale = float(problem.reference_force(s)) if hasattr(problem, "reference_force") else 0.0
     trial = None                      # (E, r, rn, K or None) of the accepted full step
     reuse = bool(opt.reuse_tangent and kept is not None and not kept.disabled and kept.matches(P))
+    if reuse and kept.skip > 0:        # stale on recent steps: fresh tangents for a while (backoff)
+        kept.skip -= 1
+        reuse = False
     if reuse:
         try:
             Kr_kept = kept.reduced(PT, P)
@@ -418,6 +430,8 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             info.converged = True
             info.iterations = it
             info.contraction = contraction
+            if kept is not None and info.reused and not fresh_last:
+                kept.stale = 0                     # the kept tangent did the step
             if kept is not None and K is not None and opt.reuse_tangent:
                 kept.keep(P, K=K)                  # the tangent of the converged state, for the next step
             return q, info
@@ -428,8 +442,10 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             if it > 0:
                 kept.rho = rn / info.residuals[-2]
                 if kept.rho > opt.reuse_contraction:
-                    reuse = False                  # the kept tangent no longer contracts: a fresh one
-                    kept.clear()
+                    reuse = False                  # the kept tangent no longer contracts: a fresh one,
+                    kept.clear()                   # and fresh ones for the next 2^k - 1 steps
+                    kept.stale += 1
+                    kept.skip = 2 ** kept.stale - 1
                 elif it >= 2 or rn * kept.rho > tol:
                     reuse = False                  # the tolerance needs more corrections than reuse saves
                     kept.disabled = True
@@ -545,16 +561,21 @@ def _line_search(problem, P, g, PT, z, dz, r, s, E, rn, opt, shifted: bool = Fal
     return alpha, False, None
 
 
-def _extrapolate(loads: list[float], states: list[np.ndarray], s: float, q: np.ndarray) -> np.ndarray:
-    """Predictor: the Lagrange polynomial through the last (up to three) converged states, at ``s``.
+#: converged states the predictor interpolates (4: cubic, error O(ds^4) on a smooth path)
+PREDICTOR_POINTS = 4
 
-    Quadratic once three distinct loads are known (error O(ds^3) on a smooth path), linear with two;
+
+def _extrapolate(loads: list[float], states: list[np.ndarray], s: float, q: np.ndarray) -> np.ndarray:
+    """Predictor: the Lagrange polynomial through the last (up to ``PREDICTOR_POINTS``) converged states, at ``s``.
+
+    Cubic once four distinct loads are known (error O(ds^4) on a smooth path: at 24 steps per force period
+    its first residual is a third of the quadratic one's), quadratic with three, linear with two;
     ``q`` (the last state) otherwise."""
     pts = []
     for sk, qk in zip(reversed(loads), reversed(states)):
         if all(abs(sk - sj) > 1e-14 * max(1.0, abs(sk)) for sj, _ in pts):
             pts.append((sk, qk))
-        if len(pts) == 3:
+        if len(pts) == PREDICTOR_POINTS:
             break
     if len(pts) < 2:
         return q

@@ -249,35 +249,46 @@ class WallPairContact:
         xl = x_own @ Rb.T + (us - um) * _E1                        # slave points in the master's frame
         xi, xm, a1, a2, aab, A, nodes, N, geo = self._project(xl, qm)
         s = self.s
-        rho_s = np.linalg.norm(xl[:, 1:], axis=1)
-        rho_m = np.linalg.norm(xm[:, 1:], axis=1)
-        gn = s * (rho_s - rho_m)
-        nrm = np.zeros_like(xl)
-        nrm[:, 1:] = s * xl[:, 1:] / rho_s[:, None]                   # n_p = s e_rho (Eq. np)
-        dpsi = np.mod(xi[:, 1] - self.psi0 + math.pi, 2.0 * math.pi) - math.pi
-        g1 = xi[:, 0] - self.axial0
-        g2 = -s * self.Rm * dpsi - s * float(self.master_cylinder.reference_gap) * self.xibar0
-        gcc = np.stack([g1, g2], -1) @ self.Q.T
-        gap = np.concatenate([gn[:, None], gcc], -1)
+        from . import compiled as cmp
+
+        use_cmp = cmp.enabled() if self.compiled is None else self.compiled
+        J6 = None
+        if use_cmp and order < 2:                # gap and dg/d(x_l, x_m) in one compiled pass
+            gap, nrm, J6 = cmp.radial_gap(xl, xm, xi, a1, a2, A, s, self.Rm, self.psi0, self.axial0,
+                                          float(self.master_cylinder.reference_gap) * self.xibar0, self.Q)
+        else:
+            rho_s = np.linalg.norm(xl[:, 1:], axis=1)
+            rho_m = np.linalg.norm(xm[:, 1:], axis=1)
+            gn = s * (rho_s - rho_m)
+            nrm = np.zeros_like(xl)
+            nrm[:, 1:] = s * xl[:, 1:] / rho_s[:, None]                   # n_p = s e_rho (Eq. np)
+            dpsi = np.mod(xi[:, 1] - self.psi0 + math.pi, 2.0 * math.pi) - math.pi
+            g1 = xi[:, 0] - self.axial0
+            g2 = -s * self.Rm * dpsi - s * float(self.master_cylinder.reference_gap) * self.xibar0
+            gcc = np.stack([g1, g2], -1) @ self.Q.T
+            gap = np.concatenate([gn[:, None], gcc], -1)
         ev = self.law.evaluate(gap, order, **self.fields)
         out = {"energy": float(self.w @ ev.energy), "gap": gap, "xi": xi, "normal": nrm,
                "psi": ev.energy}
         if order == 0:
             return out
         mpt = len(xi)
-        D = np.array([1.0, -s * self.Rm])
-        QD = self.Q * D[None, :]                                    # dg_cc/dxi
-        kin = _RadialKinematics(xl, xm, a1, a2, aab, A, s, QD)
-        J = kin.J[:, :, :12]                                        # dg/dy, y = (x_l, x_m, a_1, a_2)
-        dPsi_dy = -np.einsum("mk,mky->my", ev.traction, J)          # dPsi/dy (m,12)
+        if J6 is not None:                      # dg/da_a vanish at first order: dPsi/dy = (dPsi/dx_l, dPsi/dx_m, 0, 0)
+            kin = None
+            dPsi_dy = np.zeros((mpt, 12))
+            dPsi_dy[:, :6] = -np.einsum("mk,mky->my", ev.traction, J6)
+        else:
+            D = np.array([1.0, -s * self.Rm])
+            QD = self.Q * D[None, :]                                    # dg_cc/dxi
+            kin = _RadialKinematics(xl, xm, a1, a2, aab, A, s, QD)
+            J = kin.J[:, :, :12]                                        # dg/dy, y = (x_l, x_m, a_1, a_2)
+            dPsi_dy = -np.einsum("mk,mky->my", ev.traction, J)          # dPsi/dy (m,12)
         wd = self.w[:, None] * dPsi_dy
         gx = wd[:, 0:3]                                            # w dPsi/dx_l
         mdofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(mpt, -1)
         fs = np.zeros(self.slave.n_dofs)
         fm = np.zeros(self.master.n_dofs)
-        from . import compiled as cmp
-
-        if cmp.enabled() if self.compiled is None else self.compiled:
+        if use_cmp:
             cmp.contact_gradient(gx @ Rb, self._slave_N0(), self.slave.space.geo.T, self.sdofs, wd, N, geo.T, geo.dT,
                                  mdofs, fs, fm)
         else:

@@ -156,6 +156,9 @@ def test_a_stale_kept_tangent_is_replaced_and_an_unstable_one_never_used():
     q, info = newton_step(system, q0, 0.2, opt, kept=kept)
     assert info.converged and info.reused == 1 and info.factorizations >= 1
     assert (kept.K is not None or kept.Kr is not None) and kept.rho is None     # replaced by a fresh tangent
+    assert kept.stale == 1 and kept.skip == 1                  # and the next step takes a fresh one (backoff)
+    _, info_next = newton_step(system, q, 0.25, opt, kept=kept)
+    assert info_next.converged and info_next.reused == 0 and kept.skip == 0
     kept = KeptTangent()
     Kd = K.toarray() if sp.issparse(K) else np.array(K)
     kept.keep(P, K=Kd - 2.0 * np.abs(Kd).max() * np.eye(Kd.shape[0]))       # indefinite
@@ -401,3 +404,36 @@ def test_compiled_radial_projection_reports_what_the_numpy_reference_reports():
         term.max_projection_iter = 1                               # too few iterations from the cold start
         with pytest.raises(ProjectionError, match="did not converge in 1 iterations"):
             term._project(xl, qm)
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+@pytest.mark.parametrize("integration", ["inner", "outer"])
+def test_compiled_residual_pass_equals_the_numpy_reference(integration):
+    """Order 1 (the residual of every kept-tangent correction): compiled gap and gap Jacobian against
+    _RadialKinematics, and the whole contact term (energy, gradients, frame forces, tractions)."""
+    from shellfe.wallcontact import _RadialKinematics
+
+    system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 3, "n_axial": 4, "n_circ": 8},
+                                    integration=integration))
+    q = 2e-2 * np.random.default_rng(11).standard_normal(system.n_dofs)
+    i, j, term = system.terms[0]
+    frames = [(0.13, 0.02), (0.0, -0.01)]
+    outs = {}
+    for comp in (False, True):
+        term.compiled, term._xi = comp, None
+        outs[comp] = term.evaluate(q[system.sl(i)], q[system.sl(j)], frames[i], frames[j], 1)
+    a, b = outs[False], outs[True]
+    assert b["energy"] == pytest.approx(a["energy"], rel=1e-12)
+    for key in ("gap", "normal", "grad_slave", "grad_master", "traction", "slave_traction"):
+        assert np.abs(b[key] - a[key]).max() <= 1e-11 * max(1.0, np.abs(a[key]).max()), key
+    assert np.allclose(b["frame_slave"], a["frame_slave"], rtol=1e-10, atol=1e-14)     # sums over 512 points
+    # the Jacobian itself
+    term.compiled, term._xi = True, None
+    xl = term.slave.positions(q[system.sl(i)])
+    xi, xm, a1, a2, aab, A, *_ = term._project(xl, q[system.sl(j)])
+    D = np.array([1.0, -term.s * term.Rm])
+    kin = _RadialKinematics(xl, xm, a1, a2, aab, A, term.s, term.Q * D[None, :])
+    gap, nrm, J6 = compiled.radial_gap(xl, xm, xi, a1, a2, A, term.s, term.Rm, term.psi0, term.axial0,
+                                       float(term.master_cylinder.reference_gap) * term.xibar0, term.Q)
+    assert np.abs(J6 - kin.J[:, :, :6]).max() <= 1e-12 * np.abs(kin.J).max()
+    assert np.abs(kin.J[:, :, 6:12]).max() == 0.0             # no first-order dependence on a_1, a_2

@@ -39,9 +39,12 @@ def test_newton_quadratic_and_large_deflection():
     res = solve_path(prob, np.linspace(0.1, 1, 10))
     assert res.converged and len(res.states) == 10
     r = np.array(res.steps[-1].residuals)
-    # quadratic convergence at the end of the last step: r_{k+1} <= C r_k^2 / r_0
-    k = np.flatnonzero(r < 1e-1 * r[0])[0]
-    assert r[k + 1] < 10 * r[k] ** 2 / r[0]
+    # quadratic convergence at the end of the last step: the observed order log(r3/r2) / log(r2/r1) of the
+    # last three residuals is 2 (1 for a linearly converging iteration)
+    assert len(r) >= 3
+    order = np.log(r[-1] / r[-2]) / np.log(r[-2] / r[-3])
+    assert order > 1.8
+    assert all(st.reused == 0 for st in res.steps[-3:])    # a strongly nonlinear path: fresh tangents
     u = -space.displacement_at(res.q, [[10.0, 0.5]])[0]
     # elastica (Mattiasson 1981) for P L^2/EI = 4: tip deflection 0.66996 L, shortening 0.32894 L
     assert u[2] / 10.0 == pytest.approx(0.670, abs=0.01)
