@@ -173,3 +173,56 @@ def test_reference_radius_is_exact_and_expansion_stays_exact():
     q[:, 1] = 0.0023
     x = mdl.positions(q.ravel())
     assert np.abs(np.linalg.norm(x[:, 1:], axis=1) - (R + 0.0023)).max() < 1e-14
+
+
+def test_twisted_cylinder_energy_is_the_linear_torsion_energy():
+    """Pure twist u = gamma theta1 R e_theta (exact in the cylindrical frame: linear in theta1, constant in
+    theta2): physical shear strain gamma R / 2 and twist curvature gamma, so per reference area
+    W = mu (gamma R)^2 / 2 + c_b (1 - nu_b) gamma^2 to O(gamma^4) (membrane mu E:E with E_12 = gamma R / 2,
+    bending mu_b K:K with mu_b = c_b (1 - nu_b) / 2 and K_12 = gamma)."""
+    mat = get_material("graphene", "REBO+LJ").model_copy(update={"nu_b": 0.3})
+    R, L, gamma = 1.7, 1.3, 2e-5
+    mdl = _model(Cylinder(R), ("open", "periodic"), (2, 3), (3, 6), ((-L / 2, L / 2), (0, 2 * np.pi)), mat)
+    q = np.zeros((mdl.space.n_nodes, 3))
+    q[:, 2] = gamma * R * np.tile(mdl.space.basis1.greville(), mdl.space.basis2.n_functions)
+    E, _, _ = mdl.evaluate(q.ravel(), order=0)
+    W = 0.5 * mat.mu * (gamma * R) ** 2 + mat.c_b * (1 - mat.nu_b) * gamma ** 2
+    assert E == pytest.approx(W * 2 * np.pi * R * L, rel=1e-6)
+    # the bending part is resolved: without it the energy would be 0.3 % lower
+    assert abs(E / (0.5 * mat.mu * (gamma * R) ** 2 * 2 * np.pi * R * L) - 1) > 1e-3
+
+
+def _fit(mdl, field):
+    """Least-squares nodal values of a Cartesian displacement field u(theta) (n,3) at the quadrature points."""
+    t = mdl.space.points.reshape(-1, 2)
+    dofs, M = mdl.space.point_operator(t)
+    A = np.zeros((3 * len(t), mdl.n_dofs))
+    rows = np.repeat(np.arange(3 * len(t)).reshape(-1, 3, 1), dofs.shape[1], axis=2)
+    np.add.at(A, (rows.ravel(), np.broadcast_to(dofs[:, None, :], M.shape).ravel()), M.ravel())
+    return np.linalg.lstsq(A, field(t).ravel(), rcond=None)[0]
+
+
+def test_ovalization_is_pure_bending_with_its_known_energy_in_both_frames():
+    """Inextensional ovalization u_r = a cos 2 theta, u_theta = -(a/2) sin 2 theta (no membrane strain to first
+    order) changes the curvature by 3 a cos 2 theta / R^2: per length ``9 pi c_b a^2 / (2 R^3)``. The same
+    field fitted in the cylindrical and in the Cartesian displacement frame converges to that energy, so
+    both frames' kinematics (the frame derivatives of the first, none in the second) agree."""
+    mat = get_material("graphene", "REBO+LJ")
+    R, L, a = 1.1, 0.8, 1e-4
+
+    def field(t):
+        th = t[:, 1]
+        ur, ut = a * np.cos(2 * th), -0.5 * a * np.sin(2 * th)
+        return np.stack([0 * th, ur * np.cos(th) - ut * np.sin(th), ur * np.sin(th) + ut * np.cos(th)], -1)
+
+    exact = 4.5 * np.pi * mat.c_b * a ** 2 / R ** 3 * L
+    errs = {}
+    for frame in ("cylindrical", "cartesian"):
+        errs[frame] = []
+        for nc in (8, 16, 32):
+            mdl = _model(Cylinder(R, frame), ("open", "periodic"), (2, 3), (1, nc), ((0, L), (0, 2 * np.pi)), mat)
+            E, _, _ = mdl.evaluate(_fit(mdl, field), order=0)
+            errs[frame].append(E / exact - 1)
+    for frame, e in errs.items():
+        assert abs(e[2]) < 2e-4, (frame, e)                    # the known energy, within the fit error
+        assert abs(e[2]) < abs(e[1]) / 8 < abs(e[0]) / 64, (frame, e)     # converging (cubic: like h^4)
