@@ -11,8 +11,11 @@ each kernel is timed on all quadrature points of one wall (one contact half-pass
 * ``pairing``: the radial projection onto the deformed master (warm-started Newton, surface jets);
 * ``law order 2``: the registered law's energy, traction and tangent at the gaps;
 * ``contact Hessian``: d2(w Psi)/dz2 (21 x 21 per point) of the radial kinematics;
+* ``contact half-pass order 1``: one wall-pair term's energy and gradient (pairing, gap and its Jacobian,
+  law, scatter to both walls' dofs): the residual evaluation of a kept-tangent correction;
 * ``contact half-pass order 2``: one wall-pair term with its tangent blocks (everything above and the
   mapping to both walls' dofs);
+* ``system order 1 | 2``: both walls, both half-passes (and at order 2 the assembly);
 * ``global assembly``: all blocks of the pair into one tangent (per point of the pair).
 """
 from __future__ import annotations
@@ -84,9 +87,9 @@ def main() -> None:
     row("pairing (radial projection)", lambda: pairing(False), lambda: pairing(True))
     row("law order 2 (plugin, NumPy)", lambda: term.law.evaluate(gap, 2, **term.fields))
 
-    def half(c):
+    def half(c, order=2):
         term.compiled = c
-        return term.evaluate(qs, qm, frames[i], frames[j], order=2)
+        return term.evaluate(qs, qm, frames[i], frames[j], order=order)
 
     def hess(c):
         term.compiled = c
@@ -94,7 +97,10 @@ def main() -> None:
 
     half(False)
     row("contact Hessian", lambda: hess(False), lambda: hess(True))
+    row("contact half-pass order 1", lambda: half(False, 1), lambda: half(True, 1))
     row("contact half-pass order 2", lambda: half(False), lambda: half(True))
+    row("system order 1 (both halves)", lambda: _system(system, q, s, False, 1),
+        lambda: _system(system, q, s, True, 1))
     row("system order 2 (both halves)", lambda: _system(system, q, s, False), lambda: _system(system, q, s, True))
     outs = [t.evaluate(q[system.sl(a)], q[system.sl(b)], frames[a], frames[b], order=2) for a, b, t in system.terms]
     blocks = [(m.edofs + system.offsets[k], m.edofs + system.offsets[k], m.evaluate(q[system.sl(k)], 2, blocks=True)[2])
@@ -113,12 +119,12 @@ def _with(model, flag, fn):
     return fn()
 
 
-def _system(system, q, s, flag):
+def _system(system, q, s, flag, order=2):
     for _, _, t in system.terms:
         t.compiled = flag
     for mdl in system.models:
         mdl.compiled = flag
-    return system.evaluate(q, s, 2)
+    return system.evaluate(q, s, order)
 
 
 def _xl(term, qs, frames, i, j):

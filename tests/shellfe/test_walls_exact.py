@@ -136,3 +136,20 @@ def test_joint_rigid_rotation_of_all_walls_costs_nothing(system):
     fwall = [f[system.sl(k)] @ v[system.sl(k)] for k in range(len(system.models))]
     assert max(abs(x) for x in fwall) > 1e-3                   # each wall alone feels a moment
     assert abs(f @ v) <= 1e-9 * max(abs(x) for x in fwall)
+
+
+def test_required_fields_are_the_slave_fields_and_a_missing_one_is_refused():
+    """The curvature variant's fields are the master cylinder's slave fields at the slave's reference points,
+    for each half of the symmetric form; a law needing fields that a wall pair cannot give is refused."""
+    from shellfe.walls import WallsConfig, WallSystem
+
+    system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 2, "n_axial": 4, "n_circ": 8}))
+    for i, j, term in system.terms:
+        want = term.master_cylinder.slave_fields(term.Xs)
+        assert set(term.fields) == {"mean_curvature", "gaussian_curvature", "reference_gap"}
+        for k, v in term.fields.items():
+            assert np.array_equal(v, want[k])
+        assert np.sign(term.fields["mean_curvature"]).tolist() == [term.s] * len(term.Xs)
+    with pytest.raises(ValueError, match=r"law needs fields \['stretch_a', 'stretch_z'\]"):
+        WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 2, "n_axial": 4, "n_circ": 8},
+                               variants=("strain",)))
