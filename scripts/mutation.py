@@ -2,7 +2,7 @@
 """Mutation testing of one module against chosen tests (mutmut), in a scratch copy of the repository.
 
     python scripts/mutation.py src/shellfe/wallcontact.py tests/shellfe/test_walls_exact.py [more tests ...]
-        [--workdir DIR] [--max-children 2] [--only-function NAME]
+        [--workdir DIR] [--max-children 2] [--only GLOB [--only GLOB ...]] [--numpy]
 
 mutmut (https://mutmut.readthedocs.io) makes one small plausible bug at a time (operators, constants,
 dropped arguments) in the module and runs the tests against it; a *survivor* is a bug no test caught.
@@ -33,7 +33,8 @@ def main() -> int:
     ap.add_argument("--workdir", default="", help="scratch copy (default: a new temporary directory)")
     ap.add_argument("--max-children", type=int, default=2)
     ap.add_argument("--numpy", action="store_true", help="run on the NumPy paths only (SHELLFE_COMPILED=0)")
-    ap.add_argument("--only", default="", help="mutant names to run (mutmut glob, e.g. 'shellfe.wallcontact.x*_RadialKinematics*')")
+    ap.add_argument("--only", action="append", default=[],
+                    help="mutant names to run (mutmut glob, e.g. 'shellfe.wallcontact.x*_RadialKinematics*'; repeatable)")
     args = ap.parse_args()
     module = Path(args.module)
     if not (ROOT / module).is_file() or module.suffix != ".py":
@@ -57,8 +58,7 @@ def main() -> int:
            "PYTHONPATH": os.pathsep.join([str(work / "mutants" / "src"), os.environ.get("PYTHONPATH", "")])}
     print(f"mutating {module} against {', '.join(args.tests)} in {work}", flush=True)
     cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children)]
-    if args.only:
-        cmd.append(args.only)
+    cmd += args.only
     rc = subprocess.call(cmd, cwd=work, env=env)
 
     def results() -> str:
