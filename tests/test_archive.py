@@ -113,3 +113,66 @@ def test_annotate_fills_standard_names_only():
     archive.annotate(ds)
     assert ds["pullout_force"].attrs["units"] == "nN" and ds["u"].attrs["units"] == "nm"
     assert "units" not in ds["other"].attrs
+
+
+def test_written_archive_honours_the_umask(tmp_path):
+    old = os.umask(0o022)
+    try:
+        p = archive.write(_dataset(), tmp_path / "a.nc")
+        assert (p.stat().st_mode & 0o777) == 0o644
+        os.umask(0o077)
+        p2 = archive.write(_dataset(), tmp_path / "b.nc")
+        assert (p2.stat().st_mode & 0o777) == 0o600
+    finally:
+        os.umask(old)
+
+
+def test_an_unwritable_target_is_refused_before_anything_runs(tmp_path):
+    (tmp_path / "dir.nc").mkdir()
+    with pytest.raises(archive.ArchiveError, match="is a directory"):
+        archive.check_target(tmp_path / "dir.nc")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        if os.access(ro, os.W_OK):                 # running as root: permissions are not enforced
+            pytest.skip("root ignores directory permissions")
+        with pytest.raises(archive.ArchiveError, match="not writable"):
+            archive.check_target(ro / "x.nc")
+        with pytest.raises(archive.ArchiveError, match="cannot create its directory"):
+            archive.check_target(ro / "sub" / "x.nc")
+    finally:
+        ro.chmod(0o700)
+    assert archive.check_target(tmp_path / "new" / "x.nc").parent.is_dir()
+
+
+def test_a_killed_writers_temporary_is_removed_by_the_next_write(tmp_path):
+    import subprocess
+    import sys
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()                                            # a pid that no longer runs
+    orphan = tmp_path / f".out.nc.{dead.pid}.tmp"
+    orphan.write_bytes(b"x" * 1000)
+    live = tmp_path / f".out.nc.{os.getppid()}.tmp"        # a live writer's temporary stays
+    live.write_bytes(b"y")
+    archive.write(_dataset(), tmp_path / "out.nc")
+    assert not orphan.exists() and live.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([live.name, "out.nc"])
+
+
+def test_read_refuses_foreign_and_future_files(tmp_path):
+    foreign = tmp_path / "foreign.nc"
+    xr.Dataset({"x": ("i", np.arange(3.0))}).to_netcdf(foreign)
+    with pytest.raises(archive.ArchiveError, match="is not a graphene-contact-results archive"):
+        archive.read(foreign)
+    assert archive.read(foreign, check=False)["x"].size == 3
+    ds = _dataset()
+    ds.attrs["schema_version"] = "2.0"
+    future = tmp_path / "future.nc"
+    ds.to_netcdf(future)
+    with pytest.raises(archive.ArchiveError, match="schema version '2.0'"):
+        archive.read(future)
+    ds.attrs["schema_version"] = "1.7"                     # a later minor version: readable
+    ds.to_netcdf(tmp_path / "minor.nc")
+    assert archive.read(tmp_path / "minor.nc").attrs["schema_version"] == "1.7"

@@ -92,3 +92,27 @@ def test_compare_set_changes_scene_fields(capsys, tmp_path):
     assert "fe.no_such_field" in capsys.readouterr().err
     assert main(["compare", "case1", "--set", "fe=1"]) == 2
     assert "SECTION.FIELD=VALUE" in capsys.readouterr().err
+
+
+def test_an_unwritable_output_is_refused_before_the_run(tmp_path, capsys):
+    from shellfe.cli import main as shellfe_main
+
+    (tmp_path / "d.nc").mkdir()
+    assert main(["compare", "case1", "-f", "analytical", "-o", str(tmp_path / "d.nc")]) == 2
+    err = capsys.readouterr()
+    assert "is a directory" in err.err and "analytical" not in err.out          # nothing ran
+    assert shellfe_main(["run", "examples/scenes/case1_pullout.toml", "-o", str(tmp_path / "d.nc")]) == 2
+    assert "is a directory" in capsys.readouterr().err
+
+
+def test_the_archive_is_written_even_when_stdout_is_closed_early(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "c.nc"
+    cmd = [sys.executable, "-c", "import sys; from contactlaws.cli import main; sys.exit(main())", "compare", "case1", "-f", "analytical,rigid", "-o", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()                                       # like piping into `head -0`
+    proc.wait(timeout=120)
+    assert proc.returncode == 0 and out.exists()
+    assert archive.read(out).sizes["fidelity"] == 2

@@ -18,7 +18,6 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -151,20 +150,62 @@ def validate(ds: xr.Dataset) -> None:
         raise ArchiveError("; ".join(problems))
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _temporaries(path: Path) -> list[Path]:
+    return sorted(path.parent.glob(f".{path.name}.*.tmp"))
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:            # another user's live process
+        return True
+    return True
+
+
+def check_target(path: str | os.PathLike[str]) -> Path:
+    """Check before a run that an archive can be written to ``path`` (creating its directory); raises
+    :class:`ArchiveError` naming the path and the reason, so that a long run does not end unable to save."""
+    path = Path(path)
+    if path.is_dir():
+        raise ArchiveError(f"output {str(path)!r} is a directory, not a file name")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ArchiveError(f"output {str(path)!r}: cannot create its directory: {exc.strerror or exc}") from None
+    if not os.access(path.parent, os.W_OK | os.X_OK):
+        raise ArchiveError(f"output {str(path)!r}: directory {str(path.parent)!r} is not writable")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ArchiveError(f"output {str(path)!r} exists and is not writable")
+    return path
+
+
 def write(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
     """Validate and write ``ds`` to netCDF4 atomically.
 
-    The data go to a temporary file in the target directory first, which is
-    renamed over ``path`` only after a complete write; a failed write leaves
-    no partial file and an existing file at ``path`` untouched.
+    The data go to a hidden temporary file ``.<name>.<pid>.tmp`` in the target directory first, which
+    is renamed over ``path`` only after a complete write; a failed write leaves no partial file and
+    an existing file at ``path`` untouched. The file gets the permissions the umask gives a new file
+    (as ``open`` would), not the temporary's 0600. Temporaries left by a killed writer (their process
+    gone) are removed by the next write to the same path.
     """
     validate(ds)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    path = check_target(path)
+    for old in _temporaries(path):                     # left by a writer that was killed
+        pid = old.name[len(path.name) + 2:-len(".tmp")]
+        if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
+            old.unlink(missing_ok=True)
+    tmp = path.parent / f".{path.name}.{os.getpid()}.tmp"
     try:
         ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -173,7 +214,21 @@ def write(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
     return path
 
 
-def read(path: str | os.PathLike[str]) -> xr.Dataset:
-    """Read an archive fully into memory (the file is closed afterwards)."""
+def read(path: str | os.PathLike[str], *, check: bool = True) -> xr.Dataset:
+    """Read an archive fully into memory (the file is closed afterwards).
+
+    ``check`` (default): refuse a netCDF file that is not an archive of this schema, or one written by
+    a later major schema version than this package reads (:class:`ArchiveError`); ``check=False``
+    reads any netCDF file."""
     with xr.open_dataset(path, engine="netcdf4") as ds:
-        return ds.load()
+        out = ds.load()
+    if check:
+        schema = out.attrs.get("schema")
+        if schema != SCHEMA:
+            raise ArchiveError(f"{str(path)!r} is not a {SCHEMA} archive (schema attribute {schema!r}); "
+                               "read it with check=False or xarray.open_dataset")
+        major = str(out.attrs.get("schema_version", "")).split(".")[0]
+        if not major.isdigit() or int(major) > int(SCHEMA_VERSION.split(".")[0]):
+            raise ArchiveError(f"{str(path)!r} has schema version {out.attrs.get('schema_version')!r}; this "
+                               f"package reads {SCHEMA_VERSION} (upgrade graphene-contact to read it)")
+    return out

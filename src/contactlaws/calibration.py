@@ -73,7 +73,7 @@ def energy_data(data: Any, source: str | None = None, variable: str = "energy") 
         if not path.is_file():
             raise CalibrationError(f"data file {str(path)!r} does not exist")
         digest = hashlib.sha256(path.read_bytes()).hexdigest()
-        out = energy_data(archive.read(path), source=source or str(path), variable=variable)
+        out = energy_data(archive.read(path, check=False), source=source or str(path), variable=variable)
         return EnergyData(out.gaps, out.energy, out.source, f"file:{digest}", out.grid)
     if isinstance(data, xr.Dataset):
         if variable not in data:

@@ -183,6 +183,7 @@ def cmd_rigid(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     ds = scan(model, u, phi, method=args.method)
     elapsed = time.perf_counter() - t0
+    path = archive.write(ds, args.output) if args.output else None     # saved before anything is printed
     print(f"# {pair}  slave {args.slave}  L = {length:.4f} nm  gap = {model.gap:.4f} nm  method {args.method}  "
           f"({elapsed:.3f} s)")
     print(f"# {'u [nm]':>12} {'phi [rad]':>12} {'P [nN]':>14} {'M [nN nm]':>14} {'Pi [nN nm]':>14}")
@@ -190,8 +191,8 @@ def cmd_rigid(args: argparse.Namespace) -> int:
         for j, pp in enumerate(phi):
             print(f"  {uu:12.6f} {pp:12.6f} {ds.pullout_force.values[i, j]:14.6e} "
                   f"{ds.twisting_moment.values[i, j]:14.6e} {ds.interaction_energy.values[i, j]:14.6e}")
-    if args.output:
-        print(f"wrote {archive.write(ds, args.output)}")
+    if path:
+        print(f"wrote {path}")
     return 0
 
 
@@ -308,10 +309,11 @@ def cmd_compare(args: argparse.Namespace) -> int:
     scene = _scene(args)
     fids = [f.strip() for f in args.fidelity.split(",") if f.strip()]
     ds = fidelity.compare(scene, fids, reference=args.reference, isolate=args.isolate, progress=not args.quiet)
+    path = archive.write(ds, args.output) if args.output else None     # saved before anything is printed
     print(f"# {scene.describe()}  reference: {ds.attrs['reference']}")
     print_comparison(ds, scene.output_units)
-    if args.output:
-        print(f"wrote {archive.write(ds, args.output)}")
+    if path:
+        print(f"wrote {path}")
     return 0 if all(str(v) == "ok" for v in ds.status.values) else 1
 
 
@@ -320,12 +322,13 @@ def cmd_auto(args: argparse.Namespace) -> int:
 
     scene = _scene(args)
     ds = fidelity.auto(scene, args.tol, progress=not getattr(args, "quiet", False))
+    path = archive.write(ds, args.output) if args.output else None     # saved before anything is printed
     print(f"# {scene.describe()}")
     print(f"chosen: {ds.attrs['fidelity']} ({ds.attrs['auto_reason']})")
     for step in json.loads(ds.attrs["auto"]):
         print("  ", json.dumps(step))
-    if args.output:
-        print(f"wrote {archive.write(ds, args.output)}")
+    if path:
+        print(f"wrote {path}")
     return 0 if ds.attrs["auto_converged"] else 1
 
 
@@ -414,7 +417,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--order", type=int, default=2, choices=(0, 1, 2), help="0 energy, 1 +traction, 2 +tangent")
     s.add_argument("--field", action="append", help="per-point field NAME=VALUE (e.g. mean_curvature=0.37)")
     s.add_argument("-o", "--output", required=True, help="netCDF file to write")
-    s.set_defaults(func=cmd_evaluate)
+    s.set_defaults(func=cmd_evaluate, output_is_file=True)
 
     s = sub.add_parser("verify", help="run the verification kit (exit 1 if a check fails)")
     s.add_argument("law", nargs="*", help="laws to verify (default: all registered, all sets and variants)")
@@ -435,7 +438,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--length", type=float, default=None, help="tube length [nm] (default: Table cnt_geo or ~10 nm)")
     s.add_argument("--relaxed", action="store_true", help="radii of Table cnt_geo_after_relax (paper cases)")
     s.add_argument("-o", "--output", default=None, help="netCDF file to write")
-    s.set_defaults(func=cmd_rigid, variant_default=("curvature",))
+    s.set_defaults(func=cmd_rigid, variant_default=("curvature",), output_is_file=True)
 
     for name, helptext in (("compare", "run a scene at several fidelities into one comparison dataset"),
                            ("auto", "the cheapest fidelity that meets a tolerance")):
@@ -451,11 +454,11 @@ def build_parser() -> argparse.ArgumentParser:
             s.add_argument("--reference", default=None, help="fidelity the errors refer to (default: the richest)")
             s.add_argument("--isolate", action="store_true", help="each fidelity in a fresh process (peak RSS)")
             s.add_argument("--quiet", action="store_true", help="no progress bar")
-            s.set_defaults(func=cmd_compare)
+            s.set_defaults(func=cmd_compare, output_is_file=True)
         else:
             s.add_argument("--tol", type=float, default=0.01, help="relative tolerance on the output (default: 0.01)")
             s.add_argument("--quiet", action="store_true", help="no progress messages")
-            s.set_defaults(func=cmd_auto)
+            s.set_defaults(func=cmd_auto, output_is_file=True)
 
     s = sub.add_parser("study", help="a sweep over scenes and fidelities (in process or on dask)")
     s.add_argument("study", help="study TOML: fidelities = [...] and [[scenes]] tables")
@@ -490,6 +493,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "variant_default", None) and args.variant is None:
         args.variant = list(args.variant_default)
     try:
+        if getattr(args, "output", None) and getattr(args, "output_is_file", False):
+            from . import archive
+
+            archive.check_target(args.output)        # before the run, not after it
         return int(args.func(args))
     except KeyboardInterrupt:
         print("contactlaws: interrupted", file=sys.stderr)

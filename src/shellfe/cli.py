@@ -17,6 +17,18 @@ def _load(loader, path: str, what: str):
         return None
 
 
+def _target(path: str) -> int | None:
+    """2 after a one-line error on stderr when the archive could not be written to ``path``, else None."""
+    from contactlaws import archive
+
+    try:
+        archive.check_target(path)
+    except archive.ArchiveError as exc:
+        print(f"shellfe: {exc}", file=sys.stderr)
+        return 2
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="shellfe", description="isogeometric KL shell engine with contact")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -39,6 +51,8 @@ def main(argv: list[str] | None = None) -> int:
         cfg = _load(load_scene, args.scene, "scene")
         if cfg is None:
             return 2
+        if (err := _target(args.output)) is not None:
+            return err
         ds = run_scene(cfg, progress=not args.no_progress)
         archive.write(ds, args.output)
         ok = int(ds.attrs.get("converged", 0))
@@ -60,6 +74,8 @@ def main(argv: list[str] | None = None) -> int:
         cfg = _load(load_walls, args.scene, "walls scene")
         if cfg is None:
             return 2
+        if (err := _target(args.output)) is not None:
+            return err
         ds = run_walls(cfg, progress=not args.no_progress)
         archive.write(ds, args.output)
         main_var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
