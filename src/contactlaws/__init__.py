@@ -14,7 +14,7 @@ from typing import Any
 from . import forms
 from .hookspecs import ENTRY_POINT_GROUP, hookimpl
 from .interface import (CONSERVATIVE_GAP_MIN, FIELDS, ConservativeRangeWarning, ContactLaw, GapError,
-                        LawEvaluation, OrderError, reduce_periodic)
+                        LawEvaluation, LawOutputError, OrderError, reduce_periodic)
 from .parameters import (Finite, HexagonalLatticeParameters, LawParameters, ParameterError, ParameterSetSpec, PositiveFinite,
                          load_parameter_file, quantity)
 from .registry import (LawInterfaceError, LawSpec, PluginProblem, Registry, RegistryError,
@@ -24,7 +24,7 @@ __all__ = [
     "available_laws", "available_parameter_sets", "available_variants", "get_law", "registry",
     "reset_registry", "register_parameter_set", "plugin_problems", "describe",
     "ContactLaw", "LawEvaluation", "LawParameters", "HexagonalLatticeParameters", "LawSpec", "VariantSpec", "ParameterSetSpec",
-    "Registry", "RegistryError", "LawInterfaceError", "ParameterError", "GapError", "OrderError",
+    "Registry", "RegistryError", "LawInterfaceError", "ParameterError", "GapError", "OrderError", "LawOutputError",
     "ConservativeRangeWarning", "PluginProblem", "FIELDS", "CONSERVATIVE_GAP_MIN", "ENTRY_POINT_GROUP",
     "hookimpl", "quantity", "forms", "PositiveFinite", "Finite", "reduce_periodic", "load_parameter_file",
 ]

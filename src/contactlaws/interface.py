@@ -54,6 +54,11 @@ class ConservativeRangeWarning(UserWarning):
     """A normal gap is below the limit where the law is conservative (Sec. model_limit)."""
 
 
+class LawOutputError(ArithmeticError):
+    """A law returned a non-finite energy, traction or tangent, or arrays of the wrong shape (a defect of
+    the law or of its parameters at these gaps; the solvers treat it like a failed evaluation)."""
+
+
 class OrderError(AttributeError):
     """A derivative that was not requested was accessed."""
 
@@ -173,6 +178,10 @@ class ContactLaw(ABC):
         if missing:
             raise TypeError(f"law {self.name!r} needs per-point field(s) {missing} "
                             f"(see contactlaws.FIELDS for units)")
+        unused = sorted(f for f in fields if f not in self.required_fields)
+        if unused:
+            raise TypeError(f"law {self.name!r} does not use per-point field(s) {unused} (a typo?); it uses "
+                            f"{list(self.required_fields) or 'none'}")
         batch = g.shape[:-1]
         arrays = {}
         for key in self.required_fields:
@@ -183,7 +192,24 @@ class ContactLaw(ABC):
                                f"to the gap batch shape {batch}") from None
             if not np.all(np.isfinite(arrays[key])):
                 raise GapError(f"field {key!r} contains NaN or inf")
-        return self._evaluate(g, order, arrays)
+        return self._checked(self._evaluate(g, order, arrays), g, order)
+
+    def _checked(self, ev: "LawEvaluation", g: np.ndarray, order: int) -> "LawEvaluation":
+        """The law's output checked once for every law: a non-finite energy, traction or tangent raises
+        :class:`LawOutputError` naming the gap (shapes and types are checked when the law is built,
+        :meth:`contactlaws.registry.Registry.build`)."""
+        if not isinstance(ev, LawEvaluation):
+            return ev
+        batch = len(g.shape) - 1
+        for what, arr in (("energy", ev._energy), ("traction", ev._traction), ("tangent", ev._tangent)):
+            if arr is None:
+                continue
+            arr = np.asarray(arr)
+            if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
+                bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0][:batch])
+                raise LawOutputError(f"law {self.name!r} returned a non-finite {what} at gap "
+                                     f"{g[bad].tolist() if len(bad) == batch else g.tolist()} nm (point {bad})")
+        return ev
 
     def fourier_modes(self, gn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """Optional: the law as a Fourier series in the tangential gaps.

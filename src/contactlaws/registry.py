@@ -254,6 +254,9 @@ class Registry:
             set_name, values = None, parameters
         model = validate_parameters(spec.parameter_model, values, where=f"law {name!r}")
         variant_names = (variants,) if isinstance(variants, str) else tuple(variants)
+        twice = sorted({v for v in variant_names if variant_names.count(v) > 1})
+        if twice:
+            raise RegistryError(f"variant(s) {twice} listed more than once: each variant is applied once")
         variant_specs = []
         for v in variant_names:
             if v not in self.variants:
