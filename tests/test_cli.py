@@ -116,3 +116,22 @@ def test_the_archive_is_written_even_when_stdout_is_closed_early(tmp_path):
     proc.wait(timeout=120)
     assert proc.returncode == 0 and out.exists()
     assert archive.read(out).sizes["fidelity"] == 2
+
+
+def test_both_command_lines_share_one_error_policy_and_report_their_version(tmp_path, capsys):
+    from shellfe.cli import main as shellfe_main
+
+    from contactlaws.archive import package_version
+
+    for cli in (main, shellfe_main):
+        with pytest.raises(SystemExit) as exc:
+            cli(["--version"])
+        assert exc.value.code == 0 and package_version() in capsys.readouterr().out
+    bad = tmp_path / "bad.toml"
+    for text in ('mesh = {degree = 2, n_axial = 3, n_circ = 4}\n',          # invalid field (n_circ >= 8)
+                 'mesh = {degree = 2, n_axial = 3, n_circ = 8}\nmaster_radius = 0.9\n'):   # master inside the slave
+        bad.write_text('inner = [26, 0]\nouter = [35, 0]\nlength = 2.0955\nperiodic = true\n' + text)
+        rc = shellfe_main(["run", str(bad), "-o", str(tmp_path / "x.nc"), "--quiet"])
+        err = capsys.readouterr().err
+        assert rc == 2 and err.startswith("shellfe: ") and "Traceback" not in err, err
+        assert len(err.strip().splitlines()) == 1, err

@@ -402,7 +402,10 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 # -- entry point ------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
+    from .archive import package_version
+
     p = argparse.ArgumentParser(prog="contactlaws", description="Interlayer contact laws for graphene and nanotubes.")
+    p.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("list", help="list laws, parameter sets, variants and plugins")
@@ -453,18 +456,18 @@ def build_parser() -> argparse.ArgumentParser:
                            help="comma list of analytical, rigid, fe, fe-both, atomistic (default: %(default)s)")
             s.add_argument("--reference", default=None, help="fidelity the errors refer to (default: the richest)")
             s.add_argument("--isolate", action="store_true", help="each fidelity in a fresh process (peak RSS)")
-            s.add_argument("--quiet", action="store_true", help="no progress bar")
+            s.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true", help="no progress bar")
             s.set_defaults(func=cmd_compare, output_is_file=True)
         else:
             s.add_argument("--tol", type=float, default=0.01, help="relative tolerance on the output (default: 0.01)")
-            s.add_argument("--quiet", action="store_true", help="no progress messages")
+            s.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true", help="no progress messages")
             s.set_defaults(func=cmd_auto, output_is_file=True)
 
     s = sub.add_parser("study", help="a sweep over scenes and fidelities (in process or on dask)")
     s.add_argument("study", help="study TOML: fidelities = [...] and [[scenes]] tables")
     s.add_argument("-o", "--output", required=True, help="directory for the results (one file per task)")
     s.add_argument("--scheduler", default=None, help="dask.distributed scheduler address (default: in process)")
-    s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=cmd_study)
 
     s = sub.add_parser("figure", help="the paper's figures: " + ", ".join(FIGURES))
@@ -506,7 +509,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except (CLIError, ValueError, LookupError, TypeError, OSError, RuntimeError) as exc:
+    except (CLIError, ValueError, LookupError, TypeError, OSError, RuntimeError, ArithmeticError) as exc:
         print(f"contactlaws: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
 

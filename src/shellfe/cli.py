@@ -12,7 +12,11 @@ def _load(loader, path: str, what: str):
 
     try:
         return loader(path)
-    except (OSError, ValidationError, ValueError) as exc:
+    except ValidationError as exc:             # one line: field and reason of every error
+        why = "; ".join(f"{'.'.join(str(k) for k in e['loc']) or '(top level)'}: {e['msg']}" for e in exc.errors())
+        print(f"shellfe: invalid {what} {path}: {why}", file=sys.stderr)
+        return None
+    except (OSError, ValueError) as exc:
         print(f"shellfe: invalid {what} {path}: {exc}", file=sys.stderr)
         return None
 
@@ -30,19 +34,42 @@ def _target(path: str) -> int | None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The ``shellfe`` command: user errors are one line on stderr and exit 2 (as ``contactlaws``), a run
+    with a failed step exits 1 after writing what converged."""
+    from contactlaws.archive import package_version
+
     ap = argparse.ArgumentParser(prog="shellfe", description="isogeometric KL shell engine with contact")
+    ap.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a scene (TOML) and write a netCDF archive")
     r.add_argument("scene", help="scene TOML file")
     r.add_argument("-o", "--output", required=True, help="output .nc file")
-    r.add_argument("--no-progress", action="store_true", help="do not show a progress bar")
+    r.add_argument("--no-progress", "--quiet", dest="no_progress", action="store_true",
+                   help="do not show a progress bar")
     w = sub.add_parser("walls", help="run a multi-walled tube with every wall deformable (TOML of WallsConfig)")
     w.add_argument("scene", help="TOML file with the fields of shellfe.walls.WallsConfig")
     w.add_argument("-o", "--output", required=True, help="output .nc file")
-    w.add_argument("--no-progress", action="store_true", help="do not show a progress bar")
+    w.add_argument("--no-progress", "--quiet", dest="no_progress", action="store_true",
+                   help="do not show a progress bar")
     o = sub.add_parser("obstacle", help="run the shell obstacle course on the documented meshes")
     o.add_argument("--degree", type=int, default=3)
     args = ap.parse_args(argv)
+    try:
+        return _dispatch(args)
+    except KeyboardInterrupt:
+        print("shellfe: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:                      # output piped into head & co.: the archive is written
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except (ValueError, LookupError, TypeError, OSError, RuntimeError, ArithmeticError) as exc:
+        print(f"shellfe: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 2
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     if args.cmd == "run":
         from contactlaws import archive
 
