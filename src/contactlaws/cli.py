@@ -333,19 +333,12 @@ def cmd_auto(args: argparse.Namespace) -> int:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    import tomllib
-
-    from .scene import Scene
-    from .study import combine, run_study
+    from .study import combine, load_study, run_study
 
     path = Path(args.study)
     if not path.is_file():
         raise CLIError(f"study file {str(path)!r} does not exist")
-    data = tomllib.loads(path.read_text())
-    scenes = [Scene.from_dict(s) for s in data.get("scenes", [])]
-    if not scenes:
-        raise CLIError(f"study file {str(path)!r} has no [[scenes]]")
-    fids = data.get("fidelities", ["analytical", "rigid"])
+    scenes, fids = load_study(path)
     outcomes = run_study(scenes, fids, args.output, scheduler=args.scheduler, progress=not args.quiet)
     for o in outcomes:
         print(f"  {o.scene:<24} {o.fidelity:<11} {o.status:<8} {o.error}")

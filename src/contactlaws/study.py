@@ -1,10 +1,15 @@
 """Studies: sweeps over scenes and fidelities, in process or on dask.distributed.
 
 Each (scene, fidelity) task writes its curve to ``<out>/<scene>__<fidelity>.nc``
-as soon as it finishes (atomically); a rerun skips tasks whose file exists; a
-failed task writes ``<scene>__<fidelity>.error.json`` with its error and does not
-stop the others (a rerun tries it again). :func:`combine` gathers everything
-into one dataset over ``(scene, fidelity)``.
+as soon as it finishes (atomically), with ``task_key``: a hash of everything that
+determines its result (the scene with all its defaults, the fidelity, the law's
+parameter values and variants, and the package version). A rerun skips a task
+only when its file exists *with the same key*; a changed scene, law or parameter
+set is run again (status "rerun"). A failed task writes
+``<scene>__<fidelity>.error.json`` with its error and does not stop the others (a
+rerun tries it again). :func:`combine` gathers everything into one dataset over
+``(scene, fidelity)``. :func:`load_study` reads a study file (TOML) strictly:
+unknown keys, a string where a list belongs and an empty fidelity list are errors.
 
 With ``scheduler`` (an address such as ``tcp://host:8786``, or a
 ``distributed.Client``) the tasks run on a dask.distributed cluster (extra
@@ -31,13 +36,71 @@ from .scene import Scene
 class TaskOutcome:
     scene: str
     fidelity: str
-    status: str          # "done", "skipped" (already on disk) or "failed"
+    status: str          # "done", "rerun" (its file was stale), "skipped" (already on disk) or "failed"
     path: Path
     error: str = ""
 
 
+#: separates scene and fidelity in file names, so neither may contain it
+SEPARATOR = "__"
+
+STUDY_KEYS = {"scenes", "fidelities"}
+
+
+def task_key(scene: Scene, fidelity: str) -> str:
+    """Hash (hex) of everything that determines a task's result: the scene as run (defaults included), the
+    fidelity, the law's parameter values and variants as the registry resolves them, the package version."""
+    import hashlib
+
+    try:
+        law = scene.law_instance().provenance()
+    except Exception as exc:                       # an unresolvable law: the task itself will report it
+        law = {"error": f"{type(exc).__name__}: {exc}"}
+    blob = json.dumps({"scene": json.loads(scene.model_dump_json()), "fidelity": fidelity, "law": law,
+                       "version": archive.package_version()}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+
+def _stored_key(path: Path) -> str | None:
+    try:
+        return str(archive.read(path).attrs.get("task_key", "")) or None
+    except Exception:                              # unreadable or foreign: rerun the task
+        return None
+
+
+def _check_names(scenes: Sequence[Scene], fidelities: Sequence[str]) -> None:
+    if isinstance(fidelities, str):
+        raise ValueError(f"fidelities must be a list of names, got the string {fidelities!r}")
+    if not fidelities:
+        raise ValueError("fidelities is empty: a study needs at least one fidelity")
+    for what, name in [("scene", s.name) for s in scenes] + [("fidelity", f) for f in fidelities]:
+        if not name or SEPARATOR in name or any(c in name for c in "/\\"):
+            raise ValueError(f"{what} name {name!r} names the study's files: it must be non-empty and may not "
+                             f"contain {SEPARATOR!r}, '/' or '\\'")
+
+
+def load_study(path: str | Path) -> tuple[list[Scene], list[str]]:
+    """Scenes and fidelities of a study file (TOML: ``fidelities = [...]`` and ``[[scenes]]`` tables)."""
+    import tomllib
+
+    path = Path(path)
+    data = tomllib.loads(path.read_text())
+    unknown = sorted(set(data) - STUDY_KEYS)
+    if unknown:
+        raise ValueError(f"study file {str(path)!r}: unknown key(s) {unknown}; a study has {sorted(STUDY_KEYS)}")
+    raw = data.get("scenes", [])
+    if not isinstance(raw, list) or not raw or not all(isinstance(s, dict) for s in raw):
+        raise ValueError(f"study file {str(path)!r} needs one or more [[scenes]] tables")
+    fids = data.get("fidelities", ["analytical", "rigid"])
+    if not isinstance(fids, list) or not all(isinstance(f, str) for f in fids):
+        raise ValueError(f"study file {str(path)!r}: fidelities must be a list of names, got {fids!r}")
+    scenes = [Scene.from_dict(s) for s in raw]
+    _check_names(scenes, fids)
+    return scenes, fids
+
+
 def _paths(out: Path, scene: Scene, fidelity: str) -> tuple[Path, Path]:
-    stem = f"{scene.name}__{fidelity}"
+    stem = f"{scene.name}{SEPARATOR}{fidelity}"
     return out / f"{stem}.nc", out / f"{stem}.error.json"
 
 
@@ -61,27 +124,32 @@ def run_study(scenes: Sequence[Scene], fidelities: Sequence[str], out: str | Pat
               scheduler: Any = None, progress: bool = True) -> list[TaskOutcome]:
     """Run every scene at every fidelity; see the module docstring."""
     out = Path(out)
+    _check_names(scenes, fidelities)
     out.mkdir(parents=True, exist_ok=True)
     names = [s.name for s in scenes]
     if len(set(names)) != len(names):
         dup = sorted({n for n in names if names.count(n) > 1})
         raise ValueError(f"scene names must be unique within a study (they name the files): {dup}")
-    todo, outcomes = [], []
+    todo, outcomes, keys, stale = [], [], {}, set()
     for scene in scenes:
         for f in fidelities:
             nc, err = _paths(out, scene, f)
-            if nc.exists():
+            keys[(scene.name, f)] = key = task_key(scene, f)
+            if nc.exists() and _stored_key(nc) == key:
                 outcomes.append(TaskOutcome(scene.name, f, "skipped", nc))
             else:
+                if nc.exists():
+                    stale.add((scene.name, f))
                 todo.append((scene, f))
 
     def record(scene: Scene, f: str, kind: str, payload: Any) -> None:
         nc, err = _paths(out, scene, f)
         if kind == "ok":
+            payload.attrs["task_key"] = keys[(scene.name, f)]
             archive.write(payload, nc)
             if err.exists():
                 err.unlink()
-            outcomes.append(TaskOutcome(scene.name, f, "done", nc))
+            outcomes.append(TaskOutcome(scene.name, f, "rerun" if (scene.name, f) in stale else "done", nc))
         else:
             _write_error(err, scene, f, payload)
             outcomes.append(TaskOutcome(scene.name, f, "failed", err, payload.splitlines()[0]))
@@ -138,10 +206,10 @@ def combine(out: str | Path, scenes: Iterable[Scene] | None = None,
     errors = sorted(out.glob("*__*.error.json"))
     found: dict[tuple[str, str], Any] = {}
     for p in files:
-        s, f = p.stem.split("__", 1)
+        s, f = p.stem.split(SEPARATOR, 1)
         found[(s, f)] = p
     for p in errors:
-        s, f = p.name[: -len(".error.json")].split("__", 1)
+        s, f = p.name[: -len(".error.json")].split(SEPARATOR, 1)
         found.setdefault((s, f), p)
     scene_names = [s.name for s in scenes] if scenes is not None else sorted({k[0] for k in found})
     fids = list(fidelities) if fidelities is not None else sorted({k[1] for k in found})
