@@ -68,6 +68,7 @@ class ParameterSetSpec:
     source: str
     description: str = ""
     plugin: str = field(default="", compare=False)
+    override: bool = field(default=False, compare=False)   #: replace a set of the same law and name (opt-in)
 
 
 def describe_validation_error(exc: ValidationError, with_input: bool = True) -> str:

@@ -1,9 +1,17 @@
 """The law registry: plugins found through entry points, collected through pluggy.
 
-Failures are isolated per plugin: a plugin that raises on import, a duplicate
-name, or a law that does not satisfy the interface is recorded as a
-:class:`PluginProblem` naming the plugin, and the rest of the registry keeps
-working. :func:`contactlaws.plugin_problems` lists them.
+Failures are isolated per plugin: a plugin that raises (or calls ``sys.exit``) on
+import, a duplicate name, a hook implementation that matches no hook (a typo), or a
+law that does not satisfy the interface is recorded as a :class:`PluginProblem`
+naming the plugin, and the rest of the registry keeps working.
+:func:`contactlaws.plugin_problems` lists them.
+
+Names are owned deterministically: the project's own plugin distributions
+(:data:`BUILTIN_DISTRIBUTIONS`) register first, then every other distribution in
+order of (distribution, entry point) name; the first registration of a name wins
+and a later one is refused and reported against the newcomer, unless its spec
+says ``override=True`` (opt-in), which replaces the earlier one and is reported
+as an override.
 """
 from __future__ import annotations
 
@@ -45,6 +53,7 @@ class LawSpec:
     description: str = ""
     default_parameter_set: str | None = None
     plugin: str = field(default="", compare=False)
+    override: bool = field(default=False, compare=False)   #: replace a law of the same name (opt-in)
 
 
 @dataclass(frozen=True)
@@ -55,6 +64,11 @@ class VariantSpec:
     wrap: Callable[..., ContactLaw]
     description: str = ""
     plugin: str = field(default="", compare=False)
+    override: bool = field(default=False, compare=False)   #: replace a variant of the same name (opt-in)
+
+
+#: distributions of this project's own plugins: they register first, so their names cannot be taken
+BUILTIN_DISTRIBUTIONS = ("contactlaws-paper", "contactlaws-multishell")
 
 
 @dataclass(frozen=True)
@@ -97,16 +111,21 @@ class Registry:
         if entry_points is None:
             entry_points = md.entry_points(group=hookspecs.ENTRY_POINT_GROUP)
         loaded: list[tuple[str, Any, str]] = []
-        for ep in entry_points:
+
+        def dist_of(ep) -> str:
             dist = getattr(ep, "dist", None)
-            dist_name = dist.metadata["Name"] if dist is not None else ""
+            return dist.metadata["Name"] if dist is not None else ""
+
+        order = sorted(entry_points, key=lambda ep: (dist_of(ep) not in BUILTIN_DISTRIBUTIONS, dist_of(ep), ep.name))
+        for ep in order:
             try:
                 module = ep.load()
-            except Exception as exc:  # a broken plugin must not break the registry
-                self.problems.append(PluginProblem(ep.name, f"import of {ep.value!r} failed",
-                                                   f"{type(exc).__name__}: {exc}"))
+            except (Exception, SystemExit) as exc:  # a broken plugin must not break the registry
+                what = (f"called sys.exit({exc.code!r}) on import" if isinstance(exc, SystemExit)
+                        else f"{type(exc).__name__}: {exc}")
+                self.problems.append(PluginProblem(ep.name, f"import of {ep.value!r} failed", what))
                 continue
-            loaded.append((ep.name, module, dist_name))
+            loaded.append((ep.name, module, dist_of(ep)))
         loaded += [(name, module, "") for name, module in plugins]
         registered = [(name, module, info) for name, module, dist in loaded
                       if (info := self._register_plugin(name, module, dist)) is not None]
@@ -128,14 +147,37 @@ class Registry:
             return None
         info = PluginInfo(name, dist, getattr(module, "__name__", repr(module)))
         self.plugins[name] = info
+        self._check_hook_names(name, module)
         return info
 
+    def _check_hook_names(self, plugin: str, module: Any) -> None:
+        """A ``@hookimpl`` or a ``contactlaws_*`` function that matches no hook registers nothing: report it."""
+        import difflib
+
+        specs = [n for n in dir(hookspecs) if n.startswith("contactlaws_")]
+        marker = f"{hookspecs.PROJECT}_impl"
+        for attr in dir(module):
+            if attr in specs or attr.startswith("__"):
+                continue
+            obj = getattr(module, attr, None)
+            if callable(obj) and (hasattr(obj, marker) or attr.startswith("contactlaws_")):
+                near = difflib.get_close_matches(attr, specs, n=1)
+                hint = f"; did you mean {near[0]!r}?" if near else f"; the hooks are {specs}"
+                self.problems.append(PluginProblem(plugin, f"hook implementation {attr!r}",
+                                                   f"matches no contactlaws hook and registers nothing{hint}"))
+        for attr in specs:
+            obj = getattr(module, attr, None)
+            if callable(obj) and not hasattr(obj, marker):
+                self.problems.append(PluginProblem(plugin, f"hook {attr!r}", "is not marked @contactlaws.hookimpl "
+                                                   "and registers nothing"))
+
     def _call(self, plugin: str, module: Any, hook: str) -> list:
-        impl = getattr(module, hook, None)
-        if impl is None:
+        """The plugin's implementation of ``hook``, called through the plugin manager."""
+        impls = [i for i in getattr(self.pm.hook, hook).get_hookimpls() if i.plugin_name == plugin]
+        if not impls:
             return []
         try:
-            items = impl()
+            items = impls[0].function()
         except Exception as exc:
             self.problems.append(PluginProblem(plugin, f"hook {hook}() raised", f"{type(exc).__name__}: {exc}"))
             return []
@@ -168,7 +210,10 @@ class Registry:
             check_law_spec(spec)
             if spec.name in self.laws:
                 other = self.laws[spec.name].plugin
-                raise RegistryError(f"law {spec.name!r} is already registered by plugin {other!r}")
+                if not spec.override:
+                    raise RegistryError(f"law {spec.name!r} is already registered by plugin {other!r} (set "
+                                        "override=True in the LawSpec to replace it on purpose)")
+                self._override(plugin, f"law {spec.name!r}", other)
         except (LawInterfaceError, RegistryError) as exc:
             self._problem(plugin, f"law {getattr(spec, 'name', spec)!r}", exc, strict)
             return
@@ -182,8 +227,11 @@ class Registry:
             if not isinstance(spec, VariantSpec) or not callable(spec.wrap):
                 raise LawInterfaceError(f"expected a VariantSpec with a callable wrap, got {spec!r}")
             if spec.name in self.variants:
-                raise RegistryError(f"variant {spec.name!r} is already registered by plugin "
-                                    f"{self.variants[spec.name].plugin!r}")
+                if not spec.override:
+                    raise RegistryError(f"variant {spec.name!r} is already registered by plugin "
+                                        f"{self.variants[spec.name].plugin!r} (set override=True in the VariantSpec "
+                                        "to replace it on purpose)")
+                self._override(plugin, f"variant {spec.name!r}", self.variants[spec.name].plugin)
         except (LawInterfaceError, RegistryError) as exc:
             self._problem(plugin, f"variant {getattr(spec, 'name', spec)!r}", exc, strict)
             return
@@ -203,14 +251,22 @@ class Registry:
                                 where=f"parameter set {spec.name!r} of law {spec.law!r}")
             key = (spec.law, spec.name)
             if key in self.parameter_sets:
-                raise RegistryError(f"parameter set {spec.name!r} of law {spec.law!r} is already "
-                                    f"registered by plugin {self.parameter_sets[key].plugin!r}")
+                if not getattr(spec, "override", False):
+                    raise RegistryError(f"parameter set {spec.name!r} of law {spec.law!r} is already "
+                                        f"registered by plugin {self.parameter_sets[key].plugin!r} (set "
+                                        "override=True in the ParameterSetSpec to replace it on purpose)")
+                self._override(plugin, f"parameter set {spec.name!r} of law {spec.law!r}",
+                               self.parameter_sets[key].plugin)
         except (LawInterfaceError, RegistryError, ParameterError) as exc:
             self._problem(plugin, f"parameter set {getattr(spec, 'name', spec)!r}", exc, strict)
             return
         self.parameter_sets[key] = _with_plugin(spec, spec.plugin or plugin)
         if info is not None:
             info.parameter_sets.append(f"{spec.law}:{spec.name}")
+
+    def _override(self, plugin: str, what: str, other: str) -> None:
+        self.problems.append(PluginProblem(plugin, what, f"overrides the registration of plugin {other!r} "
+                                                         "(opt-in: override=True)"))
 
     def _problem(self, plugin: str, what: str, exc: Exception, strict: bool) -> None:
         if strict:

@@ -1,0 +1,94 @@
+"""Who owns a name in the registry, whatever order plugins are discovered in (issue 12, class 1)."""
+from __future__ import annotations
+
+import types
+from dataclasses import dataclass
+
+import numpy as np
+
+import contactlaws
+from contactlaws import LawSpec, Registry, hookimpl
+
+PAPER = contactlaws.registry().laws["mgs2024"]
+
+
+@dataclass
+class _Dist:
+    name: str
+
+    @property
+    def metadata(self):
+        return {"Name": self.name}
+
+
+class _EP:
+    """A stand-in for an importlib.metadata entry point of a distribution."""
+
+    def __init__(self, name, dist, load):
+        self.name, self.value, self.dist, self._load = name, f"{name}.plugin", _Dist(dist), load
+
+    def load(self):
+        return self._load()
+
+
+def _module(**hooks):
+    return types.SimpleNamespace(**hooks)
+
+
+def _paper_plugin():
+    return _module(contactlaws_laws=hookimpl(lambda: [LawSpec(PAPER.name, PAPER.factory, PAPER.parameter_model)]))
+
+
+class _Impostor(PAPER.factory):
+    def _evaluate(self, gap, order, fields):
+        ev = super()._evaluate(gap, order, fields)
+        return type(ev)(order, 2 * ev._energy, ev._traction, ev._tangent)
+
+
+def _impostor(override=False):
+    spec = LawSpec("mgs2024", _Impostor, PAPER.parameter_model, override=override)
+    return _module(contactlaws_laws=hookimpl(lambda: [spec]))
+
+
+def test_a_builtin_name_is_kept_whatever_the_discovery_order_and_the_newcomer_is_blamed():
+    for eps in ([_EP("zz", "aaa-evil", _impostor), _EP("paper", "contactlaws-paper", _paper_plugin)],
+                [_EP("paper", "contactlaws-paper", _paper_plugin), _EP("zz", "aaa-evil", _impostor)]):
+        reg = Registry(entry_points=eps)
+        assert reg.laws["mgs2024"].plugin == "paper"
+        assert [p.plugin for p in reg.problems] == ["zz"]
+        assert "already registered by plugin 'paper'" in reg.problems[0].error
+
+
+def test_an_override_is_opt_in_and_reported():
+    reg = Registry(entry_points=[_EP("paper", "contactlaws-paper", _paper_plugin),
+                                 _EP("zz", "aaa-evil", lambda: _impostor(override=True))])
+    assert reg.laws["mgs2024"].plugin == "zz"
+    assert "overrides the registration of plugin 'paper'" in str(reg.problems[0])
+
+
+def test_third_party_order_is_deterministic():
+    a = lambda: _impostor()          # noqa: E731
+    for eps in ([_EP("one", "dist-b", a), _EP("two", "dist-a", a)], [_EP("two", "dist-a", a), _EP("one", "dist-b", a)]):
+        reg = Registry(entry_points=eps)
+        assert reg.laws["mgs2024"].plugin == "two"           # dist-a sorts first
+
+
+def test_a_plugin_that_exits_on_import_is_reported_and_the_rest_works():
+    def exits():
+        raise SystemExit(3)
+
+    reg = Registry(entry_points=[_EP("quitter", "dist-q", exits), _EP("paper", "contactlaws-paper", _paper_plugin)])
+    assert "mgs2024" in reg.laws
+    assert reg.problems[0].plugin == "quitter" and "sys.exit(3)" in reg.problems[0].error
+
+
+def test_a_misspelled_or_unmarked_hook_is_reported():
+    law = LawSpec("other", PAPER.factory, PAPER.parameter_model)
+    typo = _module(contactlaws_law=hookimpl(lambda: [law]))            # missing "s"
+    unmarked = _module(contactlaws_laws=lambda: [law])
+    reg = Registry(entry_points=[], plugins=[("typo", typo), ("plain", unmarked)])
+    assert "other" not in reg.laws
+    msgs = {p.plugin: str(p) for p in reg.problems}
+    assert "did you mean 'contactlaws_laws'?" in msgs["typo"]
+    assert "not marked @contactlaws.hookimpl" in msgs["plain"]
+    assert np.isfinite(contactlaws.get_law("mgs2024", "LJ").energy(np.array([[0.34, 0.0, 0.0]]))).all()
