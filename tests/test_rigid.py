@@ -125,3 +125,23 @@ def test_scan_dataset_round_trip(tmp_path):
     np.testing.assert_array_equal(back["pullout_force"].values, ds["pullout_force"].values)
     assert back.attrs == ds.attrs
     assert archive.attrs_json(back, "parameters")["p02"] == 4.404e6
+
+
+def test_every_fidelity_refuses_a_misaligned_pair_the_same_way():
+    """(15,0)@(12,12): different chiral angles. The closed form, the rigid quadrature and both shell FE
+    fidelities refuse it with the same reason (issue 12, class 3), through compare and the engines."""
+    from contactlaws import fidelity
+    from contactlaws.scene import Scene
+    from shellfe.scene import SceneConfig
+    from shellfe.walls import WallsConfig
+
+    sc = Scene.from_dict({"name": "rotated", "tubes": {"inner": [15, 0], "outer": [12, 12], "length": 5.0},
+                          "loading": {"steps": 2}})
+    ds = fidelity.compare(sc, ["analytical", "rigid", "fe", "fe-both"])
+    for f in ("analytical", "rigid", "fe", "fe-both"):
+        status = str(ds.status.sel(fidelity=f).item())
+        assert status.startswith("failed") and "different chiral angles" in status, (f, status)
+    with pytest.raises(ValueError, match="different chiral angles"):
+        SceneConfig(inner=(15, 0), outer=(12, 12), length=5.0)
+    with pytest.raises(ValueError, match="different chiral angles"):
+        WallsConfig(walls=((15, 0), (12, 12)), periodic=False, lengths=(5.0, 6.0))

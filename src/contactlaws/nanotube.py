@@ -35,6 +35,10 @@ def _squarefree_split(k: int) -> tuple[int, int]:
     return f, s * k
 
 
+class MisalignedError(ValueError):
+    """A tube pair with different chiral angles (rotated lattices): outside the aligned-lattice law."""
+
+
 class ChiralityError(ValueError):
     """An invalid chirality (n, m)."""
 
@@ -157,6 +161,17 @@ class TubePair:
         (incommensurate, Moire) bilayers outside the paper's aligned-lattice law.
         """
         return self.inner.n * self.outer.m == self.outer.n * self.inner.m
+
+    def require_aligned(self) -> None:
+        """Raise :class:`MisalignedError` unless the chiral angles agree: the one refusal of every fidelity
+        (closed form, rigid quadrature, shell FE with one or all walls deformable) until rotated lattices
+        are modelled."""
+        if not self.aligned:
+            raise MisalignedError(
+                f"tubes {self} have different chiral angles ({math.degrees(self.inner.chiral_angle):.3f} and "
+                f"{math.degrees(self.outer.chiral_angle):.3f} deg): the lattices are rotated against each other, "
+                "the aligned-lattice law does not apply and the interference term of Eq. (g2) jumps at the seam "
+                "(results would depend on where the seam is)")
 
     @property
     def gap(self) -> float:

@@ -61,12 +61,12 @@ class RigidTubes:
     allow_misaligned: bool = False
 
     def __post_init__(self) -> None:
-        if not self.pair.aligned and not self.allow_misaligned:
-            raise ValueError(
-                f"tubes {self.pair} have different chiral angles: the lattices are rotated against each other, "
-                "the aligned-lattice law does not apply and the interference term of Eq. (g2) jumps at the seam "
-                "(results would depend on where the seam is). Pass allow_misaligned=True to integrate anyway "
-                "with the master's lattice and a fixed n_circ.")
+        if not self.allow_misaligned:
+            try:
+                self.pair.require_aligned()
+            except ValueError as exc:
+                raise type(exc)(f"{exc}. Pass allow_misaligned=True to integrate anyway with the master's lattice "
+                                "and a fixed n_circ.") from None
         if not (math.isfinite(self.length) and self.length > 0):
             raise ValueError(f"length must be a positive length in nm, got {self.length!r}")
         if self.slave not in ("inner", "outer"):

@@ -190,6 +190,9 @@ class SceneConfig(_Strict):
 
     @model_validator(mode="after")
     def _geometry(self) -> "SceneConfig":
+        from contactlaws.nanotube import TubePair
+
+        TubePair.from_indices(self.inner, self.outer).require_aligned()   # as every other fidelity
         if not self.periodic:
             _check_centre_row(self.mesh.n_axial, self.mesh.degree)
             return self

@@ -107,6 +107,10 @@ class WallsConfig(_Strict):
         if any(b <= a for a, b in zip(r, r[1:])):
             raise ValueError(f"walls must be listed from the inside out with growing radii (got radii "
                              f"{[round(x, 4) for x in r]} nm)")
+        from contactlaws.nanotube import TubePair
+
+        for a, b in zip(self.walls, self.walls[1:]):
+            TubePair.from_indices(a, b).require_aligned()                   # as every other fidelity
         if self.lengths is not None:
             if self.periodic:
                 raise ValueError("lengths (one per wall) are for finite walls: set periodic = false")

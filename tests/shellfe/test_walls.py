@@ -151,7 +151,7 @@ def test_configuration_errors_are_specific():
         WallsConfig(walls=((35, 0), (26, 0)))
     with pytest.raises(ValueError, match="whole number of the common axial period"):
         WallsConfig(walls=((26, 0), (35, 0)), length=1.0)
-    with pytest.raises(ValueError, match="no common axial period"):
+    with pytest.raises(ValueError, match="different chiral angles"):      # refused as by every fidelity
         WallsConfig(walls=((10, 0), (10, 10)))
     assert common_axial_period(((26, 0), (35, 0))) == pytest.approx(3 * 0.1397, rel=1e-12)
 
