@@ -135,3 +135,13 @@ def test_both_command_lines_share_one_error_policy_and_report_their_version(tmp_
         err = capsys.readouterr().err
         assert rc == 2 and err.startswith("shellfe: ") and "Traceback" not in err, err
         assert len(err.strip().splitlines()) == 1, err
+
+
+def test_every_archive_records_the_run_warnings(tmp_path):
+    out = tmp_path / "low.nc"
+    assert main(["evaluate", "mgs2024", "--gn", "0.25:0.35:3", "-o", str(out)]) == 0
+    rec = json.loads(archive.read(out).attrs["run_warnings"])
+    assert any("is below 0.29 nm" in w and w.startswith("ConservativeRangeWarning") for w in rec), rec
+    out2 = tmp_path / "ok.nc"
+    assert main(["evaluate", "mgs2024", "--gn", "0.33:0.35:3", "-o", str(out2)]) == 0
+    assert "run_warnings" not in archive.read(out2).attrs                  # nothing to record

@@ -15,9 +15,12 @@ JSON text (``attrs_json`` helps to read it back).
 """
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import datetime as _dt
 import json
 import os
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -170,6 +173,30 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
+_RECORD: contextvars.ContextVar[list[str] | None] = contextvars.ContextVar("run_warnings", default=None)
+
+
+@contextlib.contextmanager
+def recording_warnings():
+    """Record every warning shown inside the block (it is still shown), so that :func:`write` stores the
+    run's warnings in every archive it writes there (attribute ``run_warnings``, JSON list). The command
+    lines run each command inside it."""
+    seen: list[str] = []
+    token = _RECORD.set(seen)
+    original = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        seen.append(f"{category.__name__}: {message}")
+        original(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+    try:
+        yield seen
+    finally:
+        warnings.showwarning = original
+        _RECORD.reset(token)
+
+
 def check_target(path: str | os.PathLike[str]) -> Path:
     """Check before a run that an archive can be written to ``path`` (creating its directory); raises
     :class:`ArchiveError` naming the path and the reason, so that a long run does not end unable to save."""
@@ -192,12 +219,19 @@ def write(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
 
     The data go to a hidden temporary file ``.<name>.<pid>.tmp`` in the target directory first, which
     is renamed over ``path`` only after a complete write; a failed write leaves no partial file and
-    an existing file at ``path`` untouched. The file gets the permissions the umask gives a new file
+    an existing file at ``path`` untouched. Inside :func:`recording_warnings` the warnings shown so far
+    are stored as ``run_warnings``. The file gets the permissions the umask gives a new file
     (as ``open`` would), not the temporary's 0600. Temporaries left by a killed writer (their process
     gone) are removed by the next write to the same path.
     """
     validate(ds)
     path = check_target(path)
+    recorded = _RECORD.get()
+    if recorded:
+        ds = ds.copy(deep=False)
+        ds.attrs = dict(ds.attrs)
+        earlier = json.loads(ds.attrs.get("run_warnings", "[]"))
+        ds.attrs["run_warnings"] = json.dumps(list(dict.fromkeys(earlier + recorded)))
     for old in _temporaries(path):                     # left by a writer that was killed
         pid = old.name[len(path.name) + 2:-len(".tmp")]
         if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):

@@ -493,7 +493,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from . import archive
 
             archive.check_target(args.output)        # before the run, not after it
-        return int(args.func(args))
+        from .archive import recording_warnings
+
+        with recording_warnings():                   # every archive written records the run's warnings
+            return int(args.func(args))
     except KeyboardInterrupt:
         print("contactlaws: interrupted", file=sys.stderr)
         return 130

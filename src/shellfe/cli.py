@@ -54,8 +54,11 @@ def main(argv: list[str] | None = None) -> int:
     o = sub.add_parser("obstacle", help="run the shell obstacle course on the documented meshes")
     o.add_argument("--degree", type=int, default=3)
     args = ap.parse_args(argv)
+    from contactlaws.archive import recording_warnings
+
     try:
-        return _dispatch(args)
+        with recording_warnings():               # every archive written records the run's warnings
+            return _dispatch(args)
     except KeyboardInterrupt:
         print("shellfe: interrupted", file=sys.stderr)
         return 130
