@@ -61,3 +61,26 @@ def test_a_non_finite_law_fails_a_rigid_scan_instead_of_writing_nan():
     model = RigidTubes(pair, law, 2.13)
     with pytest.raises(LawOutputError):
         scan(model, np.array([0.0]), np.array([0.0]), method="quadrature")
+
+
+def test_fields_outside_their_physical_domain_are_refused():
+    from contactlaws import GapError
+
+    curved = contactlaws.get_law("mgs2024", "LJ", variants=("curvature",))
+    with pytest.raises(GapError, match=r"field 'reference_gap' must be > 0 nm, got min -0.34"):
+        curved.evaluate(GAP, 1, mean_curvature=0.1, gaussian_curvature=0.0, reference_gap=-0.34)
+
+
+def test_tangential_gaps_beyond_the_documented_range_warn():
+    from contactlaws.interface import TangentialRangeWarning
+
+    law = contactlaws.get_law("mgs2024", "LJ")
+    far = GAP.copy()
+    far[:, 1] = 2 * law.tangential_range
+    with pytest.warns(TangentialRangeWarning, match="beyond the 10000 nm"):
+        law.evaluate(far, 0)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TangentialRangeWarning)
+        law.evaluate(GAP, 0)                                   # inside: silent

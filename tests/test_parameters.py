@@ -139,3 +139,13 @@ def test_bad_parameter_set_from_a_plugin_is_a_problem_not_a_crash():
     (p,) = reg.problems
     assert p.plugin == "someplugin" and "p01" in p.error
     assert ("mgs2024", "broken") not in reg.parameter_sets
+
+
+def test_a_file_that_borrows_a_registered_set_name_is_not_recorded_as_that_set(tmp_path):
+    lj = contactlaws.get_law("mgs2024", "LJ").parameters.model_dump()
+    same = _write(tmp_path, ".json", {"law": "mgs2024", "name": "LJ", "source": "copy", "values": lj})
+    assert contactlaws.get_law("mgs2024", str(same)).parameter_set == "LJ"          # identical values: it is LJ
+    other = _write(tmp_path, ".toml", {"law": "mgs2024", "name": "LJ", "source": "mine", "values": MY})
+    law = contactlaws.get_law("mgs2024", str(other))
+    assert law.parameter_set.startswith("LJ (file ") and "not the registered set" in law.parameter_set
+    assert law.provenance()["parameter_set"] != "LJ"

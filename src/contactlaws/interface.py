@@ -43,7 +43,14 @@ FIELDS: dict[str, tuple[str, str, tuple[float, float]]] = {
                   (0.98, 1.02)),
 }
 
+#: Fields with a physical domain (open lower bound): a value outside is an input error (GapError).
+FIELD_DOMAINS: dict[str, float] = {"reference_gap": 0.0, "stretch_a": 0.0, "stretch_z": 0.0}
+
 BelowLimit = Literal["warn", "error", "ignore"]
+
+
+class TangentialRangeWarning(UserWarning):
+    """Tangential gaps beyond a law's documented ``tangential_range``: outside what it was verified on."""
 
 
 class GapError(ValueError):
@@ -192,6 +199,10 @@ class ContactLaw(ABC):
                                f"to the gap batch shape {batch}") from None
             if not np.all(np.isfinite(arrays[key])):
                 raise GapError(f"field {key!r} contains NaN or inf")
+            low = FIELD_DOMAINS.get(key)
+            if low is not None and np.any(arrays[key] <= low):
+                raise GapError(f"field {key!r} must be > {low:g} {FIELDS.get(key, ('',))[0]}, got min "
+                               f"{float(arrays[key].min()):.6g}")
         return self._checked(self._evaluate(g, order, arrays), g, order)
 
     def _checked(self, ev: "LawEvaluation", g: np.ndarray, order: int) -> "LawEvaluation":
@@ -256,6 +267,10 @@ class ContactLaw(ABC):
             bad = np.argwhere(~np.isfinite(g))[0]
             raise GapError(f"gap contains NaN or inf (first at index {tuple(int(i) for i in bad)})")
         gn = g[..., 0]
+        gt = float(np.abs(g[..., 1:]).max()) if g.size else 0.0
+        if gt > self.tangential_range:
+            warnings.warn(f"tangential gap up to {gt:.4g} nm is beyond the {self.tangential_range:g} nm that law "
+                          f"{self.name!r} documents and was verified on", TangentialRangeWarning, stacklevel=3)
         if np.any(gn <= 0.0):
             raise GapError(f"normal gap g_n must be > 0 nm, got min {gn.min():.6g} nm "
                            "(interpenetrating sheets are outside every law's domain)")

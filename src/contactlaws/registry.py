@@ -303,6 +303,12 @@ class Registry:
             if file_spec.law != name:
                 raise ParameterError(f"parameter file {parameters!r} is for law {file_spec.law!r}, not {name!r}")
             set_name, values = file_spec.name, file_spec.values
+            known = self.parameter_sets.get((name, file_spec.name))
+            if known is not None:
+                same = (validate_parameters(spec.parameter_model, known.values, where="") ==
+                        validate_parameters(spec.parameter_model, values, where=f"parameter file {parameters!r}"))
+                if not same:       # never recorded as the registered set whose name it borrows
+                    set_name = f"{file_spec.name} (file {parameters}; not the registered set of that name)"
         elif isinstance(parameters, str):
             pset = self.parameter_set(name, parameters)
             set_name, values = pset.name, pset.values
