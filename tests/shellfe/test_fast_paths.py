@@ -22,10 +22,10 @@ def test_compiled_contact_hessian_equals_the_numpy_reference(tangent):
                                     integration="both"))
     q = 1e-2 * np.random.default_rng(3).standard_normal(system.n_dofs)
     for _, _, t in system.terms:
-        t.tangent, t.compiled = tangent, False
+        t.tangent, t.compiled, t.chunk_points = tangent, False, 37     # the NumPy reference in chunks of 2 elements
     K0 = system.evaluate(q, 0.05, 2)[2]
     for _, _, t in system.terms:
-        t.compiled = True
+        t.compiled, t.chunk_points = True, 4096
     K1 = system.evaluate(q, 0.05, 2)[2]
     assert np.abs(K1 - K0).max() <= 1e-12 * np.abs(K0).max()
 
@@ -350,12 +350,20 @@ def _pair_term(periodic: bool, frame: str = "cylindrical", lengths=None):
 
 
 @pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
-@pytest.mark.parametrize("periodic,frame", [(True, "cylindrical"), (False, "cylindrical"), (True, "cartesian")])
-def test_compiled_radial_projection_equals_the_numpy_reference(periodic, frame):
+@pytest.mark.parametrize("periodic,frame,only", [(True, "cylindrical", None), (False, "cylindrical", None),
+                                                  (True, "cartesian", None), (True, "cylindrical", 2),
+                                                  (True, "cylindrical", 0)])
+def test_compiled_radial_projection_equals_the_numpy_reference(periodic, frame, only):
+    """``only = 2`` (0): the master moves only circumferentially (axially), so every axial (angular) Newton
+    step is exactly zero and the stopping test must not let the other one off (mutants measured the step
+    as |d1| - R |d2| or as |d2| + R |d2|)."""
     system, term = _pair_term(periodic, frame, None if periodic else (8.0, 10.0))
     rng = np.random.default_rng(5)
     qs = 2e-2 * rng.standard_normal(term.slave.n_dofs)
     qm = 2e-2 * rng.standard_normal(term.master.n_dofs)
+    if only is not None:
+        qm = qm.reshape(-1, 3) * (np.arange(3) == only)
+        qm, qs = qm.ravel(), np.zeros_like(qs)
     xl = term.slave.positions(qs)
     xl[:, 0] += 0.3                                        # a relative axial shift: pairings across elements
     results = {}
@@ -393,9 +401,23 @@ def test_compiled_radial_projection_reports_what_the_numpy_reference_reports():
     system, term = _pair_term(False, lengths=(10.0, 8.0))          # the master is shorter than the slave
     xl = term.slave.positions(np.zeros(term.slave.n_dofs))
     for comp in (False, True):
-        term.compiled, term._xi = comp, None
-        with pytest.raises(ProjectionError, match="beyond the end of the master wall"):
-            term._project(xl, np.zeros(term.master.n_dofs))
+        for shift in (0.0, -1.5, 1.5):                             # off both ends, off the left, off the right
+            term.compiled, term._xi = comp, None
+            sel = xl[:, 0] < 0 if shift < 0 else (xl[:, 0] > 0 if shift > 0 else slice(None))
+            with pytest.raises(ProjectionError, match="beyond the end of the master wall"):
+                term._project(xl[sel] + [shift, 0.0, 0.0], np.zeros(term.master.n_dofs))
+    # started on the far side, Newton converges to the far-side root of r = 0: refused by both paths;
+    # thin tubes (transverse x_m . x_l < 1 nm^2) are not mistaken for it
+    cfg = WallsConfig(walls=((9, 0), (18, 0)), integration="inner", mesh={"degree": 3, "n_axial": 4, "n_circ": 8})
+    thin = WallSystem(cfg).terms[0][2]
+    xl = thin.slave.positions(np.zeros(thin.slave.n_dofs))
+    for comp in (False, True):
+        thin.compiled, thin._xi = comp, None
+        xi = thin._project(xl, np.zeros(thin.master.n_dofs))[0]
+        assert np.allclose(np.cos(xi[:, 1]), xl[:, 1] / np.hypot(xl[:, 1], xl[:, 2]))
+        thin._xi, thin._xl = xi + [0.0, np.pi], xl.copy()
+        with pytest.raises(ProjectionError, match="far side of the master wall"):
+            thin._project(xl, np.zeros(thin.master.n_dofs))
     system, term = _pair_term(True)
     xl = term.slave.positions(np.zeros(term.slave.n_dofs))
     qm = 5e-2 * np.random.default_rng(2).standard_normal(term.master.n_dofs)        # a wavy master
@@ -407,8 +429,8 @@ def test_compiled_radial_projection_reports_what_the_numpy_reference_reports():
 
 
 @pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
-@pytest.mark.parametrize("integration", ["inner", "outer"])
-def test_compiled_residual_pass_equals_the_numpy_reference(integration):
+@pytest.mark.parametrize("integration,twist", [("inner", 0.02), ("outer", 0.02), ("inner", 2.9)])
+def test_compiled_residual_pass_equals_the_numpy_reference(integration, twist):
     """Order 1 (the residual of every kept-tangent correction): compiled gap and gap Jacobian against
     _RadialKinematics, and the whole contact term (energy, gradients, frame forces, tractions)."""
     from shellfe.wallcontact import _RadialKinematics
@@ -417,7 +439,7 @@ def test_compiled_residual_pass_equals_the_numpy_reference(integration):
                                     integration=integration))
     q = 2e-2 * np.random.default_rng(11).standard_normal(system.n_dofs)
     i, j, term = system.terms[0]
-    frames = [(0.13, 0.02), (0.0, -0.01)]
+    frames = [(0.13, twist), (0.0, -0.01)]                     # 2.9 rad: registry angles wrap around +-pi
     outs = {}
     for comp in (False, True):
         term.compiled, term._xi = comp, None
