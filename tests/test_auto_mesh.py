@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -15,24 +16,30 @@ from contactlaws.scene import Scene
 SCENE = Scene.paper_case(1).with_changes(fe={"periodic": True}, loading={"steps": 8})
 
 
-def _fake_engine(amplitude, errors, resolution=0.0):
-    """A fixed-mesh runner: the curve ``(amplitude + errors[level]) sin(2 pi u / l)`` on the
-    ladder's level, identified from the scene's mesh; records every call."""
+def _fake_engine(amplitude, errors, resolution=0.0, probe_resolution=None, fidelity_name="fe-both"):
+    """A fixed-mesh runner: the curve ``amplitude sin(phase) + errors[level] (1 + sin(phase)) / 2`` (the error
+    sits at the curve's maximum, none at its minimum) on the ladder's level, identified from the scene's
+    mesh; records every call. ``resolution`` (None: not recorded) is the full runs' and, unless
+    ``probe_resolution`` is given, the probes' ``force_resolution``."""
     calls = []
-    levels = [fidelity.auto_mesh_level(SCENE, "fe-both", k) for k in range(len(errors))]
+    levels = [fidelity.auto_mesh_level(SCENE, fidelity_name, k) for k in range(len(errors))]
 
     def run(scene):
         mesh = scene.fe.fixed_mesh()
         level = levels.index(mesh)
         opts = scene.fe.options.get("loading")
+        if opts:                                   # a probe: the scene's mode, values only, no fields
+            assert opts["kind"] == scene.loading.mode and not scene.outputs.fields
         u = np.asarray(opts["values"], float) if opts else scene.path_values()
         phase = 2 * math.pi * u / scene.tubes.pair.axial_period
-        y = (amplitude + errors[level]) * np.sin(phase)
+        y = amplitude * np.sin(phase) + errors[level] * 0.5 * (1 + np.sin(phase))
         calls.append((level, "probe" if opts else "full"))
         var, out = scene.loading.variable, scene.loading.output
-        return xr.Dataset({out: ((var,), y)}, coords={var: u},
-                          attrs={"size": 100 * 4 ** level, "force_resolution": resolution,
-                                 "simplifications": json.dumps([])})
+        res = probe_resolution if (opts and probe_resolution is not None) else resolution
+        attrs = {"size": 100 * 4 ** level, "simplifications": json.dumps(["engine"])}
+        if res is not None:
+            attrs["force_resolution"] = res
+        return xr.Dataset({out: ((var,), y)}, coords={var: u}, attrs=attrs)
     return run, calls
 
 
@@ -44,6 +51,7 @@ def _run(monkeypatch, engine):
 def test_the_first_level_that_meets_the_tolerance_is_chosen_with_the_first_order_estimate(monkeypatch):
     amp = 4.0
     errors = [0.1, 0.025, 0.01, 0.004, 0.0016]          # the difference 0 -> 1 fails, 1 -> 2 passes
+    amp0 = amp
     engine, calls = _fake_engine(amp / 2, errors)
     ds = _run(monkeypatch, engine)
     sel = json.loads(ds.attrs["mesh_selection"])
@@ -55,30 +63,80 @@ def test_the_first_level_that_meets_the_tolerance_is_chosen_with_the_first_order
     rate = d1 / d0                                                     # observed, inside the clamp
     assert 0.1 < rate < 0.75 and probes[1]["rate"] == pytest.approx(rate, rel=1e-12)
     assert sel["error_estimate"] == pytest.approx(d1 / (1 - rate), rel=1e-12)
-    assert sel["error_estimate"] <= SCENE.fe.tolerance * float(ds.attrs["mesh_error_estimate"] / sel["relative_error_estimate"])
-    assert ds.attrs["mesh_tolerance_met"] == 1
+    amp = float(ds.pullout_force.max() - ds.pullout_force.min())
+    assert sel["relative_error_estimate"] == pytest.approx(sel["error_estimate"] / amp, rel=1e-12)
+    assert sel["error_estimate"] <= SCENE.fe.tolerance * amp and ds.attrs["mesh_tolerance_met"] == 1
+    # what was chosen and why, recorded
+    assert sel["mode"] == "auto" and sel["tolerance"] == SCENE.fe.tolerance and sel["reason"].startswith("level 1 ")
+    assert [(lv["level"], lv["path"]) for lv in sel["levels"]] == [(0, "full"), (1, "probe"), (1, "full"), (2, "probe")]
+    for lv in sel["levels"]:
+        assert lv["mesh"] == fidelity.auto_mesh_level(SCENE, "fe-both", lv["level"])
+        assert lv["dofs"] == 100 * 4 ** lv["level"] and 0 <= lv["wall_time_s"] < 60
+        if lv["path"] == "full":
+            assert lv["amplitude"] == pytest.approx(amp0 + errors[lv["level"]], rel=1e-9)
+        else:
+            assert len(lv["load_values"]) == 2 and lv["difference"] > 0
+    assert json.loads(ds.attrs["simplifications"]) == ["engine", f"mesh chosen automatically: {sel['reason']}"]
 
 
 def test_an_unmet_tolerance_stops_at_the_finest_level_and_warns(monkeypatch):
-    errors = [0.5 * 0.8 ** k for k in range(fidelity.AUTO_MESH_MAX_LEVEL + 1)]   # slow convergence
-    engine, calls = _fake_engine(2.0, errors)
+    errors = [0.5, 0.3, 0.2, 0.14, 0.09]                   # slow convergence: differences 0.2, 0.1, 0.06, 0.05
+    assert len(errors) == fidelity.AUTO_MESH_MAX_LEVEL + 1
+    engine, calls = _fake_engine(0.4, errors)
     with pytest.warns(fidelity.MeshToleranceWarning, match="finest ladder level"):
         ds = _run(monkeypatch, engine)
     sel = json.loads(ds.attrs["mesh_selection"])
     assert not sel["met"] and sel["level"] == fidelity.AUTO_MESH_MAX_LEVEL - 1
     assert calls[-1] == (fidelity.AUTO_MESH_MAX_LEVEL, "probe")
-    assert [lv["rate"] for lv in sel["levels"] if lv["path"] == "probe"][1:] == pytest.approx(
-        [0.75] * (fidelity.AUTO_MESH_MAX_LEVEL - 1))                  # 0.8 observed, clamped to 0.75
-    assert ds.attrs["mesh_tolerance_met"] == 0
+    d = np.array([lv["difference"] for lv in sel["levels"] if lv["path"] == "probe"])
+    assert d == pytest.approx(-np.diff(errors), rel=1e-9)
+    rates = [lv["rate"] for lv in sel["levels"] if lv["path"] == "probe"]
+    assert rates == pytest.approx([0.5] + list(np.clip(d[1:] / d[:-1], 0.1, 0.75)), rel=1e-12)
+    assert sel["error_estimate"] == pytest.approx(d[-1] / (1 - rates[-1]), rel=1e-12)
+    amp = float(ds.pullout_force.max() - ds.pullout_force.min())
+    assert amp < 1 and sel["relative_error_estimate"] == pytest.approx(sel["error_estimate"] / amp, rel=1e-12)
+    assert sel["reason"].startswith("finest ladder level") and ds.attrs["mesh_tolerance_met"] == 0
 
 
-def test_a_zero_curve_is_accepted_within_its_convergence_noise(monkeypatch):
-    noise = [3e-8, 6e-8, 2e-8, 7e-8, 4e-8]
-    engine, calls = _fake_engine(0.0, noise, resolution=1e-8)        # amplitude and differences < 10 x noise
+@pytest.mark.parametrize("full,probe", [(1e-8, None), (1e-8, 0.0), (0.0, 1e-8)])
+def test_a_zero_curve_is_accepted_within_its_convergence_noise(monkeypatch, full, probe):
+    """Floor = 10 x the larger force_resolution of the full run and the probe (either one suffices)."""
+    noise = [0.95e-7, 0.5e-7, 2e-8, 7e-8, 4e-8]                       # amplitude 0.95e-7 < 1e-7, difference 4.5e-8
+    engine, calls = _fake_engine(0.0, noise, resolution=full, probe_resolution=probe)
     ds = _run(monkeypatch, engine)
     sel = json.loads(ds.attrs["mesh_selection"])
     assert sel["met"] and sel["level"] == 0 and calls == [(0, "full"), (1, "probe")]
-    engine, calls = _fake_engine(0.0, noise, resolution=0.0)         # without a noise record: round-off floor only
+
+
+def test_a_curve_above_its_noise_floor_or_one_that_changes_is_not_a_zero_curve(monkeypatch):
+    for noise in ([1.05e-7, 0.6e-7, 2e-8, 7e-8, 4e-8],            # amplitude just above 10 x resolution
+                  [1e-8, 2e-7, 1e-8, 3e-7, 1e-8]):                 # small curve, but the probe differs a lot
+        engine, calls = _fake_engine(0.0, noise, resolution=1e-8)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", fidelity.MeshToleranceWarning)
+            sel = json.loads(_run(monkeypatch, engine).attrs["mesh_selection"])
+        assert len(calls) > 2 and (sel["level"] > 0 or not sel["met"])       # not accepted at level 0
+    engine, calls = _fake_engine(0.0, [3e-8, 6e-8, 2e-8, 7e-8, 4e-8], resolution=None)   # no record: 1e-9 floor
     with pytest.warns(fidelity.MeshToleranceWarning):
         _run(monkeypatch, engine)
-    assert len(calls) > 2
+    engine, calls = _fake_engine(0.0, [0.0] * 5, resolution=None)     # exactly zero: accepted, relative error inf
+    ds = _run(monkeypatch, engine)
+    sel = json.loads(ds.attrs["mesh_selection"])
+    assert sel["met"] and sel["level"] == 0 and math.isinf(sel["relative_error_estimate"])
+
+
+def test_fe_climbs_its_own_ladder_with_its_own_engine(monkeypatch):
+    engine, calls = _fake_engine(2.0, [0.0] * 5, fidelity_name="fe")
+    monkeypatch.setattr(fidelity, "_run_fe_fixed", engine)
+    monkeypatch.setattr(fidelity, "_run_fe_both_fixed", lambda scene: pytest.fail("fe-both engine called for fe"))
+    ds = fidelity.run_auto_mesh(SCENE, "fe")
+    assert json.loads(ds.attrs["mesh_selection"])["chosen"] == fidelity.auto_mesh_level(SCENE, "fe", 0)
+
+
+def test_force_resolution_and_cell_scale():
+    ds = xr.Dataset({"final_residual": ("u", [1e-9, 3e-9, 2e-9])})
+    assert fidelity._force_resolution(ds, 2.0) == pytest.approx(6e-9, rel=1e-12)
+    assert fidelity._force_resolution(xr.Dataset(), 2.0) == 0.0
+    assert fidelity._cell_scale(Scene.paper_case(1), 2.0) == (1.0, "")             # a finite tube: no scaling
+    f, note = fidelity._cell_scale(SCENE, 2.0955)
+    assert f == pytest.approx(SCENE.tubes.resolved_length / 2.0955, rel=1e-12) and "periodic cell" in note
