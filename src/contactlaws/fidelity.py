@@ -739,6 +739,8 @@ def _compare_runs(scene, specs, fids, iterator, isolate, reference):
                        {"units": "1", "long_name": "'ok' or the error of the run"}),
             "simplifications": (("fidelity",), np.array([attrs[f].get("simplifications", "[]") for f in fids]).astype(str),
                                 {"units": "1", "long_name": "JSON list of simplifications applied"}),
+            "warnings": (("fidelity",), np.array([attrs[f].get("warnings", "[]") for f in fids]).astype(str),
+                         {"units": "1", "long_name": "JSON list of the warnings of the run"}),
         },
         coords={"fidelity": ("fidelity", np.array(fids).astype(str), {"units": "1", "long_name": "model fidelity"}),
                 var: values},
