@@ -12,6 +12,7 @@ from hypothesis import strategies as st                                      # n
 
 import contactlaws                                                           # noqa: E402
 from contactlaws import GapError, LawOutputError                             # noqa: E402
+from contactlaws.interface import TangentialRangeWarning                     # noqa: E402
 from contactlaws.scene import Scene, SceneError                              # noqa: E402
 
 LAW = contactlaws.get_law("mgs2024", "LJ", variants=("curvature",), below_limit="ignore")
@@ -31,6 +32,7 @@ def test_a_law_gives_a_named_error_or_a_finite_result(gaps, field, value, order)
     try:
         with warnings.catch_warnings():            # as in a run: floating-point overflow warns, then the law's
             warnings.simplefilter("ignore", RuntimeWarning)     # output check refuses the non-finite result
+            warnings.simplefilter("ignore", TangentialRangeWarning)            # expected beyond 1e4 nm
             ev = LAW.evaluate(g, order, **fields)
     except (GapError, LawOutputError) as exc:
         msg = str(exc)
@@ -84,6 +86,14 @@ def test_valid_pairs_agree_across_rigid_fidelities(tubes, steps, mode, slave):
 
 
 def _analytical_equals_rigid(scene):
+    import warnings
+
+    with warnings.catch_warnings():          # tight random pairs warn (below the conservative gap): expected
+        warnings.simplefilter("ignore", UserWarning)
+        _compare_rigid(scene)
+
+
+def _compare_rigid(scene):
     from contactlaws import fidelity
 
     try:
