@@ -459,3 +459,24 @@ def test_compiled_residual_pass_equals_the_numpy_reference(integration, twist):
                                        float(term.master_cylinder.reference_gap) * term.xibar0, term.Q)
     assert np.abs(J6 - kin.J[:, :, :6]).max() <= 1e-12 * np.abs(kin.J).max()
     assert np.abs(kin.J[:, :, 6:12]).max() == 0.0             # no first-order dependence on a_1, a_2
+
+
+@pytest.mark.parametrize("use_compiled", [False, True] if compiled.enabled() else [False])
+@pytest.mark.parametrize("cache_mb,chunk", [(1024.0, 5), (0.0, 5), (1024.0, 1)])
+def test_a_shell_model_in_chunks_equals_one_chunk(use_compiled, cache_mb, chunk):
+    """Elements in chunks of 5 or 1 (with and without the cached kinematic operators) give the energy, residual and
+    tangent of one chunk to round-off: the chunking is a memory bound, never a result."""
+    from shellfe.assemble import ShellModel
+
+    system = _case1_coarse()
+    base = system.models[0]
+    q = 2e-2 * np.random.default_rng(4).standard_normal(base.n_dofs)
+    ref = ShellModel(base.space, system.materials[0], compiled=use_compiled)
+    chunked = ShellModel(base.space, system.materials[0], compiled=use_compiled, chunk=chunk, cache_limit_mb=cache_mb)
+    assert base.space.n_elements > 2 * chunk
+    E0, f0, K0 = ref.evaluate(q, 2)
+    E1, f1, K1 = chunked.evaluate(q, 2)
+    K0, K1 = (K.toarray() if sp.issparse(K) else K for K in (K0, K1))
+    assert E1 == pytest.approx(E0, rel=1e-12)
+    assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
+    assert np.abs(K1 - K0).max() <= 1e-12 * np.abs(K0).max()
