@@ -226,3 +226,24 @@ def test_ovalization_is_pure_bending_with_its_known_energy_in_both_frames():
     for frame, e in errs.items():
         assert abs(e[2]) < 2e-4, (frame, e)                    # the known energy, within the fit error
         assert abs(e[2]) < abs(e[1]) / 8 < abs(e[0]) / 64, (frame, e)     # converging (cubic: like h^4)
+
+
+def test_a_dead_load_term_equals_the_consistent_nodal_load():
+    """GravityLoad as an energy term psi = -b.(x - X): its residual is minus the consistent nodal load of
+    problem.body_load, its energy -f.q (linear in q), its tangent zero."""
+    from shellfe.assemble import GravityLoad
+    from shellfe.problem import body_load
+
+    b = np.array([0.3, -90.0, 2.0])
+    mdl = _model(Cylinder(1.3), ("open", "periodic"), (2, 3), (3, 6), ((0, 2.0), (0, 2 * np.pi)))
+    plain = _model(Cylinder(1.3), ("open", "periodic"), (2, 3), (3, 6), ((0, 2.0), (0, 2 * np.pi)))
+    mdl.terms.append(GravityLoad(b))
+    q = 1e-2 * np.random.default_rng(2).standard_normal(mdl.n_dofs)
+    f_ext = body_load(plain, b)
+    E1, g1, K1 = mdl.evaluate(q, 2)
+    E0, g0, K0 = plain.evaluate(q, 2)
+    assert E1 - E0 == pytest.approx(-f_ext @ q, rel=1e-10)
+    assert np.abs((g1 - g0) + f_ext).max() <= 1e-10 * np.abs(f_ext).max()
+    dK = (K1 - K0)
+    dK = dK.toarray() if hasattr(dK, "toarray") else dK
+    assert np.abs(dK).max() <= 1e-12 * np.abs(K0.toarray() if hasattr(K0, "toarray") else K0).max()
