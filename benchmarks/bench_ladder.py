@@ -196,7 +196,7 @@ class _AtomisticCapture:
 def atomistic_diagnostics(ds, mode: str, scale: float) -> dict[str, Any]:
     """Noise-floor estimates of a LAMMPS curve (already scaled to the paper length by ``scale``)."""
     out: dict[str, Any] = {}
-    var, load = MODE_VARIABLE[mode], MODE_OUTPUT[mode]
+    load = MODE_OUTPUT[mode]
     y = np.asarray(ds[load].values, float) * scale
     for key in ("atoms", "cells", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method"):
         if key in ds.attrs:

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
 import xarray as xr
 
 from contactlaws import archive, fidelity

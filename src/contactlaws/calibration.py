@@ -389,7 +389,6 @@ def calibrate_mgs2024(data: Any, psi1_range: Sequence[float] | None = (0.29, 1.0
     (``ln Psi_2``; weights all g_n alike).
     The data must be on a ``(g_n, g_a, g_z)`` grid. ``a_cc`` [nm] defaults to ``base``'s.
     """
-    from . import registry
 
     d = energy_data(data, source)
     if d.grid is None:

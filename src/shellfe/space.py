@@ -93,7 +93,6 @@ class ShellSpace:
         t = np.atleast_2d(np.asarray(t, float))
         d1, c1 = self.basis1.evaluate(t[:, 0], 0)
         d2, c2 = self.basis2.evaluate(t[:, 1], 0)
-        n1p = self.basis1.degree + 1
         Nv = np.einsum("ni,nj->nji", d1[:, 0], d2[:, 0]).reshape(len(t), -1)
         nodes = (c1[:, None, :] + self.basis1.n_functions * c2[:, :, None]).reshape(len(t), -1)
         T = self.surface.evaluate(t).T                        # (m,3,3)

@@ -383,7 +383,7 @@ def test_compiled_radial_projection_equals_the_numpy_reference(periodic, frame, 
             assert np.abs(u - v).max() <= 1e-11 * max(1.0, np.abs(u).max())
         assert np.array_equal(nodes0, nodes1)
     # the projection solves r = (e1.(x_m - x_l), (e1 x x_l).x_m) = 0 for the rotated points
-    xi, x = results[True][1][0], results[True][1][1]
+    x = results[True][1][1]
     xr = xl @ _rot_x(0.01).T
     assert np.abs(x[:, 0] - xr[:, 0]).max() < 1e-12
     assert np.abs((np.cross([1.0, 0, 0], xr)[:, 1:] * x[:, 1:]).sum(1)).max() < 1e-11
