@@ -82,17 +82,13 @@ def _jet_operator(N: np.ndarray, T: np.ndarray, dT: np.ndarray) -> np.ndarray:
     return B.transpose(0, 1, 3, 2, 4).reshape(m, 9, nloc * 3)
 
 
-def _surface_jet(model: ShellModel, q: np.ndarray, xi: np.ndarray, compiled: bool | None = None):
-    """Current x, a_a (m,3) and a_ab (m,3,3 as 11,12,22) of a wall at parameters ``xi`` (own frame)."""
-    from . import compiled as cmp
-
+def _surface_jet(model: ShellModel, q: np.ndarray, xi: np.ndarray):
+    """Current x, a_a (m,3) and a_ab (m,3,3 as 11,12,22) of a wall at parameters ``xi`` (own frame): the NumPy
+    reference of the pairing (any reference surface; cylinders take the compiled one-pass projection)."""
     sp_ = model.space
     nodes, N = sp_.basis_at(xi)
     geo = sp_.surface.evaluate(xi)
     U = np.asarray(q).reshape(-1, 3)[nodes]                     # (m, nloc, 3) frame components
-    if cmp.enabled() if compiled is None else compiled:
-        jet = cmp.surface_jet(N, U, geo.X, geo.dX, geo.ddX, geo.T, geo.dT, geo.ddT)
-        return jet[:, 0], jet[:, 1], jet[:, 2], jet[:, 3:], nodes, N, geo
     J = np.einsum("mdi,mik->mdk", N, U)                         # U, U_1, U_2, U_11, U_12, U_22
     T, dT, ddT = geo.T, geo.dT, geo.ddT
     Tv = lambda M, v: np.einsum("mxk,mk->mx", M, v)             # noqa: E731
@@ -183,7 +179,7 @@ class WallPairContact:
                     raise ProjectionError(f"{int(off.sum())} slave points project beyond the end of the master wall "
                                           f"(axial range [{a:.4g}, {b:.4g}] nm): use a periodic cell or a longer "
                                           "master")
-            x, a1, a2, aab, nodes, N, geo = _surface_jet(self.master, qm, xi, self.compiled)
+            x, a1, a2, aab, nodes, N, geo = _surface_jet(self.master, qm, xi)
             r = np.stack([x[:, 0] - xl[:, 0], np.einsum("mi,mi->m", c, x)], -1)
             A = np.empty((len(xi), 2, 2))
             A[:, 0, 0], A[:, 0, 1] = a1[:, 0], a2[:, 0]

@@ -114,3 +114,19 @@ def test_rigid_motion_of_a_skewed_cylinder_costs_nothing():
     q[:, 1] = 1.2 * (np.cos(a) - 1)
     q[:, 2] = 1.2 * np.sin(a)
     assert abs(model.evaluate(q.ravel(), order=0)[0]) < 1e-20
+
+
+def test_the_contact_surface_jet_equals_the_shell_kinematics_on_a_frame_varying_in_both_directions():
+    """``wallcontact._surface_jet`` (the NumPy pairing's x, a_a, a_ab at arbitrary parameters) against the
+    shell's own kinematic operator at its quadrature points, on the skewed cylinder (every frame term on)."""
+    from shellfe.wallcontact import _surface_jet
+
+    model, q = _model(3)
+    el = np.arange(model.space.n_elements)
+    B, idx = model._B_compute(el)
+    U = np.repeat(q[model.edofs[el]], model.nq, axis=0)
+    Y = model.Yref[idx] + np.matmul(B, U[:, :, None])[:, :, 0]
+    pts = model.space.points.reshape(-1, 2)[idx]
+    x, a1, a2, aab, *_ = _surface_jet(model, q, pts)
+    got = np.concatenate([x, a1, a2, aab.reshape(len(x), 9)], 1)
+    assert np.abs(got - Y).max() <= 1e-12 * np.abs(Y).max()
