@@ -35,8 +35,17 @@ def test_high_curvature_converges_with_the_rigid_period():
 
 
 def test_many_small_and_a_few_large_load_steps_agree():
+    """To the convergence noise the runs record (force_resolution: the largest final residual, 2e-4 nN here,
+    5e-5 of the amplitude) at the fidelity's default Newton tolerance, and to 1e-6 nN at a tight one (where
+    the kept tangent switches itself off)."""
     small = fidelity.run(_scene([26, 0], [35, 0], loading={"steps": 20, "stop": 0.2095}), "fe")
     large = fidelity.run(_scene([26, 0], [35, 0], loading={"steps": 2, "stop": 0.2095}), "fe")
+    noise = max(small.attrs["force_resolution"], large.attrs["force_resolution"])
+    assert 0 < noise < 1e-3
+    np.testing.assert_allclose(large.pullout_force.values, small.pullout_force.values[::10], atol=noise)
+    tight = {**COARSE, "options": {"newton": {"rtol": 1e-9}}}
+    small = fidelity.run(_scene([26, 0], [35, 0], loading={"steps": 20, "stop": 0.2095}, fe=tight), "fe")
+    large = fidelity.run(_scene([26, 0], [35, 0], loading={"steps": 2, "stop": 0.2095}, fe=tight), "fe")
     np.testing.assert_allclose(large.pullout_force.values, small.pullout_force.values[::10], atol=1e-6)
 
 
