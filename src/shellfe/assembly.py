@@ -7,11 +7,14 @@ wall, and coupling blocks between two walls that are added together with their t
 * a dense ``ndarray`` when ``n <= dense_limit`` (small problems: a cubic 4 x 16 periodic wall couples
   every control point with a quarter of the others, so a sparse format only adds indexing cost), summed
   by one ``np.bincount`` over the flat indices; or
-* a CSR matrix whose structure (``indptr``, ``indices``) and the position of every block entry in its
-  data array are computed once per *pattern* (``np.unique`` of the flat indices) and reused while the
-  caller's ``pattern_key`` is unchanged (a mesh's own elements: always; contact couplings: as long as
-  the same element pairs touch). Each evaluation is then a single ``np.bincount`` of the values: no
-  COO sort, no duplicate summation.
+* a CSR matrix whose structure (``indptr``, ``indices``) is computed once per *pattern* and reused
+  while the caller's ``pattern_key`` is unchanged (a mesh's own elements: always; contact couplings:
+  as long as the same element pairs touch). With the compiled kernels and the shell's node-major
+  blocks the structure is node-level (node pairs, 9x fewer keys than entries) and every evaluation
+  scatters the blocks into the data array through it (a binary search per node pair, no position
+  per entry held in memory); otherwise the position of every block entry is cached and each
+  evaluation is a single ``np.bincount`` of the values. Either way: no COO sort, no duplicate
+  summation.
 """
 from __future__ import annotations
 
@@ -46,6 +49,9 @@ class BlockAssembler:
         self._key: Hashable | None = None
         self._cache: tuple | None = None
         self.pattern_builds = 0
+        #: sparse, node-major, compiled: scatter the blocks through the node-level structure (no position
+        #: array of every block entry, about a third of the assembly's memory); False: the cached positions
+        self.scatter = True
 
     def assemble(self, blocks: Sequence[Block], mirrored: Sequence[Block] = (), pattern_key: Hashable | None = None):
         """Dense ndarray or CSR matrix of the blocks; ``pattern_key`` identifies their index layout
@@ -63,6 +69,17 @@ class BlockAssembler:
                 K += C
                 K += C.T
             return K
+        if isinstance(self._cache[0], str):              # compiled scatter: no cached position per entry
+            from . import compiled as cmp
+
+            _, node_indptr, node_cols, indptr, indices = self._cache
+            data = np.zeros(len(indices))
+            for r, c, v in blocks:
+                cmp.scatter_node_blocks(r, c, v, node_indptr, node_cols, data)
+            for r, c, v in mirrored:
+                cmp.scatter_node_blocks(r, c, v, node_indptr, node_cols, data)
+                cmp.scatter_node_blocks(r, c, v, node_indptr, node_cols, data, transpose=True)
+            return sp.csr_matrix((data, indices, indptr), shape=(n, n))
         pos, indptr, indices = self._cache
         vals = _values(list(blocks) + list(mirrored) + [(c, r, v.transpose(0, 2, 1)) for r, c, v in mirrored])
         data = np.bincount(pos, vals, minlength=len(indices))
@@ -74,6 +91,10 @@ class BlockAssembler:
             return _flat(blocks, n), _flat(mirrored, n)
         allb = list(blocks) + list(mirrored) + [(c, r, v) for r, c, v in mirrored]
         if n % 3 == 0 and all(_node_major(r) and _node_major(c) for r, c, _ in allb):
+            from . import compiled as cmp
+
+            if cmp.enabled() and self.scatter:
+                return ("nodes",) + _node_structure(allb, n)
             return _node_pattern(allb, n)
         flat = _flat(allb, n)
         uniq, pos = np.unique(flat, return_inverse=True)
@@ -90,6 +111,26 @@ def _node_major(d: np.ndarray) -> bool:
     t = d.reshape(d.shape[0], -1, 3)
     return bool(np.all(t[:, :, 0] % 3 == 0) and np.all(t[:, :, 1] == t[:, :, 0] + 1)
                 and np.all(t[:, :, 2] == t[:, :, 0] + 2))
+
+
+def _node_structure(allb, n: int):
+    """(node_indptr, node_cols, indptr, indices): the node-level pattern (sorted neighbour nodes of each node)
+    and the CSR structure it implies (row 3a + k holds columns 3b + l for every neighbour b of a)."""
+    nn = n // 3
+    keys = np.unique(np.concatenate([((r[:, 0::3] // 3)[:, :, None].astype(np.int64) * nn
+                                      + (c[:, 0::3] // 3)[:, None, :]).ravel() for r, c, _ in allb]))
+    a_of = keys // nn
+    node_cols = keys % nn
+    node_indptr = np.concatenate([[0], np.cumsum(np.bincount(a_of, minlength=nn))]).astype(np.int64)
+    rowlen = np.diff(node_indptr)
+    k3 = np.arange(3)
+    cols3 = (3 * node_cols[:, None] + k3).ravel()
+    lens = np.repeat(3 * rowlen, 3)
+    starts = np.repeat(3 * node_indptr[:-1], 3)
+    indptr = np.concatenate([[0], np.cumsum(lens)]).astype(np.int64)
+    idx = np.repeat(starts - indptr[:-1], lens) + np.arange(indptr[-1])
+    indices = cols3[idx].astype(np.int32 if n < 2 ** 31 else np.int64)
+    return node_indptr, node_cols.astype(np.int64), indptr, indices
 
 
 def _node_pattern(allb, n: int):

@@ -939,3 +939,44 @@ def radial_gap(xl, xm, xi, a1, a2, A, s, Rm, psi0, axial0, gxi0, Q):
                 f(A, dtype=float), float(s), float(Rm), f(psi0, dtype=float), f(axial0, dtype=float),
                 f(gxi0, dtype=float), f(Q, dtype=float), gap, nrm, J)
     return gap, nrm, J
+
+
+if HAVE_NUMBA:
+    @numba.njit(cache=True)
+    def _scatter_node_blocks(r, c, V, transpose, node_indptr, node_cols, data):  # pragma: no cover
+        # data[pos(i, j)] += V[b, i, j] for node-major blocks (dofs 3 node + k), the CSR position found from the
+        # node-level structure: pos(3a + k, 3b + l) = 9 node_indptr[a] + 3 k len_a + 3 rank_a(b) + l
+        nb = V.shape[0]
+        na, nbn = r.shape[1] // 3, c.shape[1] // 3
+        for e in range(nb):
+            for ia in range(na):
+                a = r[e, 3 * ia] // 3
+                lo, hi = node_indptr[a], node_indptr[a + 1]
+                ln = hi - lo
+                for jb in range(nbn):
+                    bn = c[e, 3 * jb] // 3
+                    s, t = lo, hi - 1                      # binary search of b among a's sorted neighbours
+                    while s < t:
+                        mid = (s + t) // 2
+                        if node_cols[mid] < bn:
+                            s = mid + 1
+                        else:
+                            t = mid
+                    base = 9 * lo + 3 * (s - lo)
+                    for k in range(3):
+                        for l in range(3):
+                            if transpose:
+                                data[base + 3 * k * ln + l] += V[e, 3 * jb + l, 3 * ia + k]
+                            else:
+                                data[base + 3 * k * ln + l] += V[e, 3 * ia + k, 3 * jb + l]
+
+
+def scatter_node_blocks(r, c, V, node_indptr, node_cols, data, transpose: bool = False) -> None:
+    """Add node-major blocks (rows ``r``, columns ``c`` (nb, 3 m), values ``V``; ``transpose``: add ``V^T`` at
+    (c, r)) into the CSR ``data`` of the node-level structure (``node_indptr``, sorted ``node_cols``), without
+    a cached position per entry."""
+    f = np.ascontiguousarray
+    if transpose:
+        r, c = c, r
+    _scatter_node_blocks(f(r, dtype=np.int64), f(c, dtype=np.int64), f(V, dtype=float), bool(transpose),
+                         f(node_indptr, dtype=np.int64), f(node_cols, dtype=np.int64), data)

@@ -303,10 +303,21 @@ def test_node_level_pattern_equals_the_generic_pattern():
     m = [(blocks(5, 4), blocks(5, 3), None)]
     m = [(r, c, rng.standard_normal((5, 12, 9))) for r, c, _ in m]
     assert _node_major(b[0][0]) and not _node_major(np.array([[0, 1, 3]]))
-    node = BlockAssembler(n, dense_limit=0).assemble(b, m, pattern_key=1)
+    scatter = BlockAssembler(n, dense_limit=0)
+    node = scatter.assemble(b, m, pattern_key=1)
     dense = BlockAssembler(n, dense_limit=n).assemble(b, m, pattern_key=1)
     assert np.abs(node.toarray() - dense).max() < 1e-13
     assert node.has_sorted_indices or np.all(np.diff(node.indices[node.indptr[0]:node.indptr[1]]) > 0)
+    # the compiled scatter (no position per entry) and the cached positions give the same matrix, also on reuse
+    cached = BlockAssembler(n, dense_limit=0)
+    cached.scatter = False
+    assert isinstance(scatter._cache[0], str) == compiled.enabled() and not isinstance(cached.assemble(b, m, 1), str)
+    assert not isinstance(cached._cache[0], str)
+    b2 = [(r, c, 2.5 * v) for r, c, v in b]
+    for K1, K2 in ((scatter.assemble(b2, m, 1), cached.assemble(b2, m, 1)),):
+        assert np.array_equal(K1.indptr, K2.indptr) and np.array_equal(K1.indices, K2.indices)
+        assert np.abs(K1.toarray() - K2.toarray()).max() < 1e-13
+    assert scatter.pattern_builds == 1
 
 
 @pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
