@@ -1,6 +1,7 @@
 """Property-based checks (hypothesis) over law inputs and scene files (issue 12): every input gives either a
 clear error that names what is wrong, or a finite result that is the same whichever rigid fidelity computes
-it."""
+it. ``derandomize=True``: the same examples on every machine (CI is reproducible); a wider search is a
+change of ``max_examples`` or of that flag."""
 from __future__ import annotations
 
 import numpy as np
@@ -21,7 +22,7 @@ special = st.sampled_from([0.0, -0.0, 1e-300, -1e-12, 1e300, float("nan"), float
 number = st.one_of(st.floats(-1e4, 1e4, allow_nan=False), special)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(gaps=st.lists(st.tuples(number, number, number), min_size=1, max_size=6),
        field=st.sampled_from(sorted(FIELDS)), value=number, order=st.sampled_from([0, 1, 2]))
 def test_a_law_gives_a_named_error_or_a_finite_result(gaps, field, value, order):
@@ -50,7 +51,7 @@ chirality = st.one_of(st.tuples(st.integers(4, 40), st.just(0)),                
                       st.tuples(st.integers(-2, 40), st.integers(-2, 40)))        # anything
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(inner=chirality, outer=chirality, steps=st.integers(-3, 12),
        mode=st.sampled_from(["pullout", "twist", "slide", "PULLOUT", ""]),
        length=st.one_of(st.none(), st.floats(-5, 30, allow_nan=False)), slave=st.sampled_from(["inner", "outer", "x"]))
@@ -76,7 +77,7 @@ pair = st.one_of(st.tuples(st.integers(5, 25), st.integers(7, 11)).map(lambda t:
                  st.tuples(st.integers(4, 15), st.integers(4, 7)).map(lambda t: ((t[0], t[0]), (t[0] + t[1],) * 2)))
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(tubes=pair, steps=st.integers(2, 8), mode=st.sampled_from(["pullout", "twist"]),
        slave=st.sampled_from(["inner", "outer"]))
 def test_valid_pairs_agree_across_rigid_fidelities(tubes, steps, mode, slave):
@@ -108,5 +109,7 @@ def _compare_rigid(scene):
     out = scene.loading.output
     ya, yr = a[out].values, r[out].values
     assert np.all(np.isfinite(ya)) and np.all(np.isfinite(yr))
-    scale = max(1e-9, float(np.abs(ya).max()))
-    assert np.abs(ya - yr).max() <= 2e-3 * scale
+    # relative to the curve, with a floor for curves that vanish by symmetry (armchair pull-out), where the
+    # quadrature leaves round-off (5.6e-11 nN seen for (3,3)@(4,4)) and the closed form gives exactly 0
+    scale = float(np.abs(ya).max())
+    assert np.abs(ya - yr).max() <= 2e-3 * scale + 1e-8
