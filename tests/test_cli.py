@@ -161,3 +161,14 @@ def test_a_comparison_keeps_each_fidelity_s_warnings_also_from_python():
     for f in ("analytical", "rigid"):
         rec = json.loads(str(ds["warnings"].sel(fidelity=f).item()))
         assert any("ConservativeRangeWarning" in m and "below 0.29 nm" in m for m in rec), (f, rec)
+
+
+def test_the_packages_report_their_version_and_ship_type_hints():
+    from pathlib import Path
+
+    import contactlaws
+    import shellfe
+
+    assert contactlaws.__version__ == shellfe.__version__ == archive.package_version() != "0+unknown"
+    for pkg in (contactlaws, shellfe):
+        assert (Path(pkg.__file__).parent / "py.typed").is_file()

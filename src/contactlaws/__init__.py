@@ -20,8 +20,21 @@ from .parameters import (Finite, HexagonalLatticeParameters, LawParameters, Para
 from .registry import (LawInterfaceError, LawSpec, PluginProblem, Registry, RegistryError,
                        VariantSpec)
 
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("graphene-contact")
+    except PackageNotFoundError:  # pragma: no cover - a source tree without installation
+        return "0+unknown"
+
+
+__version__ = _version()  #: the installed graphene-contact distribution's version (no xarray import)
+
 __all__ = [
-    "available_laws", "available_parameter_sets", "available_variants", "get_law", "registry",
+    "__version__", "available_laws", "available_parameter_sets", "available_variants", "get_law", "registry",
     "reset_registry", "register_parameter_set", "plugin_problems", "describe",
     "ContactLaw", "LawEvaluation", "LawParameters", "HexagonalLatticeParameters", "LawSpec", "VariantSpec", "ParameterSetSpec",
     "Registry", "RegistryError", "LawInterfaceError", "ParameterError", "GapError", "OrderError", "LawOutputError",

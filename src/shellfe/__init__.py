@@ -21,6 +21,18 @@ from .problem import ShellProblem, body_load, point_load
 from .solve import NewtonOptions, PathResult, StepInfo, solve_path
 from .space import ShellSpace
 
-__all__ = ["BSplineBasis1D", "Plane", "Cylinder", "Sphere", "ShellSpace", "ShellModel", "GravityLoad",
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("graphene-contact")
+    except PackageNotFoundError:  # pragma: no cover - a source tree without installation
+        return "0+unknown"
+
+
+__version__ = _version()  #: the installed graphene-contact distribution's version
+
+__all__ = ["__version__", "BSplineBasis1D", "Plane", "Cylinder", "Sphere", "ShellSpace", "ShellModel", "GravityLoad",
            "Graphene", "IsotropicKL", "get_material", "available_materials", "Constraints", "ShellProblem",
            "point_load", "body_load", "NewtonOptions", "PathResult", "StepInfo", "solve_path", "CylinderContact"]
