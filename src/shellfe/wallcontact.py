@@ -61,8 +61,10 @@ from .assemble import ShellModel
 _E1 = np.array([1.0, 0.0, 0.0])
 
 
-class ProjectionError(RuntimeError):
-    """The closest-point projection onto the master wall failed (no convergence or off its end)."""
+class ProjectionError(ValueError, RuntimeError):
+    """The radial projection onto the master wall failed (no convergence, off its end, far side): the state
+    is outside where the pair can be evaluated. A ValueError like a law's GapError, so that the Newton solver
+    halves a trial step or cuts the increment that produced it instead of stopping the run."""
 
 
 def _rot(alpha: float) -> np.ndarray:

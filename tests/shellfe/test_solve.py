@@ -112,3 +112,18 @@ def test_failure_report_keeps_only_converged_steps():
 def test_options_validation():
     with pytest.raises(ValueError, match="rtol"):
         NewtonOptions(rtol=-1)
+
+
+def test_a_trial_state_off_the_master_wall_shortens_the_step_instead_of_stopping_the_run():
+    """A line-search trial whose slave points leave the master (ProjectionError, raised by the pairing) is
+    treated like a law's GapError: the step is shortened or the increment cut, and the path converges."""
+    from shellfe.wallcontact import ProjectionError
+
+    class _OffTheEnd(_StiffeningSpring):
+        def evaluate(self, q, s, order):
+            if abs(q[0]) > 2.5:
+                raise ProjectionError("slave points project beyond the end of the master wall")
+            return super().evaluate(q, s, order)
+
+    res = solve_path(_OffTheEnd(), [4.0], options=NewtonOptions(max_iter=6, predictor=False))
+    assert res.converged and res.q[0] == pytest.approx(np.arcsinh(4.0), rel=1e-10)
