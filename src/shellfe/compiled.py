@@ -515,28 +515,33 @@ if HAVE_NUMBA:
                     for I in range(nl):
                         acc += N[p, d, I] * U[p, I, k]
                     J[d, k] = acc
-            for x in range(3):
-                t0 = 0.0
-                a1 = 0.0
-                a2 = 0.0
-                a11 = 0.0
-                a12 = 0.0
-                a22 = 0.0
-                for k in range(3):
-                    t0 += T[p, x, k] * J[0, k]
-                    a1 += dT[p, 0, x, k] * J[0, k] + T[p, x, k] * J[1, k]
-                    a2 += dT[p, 1, x, k] * J[0, k] + T[p, x, k] * J[2, k]
-                    a11 += ddT[p, 0, x, k] * J[0, k] + 2.0 * dT[p, 0, x, k] * J[1, k] + T[p, x, k] * J[3, k]
-                    a12 += (ddT[p, 1, x, k] * J[0, k] + dT[p, 0, x, k] * J[2, k] + dT[p, 1, x, k] * J[1, k]
-                            + T[p, x, k] * J[4, k])
-                    a22 += ddT[p, 2, x, k] * J[0, k] + 2.0 * dT[p, 1, x, k] * J[2, k] + T[p, x, k] * J[5, k]
-                out[p, 0, x] = X[p, x] + t0
-                out[p, 1, x] = dX[p, 0, x] + a1
-                out[p, 2, x] = dX[p, 1, x] + a2
-                out[p, 3, x] = ddX[p, 0, x] + a11
-                out[p, 4, x] = ddX[p, 1, x] + a12
-                out[p, 5, x] = ddX[p, 2, x] + a22
+            _frame_jet(J, X, dX, ddX, T, dT, ddT, p, out)
         return out
+
+    @numba.njit(cache=True)
+    def _frame_jet(J, X, dX, ddX, T, dT, ddT, p, out):  # pragma: no cover
+        # out[p] = (x, a_1, a_2, a_11, a_12, a_22) of x = X + T u from the frame components' jet J (6,3) at point p
+        for x in range(3):
+            t0 = 0.0
+            a1 = 0.0
+            a2 = 0.0
+            a11 = 0.0
+            a12 = 0.0
+            a22 = 0.0
+            for k in range(3):
+                t0 += T[p, x, k] * J[0, k]
+                a1 += dT[p, 0, x, k] * J[0, k] + T[p, x, k] * J[1, k]
+                a2 += dT[p, 1, x, k] * J[0, k] + T[p, x, k] * J[2, k]
+                a11 += ddT[p, 0, x, k] * J[0, k] + 2.0 * dT[p, 0, x, k] * J[1, k] + T[p, x, k] * J[3, k]
+                a12 += (ddT[p, 1, x, k] * J[0, k] + dT[p, 0, x, k] * J[2, k] + dT[p, 1, x, k] * J[1, k]
+                        + T[p, x, k] * J[4, k])
+                a22 += ddT[p, 2, x, k] * J[0, k] + 2.0 * dT[p, 1, x, k] * J[2, k] + T[p, x, k] * J[5, k]
+            out[p, 0, x] = X[p, x] + t0
+            out[p, 1, x] = dX[p, 0, x] + a1
+            out[p, 2, x] = dX[p, 1, x] + a2
+            out[p, 3, x] = ddX[p, 0, x] + a11
+            out[p, 4, x] = ddX[p, 1, x] + a12
+            out[p, 5, x] = ddX[p, 2, x] + a22
 
     @numba.njit(cache=True)
     def _contact_gradient(gxs, N0s, Ts, sdofs, wd, N, T, dT, mdofs, fs, fm):  # pragma: no cover
@@ -581,56 +586,14 @@ if HAVE_NUMBA:
     def _basis_derivatives(knots, p, span, u, nd):  # pragma: no cover
         n = u.shape[0]
         ders = np.zeros((nd + 1, p + 1, n))
+        out = np.zeros((nd + 1, p + 1))
         ndu = np.zeros((p + 1, p + 1))
         left = np.zeros(p + 1)
         right = np.zeros(p + 1)
         a = np.zeros((2, nd + 1))
-        fac = np.ones(nd + 1)
-        for k in range(1, nd + 1):
-            f = 1.0
-            if k <= p:
-                for i in range(p - k + 1, p + 1):
-                    f *= i
-            else:
-                f = 0.0
-            fac[k] = f
         for q in range(n):
-            sp = span[q]
-            x = u[q]
-            ndu[0, 0] = 1.0
-            for j in range(1, p + 1):
-                left[j] = x - knots[sp + 1 - j]
-                right[j] = knots[sp + j] - x
-                saved = 0.0
-                for r in range(j):
-                    ndu[j, r] = right[r + 1] + left[j - r]
-                    temp = ndu[r, j - 1] / ndu[j, r]
-                    ndu[r, j] = saved + right[r + 1] * temp
-                    saved = left[j - r] * temp
-                ndu[j, j] = saved
-            for j in range(p + 1):
-                ders[0, j, q] = ndu[j, p]
-            for r in range(p + 1):
-                a[:, :] = 0.0
-                a[0, 0] = 1.0
-                s1, s2 = 0, 1
-                for k in range(1, nd + 1):
-                    d = 0.0
-                    rk, pk = r - k, p - k
-                    if r >= k:
-                        a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
-                        d += a[s2, 0] * ndu[rk, pk]
-                    j1 = 1 if rk >= -1 else -rk
-                    j2 = k - 1 if r - 1 <= pk else p - r
-                    for j in range(j1, j2 + 1):
-                        a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
-                        d += a[s2, j] * ndu[rk + j, pk]
-                    if r <= pk:
-                        a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
-                        d += a[s2, k] * ndu[r, pk]
-                    if k <= p:
-                        ders[k, r, q] = d * fac[k]
-                    s1, s2 = s2, s1
+            _ders_point(knots, p, span[q], u[q], nd, out, ndu, left, right, a)
+            ders[:, :, q] = out
         return ders
 
 
@@ -679,7 +642,7 @@ PROJ_OK, PROJ_OFF_END, PROJ_NONFINITE, PROJ_NO_CONVERGENCE, PROJ_FAR_SIDE = 0, 1
 if HAVE_NUMBA:
     @numba.njit(cache=True)
     def _ders_point(knots, p, span, x, nd, out, ndu, left, right, a):  # pragma: no cover
-        # out (nd+1, p+1): the nonzero B-splines at x and their derivatives (as _basis_derivatives)
+        # out (nd+1, p+1): the nonzero B-splines at x and their derivatives up to nd (Piegl & Tiller, Algorithm A2.3)
         ndu[0, 0] = 1.0
         for j in range(1, p + 1):
             left[j] = x - knots[span + 1 - j]
@@ -808,27 +771,7 @@ if HAVE_NUMBA:
                         for I in range(nl):
                             acc += N[q, d, I] * U[nodes[q, I], k]
                         Jd[d, k] = acc
-                for x in range(3):
-                    t0 = 0.0
-                    g1 = 0.0
-                    g2 = 0.0
-                    g11 = 0.0
-                    g12 = 0.0
-                    g22 = 0.0
-                    for k in range(3):
-                        t0 += T[q, x, k] * Jd[0, k]
-                        g1 += dT[q, 0, x, k] * Jd[0, k] + T[q, x, k] * Jd[1, k]
-                        g2 += dT[q, 1, x, k] * Jd[0, k] + T[q, x, k] * Jd[2, k]
-                        g11 += ddT[q, 0, x, k] * Jd[0, k] + 2.0 * dT[q, 0, x, k] * Jd[1, k] + T[q, x, k] * Jd[3, k]
-                        g12 += (ddT[q, 1, x, k] * Jd[0, k] + dT[q, 0, x, k] * Jd[2, k] + dT[q, 1, x, k] * Jd[1, k]
-                                + T[q, x, k] * Jd[4, k])
-                        g22 += ddT[q, 2, x, k] * Jd[0, k] + 2.0 * dT[q, 1, x, k] * Jd[2, k] + T[q, x, k] * Jd[5, k]
-                    jet[q, 0, x] = X[q, x] + t0
-                    jet[q, 1, x] = dX[q, 0, x] + g1
-                    jet[q, 2, x] = dX[q, 1, x] + g2
-                    jet[q, 3, x] = ddX[q, 0, x] + g11
-                    jet[q, 4, x] = ddX[q, 1, x] + g12
-                    jet[q, 5, x] = ddX[q, 2, x] + g22
+                _frame_jet(Jd, X, dX, ddX, T, dT, ddT, q, jet)
                 r0 = jet[q, 0, 0] - xl[q, 0]
                 r1 = c1 * jet[q, 0, 1] + c2 * jet[q, 0, 2]
                 A00, A01 = jet[q, 1, 0], jet[q, 2, 0]
