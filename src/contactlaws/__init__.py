@@ -20,18 +20,9 @@ from .parameters import (Finite, HexagonalLatticeParameters, LawParameters, Para
 from .registry import (LawInterfaceError, LawSpec, PluginProblem, Registry, RegistryError,
                        VariantSpec)
 
+from ._version import package_version as _package_version
 
-
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("graphene-contact")
-    except PackageNotFoundError:  # pragma: no cover - a source tree without installation
-        return "0+unknown"
-
-
-__version__ = _version()  #: the installed graphene-contact distribution's version (no xarray import)
+__version__ = _package_version()  #: the installed graphene-contact distribution's version
 
 __all__ = [
     "__version__", "available_laws", "available_parameter_sets", "available_variants", "get_law", "registry",

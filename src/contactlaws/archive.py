@@ -28,6 +28,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from ._version import package_version  # noqa: F401  (re-exported: archive.package_version)
+
 SCHEMA = "graphene-contact-results"
 SCHEMA_VERSION = "1.0"
 
@@ -60,15 +62,6 @@ class ArchiveError(ValueError):
 
 def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
-
-
-def package_version() -> str:
-    try:
-        from importlib.metadata import version
-
-        return version("graphene-contact")
-    except Exception:  # pragma: no cover - running from a source tree
-        return "0+unknown"
 
 
 def provenance(fidelity: str, law: Any | None = None, **extra: Any) -> dict[str, Any]:

@@ -20,18 +20,9 @@ from .materials import Graphene, IsotropicKL, available_materials, get_material
 from .problem import ShellProblem, body_load, point_load
 from .solve import NewtonOptions, PathResult, StepInfo, solve_path
 from .space import ShellSpace
+from contactlaws._version import package_version as _package_version
 
-
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("graphene-contact")
-    except PackageNotFoundError:  # pragma: no cover - a source tree without installation
-        return "0+unknown"
-
-
-__version__ = _version()  #: the installed graphene-contact distribution's version
+__version__ = _package_version()  #: the installed graphene-contact distribution's version
 
 __all__ = ["__version__", "BSplineBasis1D", "Plane", "Cylinder", "Sphere", "ShellSpace", "ShellModel", "GravityLoad",
            "Graphene", "IsotropicKL", "get_material", "available_materials", "Constraints", "ShellProblem",
