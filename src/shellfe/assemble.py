@@ -114,14 +114,16 @@ class ShellModel:
         return kinematic_operator(N, g.T[idx], g.dT[idx], g.ddT[idx]), idx
 
     def evaluate(self, q: np.ndarray, order: int = 2, shell: bool = True, terms: bool = True,
-                 element_blocks: np.ndarray | None = None, blocks: bool = False):
+                 element_blocks: np.ndarray | None = None, blocks: bool = False, sink=None, offset: int = 0):
         """Energy (float), gradient (n,) and tangent (csr, or ndarray up to ``dense_limit`` dofs) of the
         internal + term energies at dofs ``q``.
 
         ``element_blocks`` (n_elements, nd, nd), if given, is added to the element tangents
         (e.g. coupling terms that live on this model's elements), sharing its sparsity pattern.
         ``blocks=True`` returns the element tangents (n_elements, nd, nd) instead of assembling them
-        (for a caller that assembles several models into one matrix)."""
+        (for a caller that assembles several models into one matrix); ``sink`` (a
+        :class:`~shellfe.assembly.BlockSink`) receives them chunk by chunk at dofs shifted by ``offset``
+        instead (the tangent comes back as None: the caller owns the sink)."""
         q = np.asarray(q, float)
         if q.shape != (self.n_dofs,):
             raise ValueError(f"q must have shape ({self.n_dofs},), got {q.shape}")
@@ -182,8 +184,12 @@ class ShellModel:
                     Ke = np.matmul(np.ascontiguousarray(Bs.transpose(0, 2, 1)), DB)
                 if element_blocks is not None:
                     Ke += element_blocks[el]
-                vals.append(Ke.reshape(-1))
-        if order < 2:
+                if sink is not None:
+                    d = self.edofs[el] + offset
+                    sink.add(d, d, Ke)
+                else:
+                    vals.append(Ke.reshape(-1))
+        if order < 2 or sink is not None:
             return E, f, None
         Ke = np.concatenate(vals).reshape(self.space.n_elements, *self.edofs.shape[1:], self.edofs.shape[1])
         if blocks:

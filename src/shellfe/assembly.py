@@ -85,6 +85,25 @@ class BlockAssembler:
         data = np.bincount(pos, vals, minlength=len(indices))
         return sp.csr_matrix((data, indices, indptr), shape=(n, n))
 
+    def stream(self, blocks: Sequence[Block], mirrored: Sequence[Block] = (),
+               pattern_key: Hashable | None = None) -> "BlockSink | None":
+        """A :class:`BlockSink` for the index layout of ``blocks`` and ``mirrored`` (their values may be None),
+        or None where this assembler cannot stream (dense, not node-major, or no compiled scatter): then
+        use :meth:`assemble`. Streaming holds only the CSR matrix, never all blocks at once."""
+        if self.dense or not self.scatter or self.n % 3:
+            return None
+        from . import compiled as cmp
+
+        allb = list(blocks) + list(mirrored) + [(c, r, v) for r, c, v in mirrored]
+        if not cmp.enabled() or not all(_node_major(r) and _node_major(c) for r, c, _ in allb):
+            return None
+        if pattern_key is None or pattern_key != self._key or self._cache is None \
+                or not isinstance(self._cache[0], str):
+            self._cache = ("nodes",) + _node_structure(allb, self.n)
+            self._key = pattern_key
+            self.pattern_builds += 1
+        return BlockSink(self.n, *self._cache[1:])
+
     def _pattern(self, blocks, mirrored):
         n = self.n
         if self.dense:
@@ -102,6 +121,37 @@ class BlockAssembler:
         indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]).astype(np.int64)
         indices = (uniq % n).astype(np.int32 if n < 2 ** 31 else np.int64)
         return pos.astype(np.int64), indptr, indices
+
+
+class BlockSink:
+    """CSR data being filled block by block (:meth:`BlockAssembler.stream`); :meth:`matrix` when done.
+
+    Every block must lie inside the structure the sink was made for (the compiled scatter's binary
+    search finds each node pair in it)."""
+
+    def __init__(self, n: int, node_indptr, node_cols, indptr, indices) -> None:
+        self.n = n
+        self._s = (node_indptr, node_cols)
+        self._indptr, self._indices = indptr, indices
+        self.data = np.zeros(len(indices))
+
+    def add(self, r: np.ndarray, c: np.ndarray, V: np.ndarray) -> None:
+        """Add blocks ``V`` (nb, da, db) at rows ``r`` (nb, da), columns ``c`` (nb, db)."""
+        from . import compiled as cmp
+
+        if len(r):
+            cmp.scatter_node_blocks(r, c, V, *self._s, self.data)
+
+    def add_mirrored(self, r: np.ndarray, c: np.ndarray, V: np.ndarray) -> None:
+        """Add ``V`` at (r, c) and ``V^T`` at (c, r)."""
+        from . import compiled as cmp
+
+        if len(r):
+            cmp.scatter_node_blocks(r, c, V, *self._s, self.data)
+            cmp.scatter_node_blocks(r, c, V, *self._s, self.data, transpose=True)
+
+    def matrix(self) -> sp.csr_matrix:
+        return sp.csr_matrix((self.data, self._indices, self._indptr), shape=(self.n, self.n))
 
 
 def _node_major(d: np.ndarray) -> bool:

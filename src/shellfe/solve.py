@@ -173,28 +173,66 @@ def _factor_dense(A: np.ndarray):
     return solve, n_neg
 
 
+#: a reverse Cuthill-McKee ordering is used when its envelope holds at most this many times the entries
+#: of the matrix (measured on shell tangents: long finite tubes fill 1.3-3.5x in that envelope and factorize
+#: 1.5-2.3x faster than with minimum degree; short periodic cells with many elements around fill 7-8x,
+#: where minimum degree is as fast or faster)
+RCM_FILL = 5.0
+
+
+def _band_ordering(A: sp.csc_matrix) -> np.ndarray | None:
+    """A reverse Cuthill-McKee permutation of the symmetric ``A`` where its envelope is small (see
+    :data:`RCM_FILL`), else None (minimum degree). A long tube is a one-dimensional chain of cross-sections:
+    its banded ordering fills only inside the band, which minimum degree does not find."""
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    n = A.shape[0]
+    if n < 2 or A.nnz == 0:
+        return None
+    perm = reverse_cuthill_mckee(sp.csr_matrix(A), symmetric_mode=True)
+    B = sp.csr_matrix(A)[perm][:, perm]
+    B.sort_indices()
+    rows = np.flatnonzero(np.diff(B.indptr) > 0)
+    first = B.indices[B.indptr[rows]]
+    envelope = n + 2 * int(np.maximum(rows - first, 0).sum())
+    return perm if envelope <= RCM_FILL * A.nnz else None
+
+
 def _factor_sparse(A) -> tuple:
     """(solve, negative eigenvalues or -1) of a symmetric sparse ``A``.
 
-    SuperLU with minimum-degree ordering on A^T + A (about 10x faster than COLAMD for shell tangents)
-    and diagonal pivoting: for symmetric A this is ``L D L^T`` (``perm_r == perm_c``), whose negative
-    pivots count the negative eigenvalues (law of inertia). If that factorization fails or is
+    SuperLU with diagonal pivoting on a symmetric ordering: a banded (reverse Cuthill-McKee) one where
+    it fills little (long tubes, :func:`_band_ordering`), else minimum degree on A^T + A (about 10x faster
+    than COLAMD for shell tangents). For symmetric A this is ``L D L^T`` (``perm_r == perm_c``), whose
+    negative pivots count the negative eigenvalues (law of inertia). If that factorization fails or is
     inaccurate (relative residual > 1e-8 on a probe, possible for indefinite A), threshold pivoting
     (symmetric mode first, then COLAMD) is used and the inertia is unknown (-1)."""
     A = sp.csc_matrix(A)
     try:
-        lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+        perm = _band_ordering(A)
+        Ap = A if perm is None else sp.csc_matrix(sp.csr_matrix(A)[perm][:, perm])
+        lu = spla.splu(Ap, permc_spec="MMD_AT_PLUS_A" if perm is None else "NATURAL", diag_pivot_thresh=0.0,
+                       options=dict(SymmetricMode=True))
         probe = np.cos(np.arange(A.shape[0], dtype=float))
         x = lu.solve(probe)
-        if np.all(np.isfinite(x)) and float(np.linalg.norm(A @ x - probe)) <= 1e-8 * float(np.linalg.norm(probe)):
+        if np.all(np.isfinite(x)) and float(np.linalg.norm(Ap @ x - probe)) <= 1e-8 * float(np.linalg.norm(probe)):
             n_neg = int((lu.U.diagonal() < 0).sum()) if np.array_equal(lu.perm_r, lu.perm_c) else -1
-            return lu.solve, n_neg
+            return (lu.solve if perm is None else _permuted(lu.solve, perm)), n_neg
     except RuntimeError:
         pass
     try:
         return spla.splu(A, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)).solve, -1
     except RuntimeError:
         return spla.splu(A, permc_spec="COLAMD").solve, -1
+
+
+def _permuted(solve, perm: np.ndarray):
+    """The solve of ``A`` from the solve of ``A[perm][:, perm]``."""
+    def solve_A(b: np.ndarray) -> np.ndarray:
+        x = np.empty_like(np.asarray(b, float))
+        x[perm] = solve(np.asarray(b, float)[perm])
+        return x
+    return solve_A
 
 
 def _solve_inertia(A, b: np.ndarray) -> tuple[np.ndarray, int]:

@@ -146,17 +146,25 @@ class WallPairContact:
             if missing:
                 raise ValueError(f"law needs fields {missing} that the wall pair cannot provide")
             self.fields = {k: np.asarray(avail[k], float) for k in req}
-        # slave operator x = X + T N q at its quadrature points (reference only: cached)
         sp_ = self.slave.space
-        ne, nq = sp_.weights.shape
-        N0 = sp_.N[:, :, 0, :].reshape(ne * nq, -1)
-        T = sp_.geo.T
-        self.Bs = np.einsum("mI,mxk->mxIk", N0, T).reshape(ne * nq, 3, -1)
+        nq = sp_.weights.shape[1]
+        self._Bs = None
         self.sdofs = np.repeat(self.slave.edofs, nq, axis=0)
         self._xi = None
         mb = self.master.space.basis1
         self._master_open = mb.kind == "open"
         self._master_range = (mb.a, mb.b)
+
+    @property
+    def Bs(self) -> np.ndarray:
+        """Slave operator ``x = X + T N q`` at its quadrature points (m, 3, nd); reference only, built on first
+        use (the NumPy path; the compiled kernels work from the basis values and frames)."""
+        if self._Bs is None:
+            sp_ = self.slave.space
+            ne, nq = sp_.weights.shape
+            N0 = sp_.N[:, :, 0, :].reshape(ne * nq, -1)
+            self._Bs = np.einsum("mI,mxk->mxIk", N0, sp_.geo.T).reshape(ne * nq, 3, -1)
+        return self._Bs
 
     # -- projection ---------------------------------------------------------------------
     def _project(self, xl: np.ndarray, qm: np.ndarray) -> tuple:
@@ -237,9 +245,15 @@ class WallPairContact:
 
     # -- kinematics + law ---------------------------------------------------------------
     def evaluate(self, qs: np.ndarray, qm: np.ndarray, frame_s: tuple[float, float], frame_m: tuple[float, float],
-                 order: int = 2) -> dict:
+                 order: int = 2, stream: bool = False) -> dict:
         """Energy [nN nm], gradients w.r.t. slave and master dofs [nN], frame forces [nN, nN nm] and
-        (order 2) the contact tangent [nN/nm] as element blocks of each wall plus slave-master coupling blocks."""
+        (order 2) the contact tangent [nN/nm] as element blocks of each wall plus slave-master coupling blocks.
+
+        ``stream=True`` (compiled kernels only) returns the tangent's index layout instead of its blocks:
+        ``coupling_index`` (slave rows, master columns of every touching element pair), ``coupling_key`` and
+        ``emit(sink, offset_slave, offset_master)``, which computes the blocks chunk by chunk of slave
+        elements and hands each chunk to ``sink.add(rows, cols, V)`` / ``sink.add_mirrored(...)`` (see
+        :meth:`shellfe.assembly.BlockAssembler.stream`): memory bounded by one chunk instead of every block."""
         us, als = frame_s
         um, alm = frame_m
         Rb = _rot(als - alm)
@@ -308,7 +322,7 @@ class WallPairContact:
         b1, b2 = self.master.space.basis1, self.master.space.basis2
         ne_m = b1.n_elements * b2.n_elements
         e_m = b1.element_of(xi[:, 0]) + b1.n_elements * b2.element_of(xi[:, 1])
-        nd = self.Bs.shape[2]
+        nd = self.slave.edofs.shape[1]
         Kss = np.empty((ne_s, nd, nd))
         Kmm_el = np.zeros((self.master.space.n_elements, nd, nd))
         ksm, Ksm = [], []
@@ -318,7 +332,15 @@ class WallPairContact:
         per = max(1, self.chunk_points // nq)
         from . import compiled as cmp
 
-        if cmp.enabled() if self.compiled is None else self.compiled:
+        if stream and use_cmp:
+            e_s = np.arange(mpt) // nq
+            ksm = np.unique(e_s * ne_m + e_m)
+            es_k, em_k = np.divmod(ksm, ne_m)
+            out.update(coupling_index=(self.slave.edofs[es_k], self.master.edofs[em_k]), coupling_key=ksm.tobytes(),
+                       emit=lambda sink, off_s=0, off_m=0: self._emit_blocks(sink, off_s, off_m, kin, dPsi, d2Psi, full,
+                                                                             per, Rb, N, geo, e_m, ne_m))
+            return out
+        if use_cmp:
             e_s = np.arange(mpt) // nq
             ksm, pidx = np.unique(e_s * ne_m + e_m, return_inverse=True)
             Ksm = np.zeros((len(ksm), nd, self.master.edofs.shape[1]))
@@ -337,6 +359,33 @@ class WallPairContact:
         out.update(element_blocks_slave=Kss, element_blocks_master=Kmm_el,
                    coupling=(self.slave.edofs[es_k], self.master.edofs[em_k], Ksm), coupling_key=ksm.tobytes())
         return out
+
+    def _emit_blocks(self, sink, off_s, off_m, kin, dPsi, d2Psi, full, per, Rb, N, geo, e_m, ne_m) -> None:
+        """The compiled tangent blocks of :meth:`evaluate`, one chunk of slave elements at a time, into ``sink``
+        (slave-slave and master-master blocks with ``add``, slave-master pairs with ``add_mirrored``)."""
+        from . import compiled as cmp
+
+        nq = self.slave.nq
+        ne_s = self.slave.space.n_elements
+        nd_s, nd_m = self.slave.edofs.shape[1], self.master.edofs.shape[1]
+        RT = np.einsum("xy,myk->mxk", Rb, self.slave.space.geo.T)
+        N0s = self._slave_N0()
+        for e0 in range(0, ne_s, per):
+            e1 = min(ne_s, e0 + per)
+            p = slice(e0 * nq, e1 * nq)
+            e_s = np.arange(p.start, p.stop) // nq
+            um, m_loc = np.unique(e_m[p], return_inverse=True)              # master elements of this chunk
+            ks, k_loc = np.unique(e_s * ne_m + e_m[p], return_inverse=True)  # its pairs (only in this chunk)
+            Kss = np.zeros((e1 - e0, nd_s, nd_s))
+            Kmm = np.zeros((len(um), nd_m, nd_m))
+            Ksm = np.zeros((len(ks), nd_s, nd_m))
+            Hz = kin.hessian(p, dPsi[p], d2Psi[p], full=full, weights=self.w[p], compiled=True)
+            cmp.contact_blocks(Hz, N0s[p], RT[p], e_s - e0, N[p], geo.T[p], geo.dT[p], geo.ddT[p], m_loc, k_loc,
+                               Kss, Kmm, Ksm)
+            es_k, em_k = np.divmod(ks, ne_m)
+            sink.add(self.slave.edofs[e0:e1] + off_s, self.slave.edofs[e0:e1] + off_s, Kss)
+            sink.add(self.master.edofs[um] + off_m, self.master.edofs[um] + off_m, Kmm)
+            sink.add_mirrored(self.slave.edofs[es_k] + off_s, self.master.edofs[em_k] + off_m, Ksm)
 
     def _slave_N0(self) -> np.ndarray:
         """Scalar basis values of the slave at its quadrature points (m, nloc), cached."""

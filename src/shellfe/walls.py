@@ -231,6 +231,9 @@ class WallSystem:
                 self.terms.append((i, j, WallPairContact(self.models[i], self.models[j], self.law, cyl, weight=w)))
         self._constraints = self._build_constraints()
         self._assembler = BlockAssembler(self.n_dofs)
+        #: stream the sparse tangent's blocks into its CSR data (memory: the matrix, not every block);
+        #: False assembles all blocks at once (the reference path, same matrix)
+        self.stream_tangent = True
         self.scale = 1.0
 
     def sl(self, k: int) -> slice:
@@ -288,23 +291,39 @@ class WallSystem:
         gen = np.zeros((n_w, 2))
         f = np.zeros(self.n_dofs) if order >= 1 else None
         extra: list = [None] * n_w
-        coupling, key = [], []
+        coupling, key, emits = [], [], []
         e_c = 0.0
+        stream = order >= 2 and self._streams()
         for i, j, term in self.terms:
-            out = term.evaluate(q[self.sl(i)], q[self.sl(j)], frames[i], frames[j], order)
+            out = term.evaluate(q[self.sl(i)], q[self.sl(j)], frames[i], frames[j], order, stream=stream)
             e_c += out["energy"]
             if order >= 1:
                 f[self.sl(i)] += out["grad_slave"]
                 f[self.sl(j)] += out["grad_master"]
                 gen[i] += out["frame_slave"]
                 gen[j] += out["frame_master"]
-            if order >= 2:
+            if stream:
+                rd, cd = out["coupling_index"]
+                coupling.append((rd + self.offsets[i], cd + self.offsets[j], None))
+                key.append(out["coupling_key"])
+                emits.append((out["emit"], self.offsets[i], self.offsets[j]))
+            elif order >= 2:
                 for k, blk in ((i, out["element_blocks_slave"]), (j, out["element_blocks_master"])):
                     extra[k] = blk if extra[k] is None else extra[k] + blk
                 rd, cd, V = out["coupling"]
                 coupling.append((rd + self.offsets[i], cd + self.offsets[j], V))
                 key.append(out["coupling_key"])
         E = e_c
+        if stream:                  # the tangent's structure first, then every block straight into the CSR data
+            index = [(m.edofs + o, m.edofs + o, None) for m, o in zip(self.models, self.offsets)]
+            sink = self._assembler.stream(index, coupling, pattern_key=tuple(key))
+            for k, model in enumerate(self.models):
+                Ek, fk, _ = model.evaluate(q[self.sl(k)], order, shell=shell, sink=sink, offset=self.offsets[k])
+                E += Ek
+                f[self.sl(k)] += fk
+            for emit, off_s, off_m in emits:
+                emit(sink, off_s, off_m)
+            return self._finish(s, q, E, f, sink.matrix(), e_c, gen, order, shell, details)
         blocks = []
         for k, model in enumerate(self.models):
             Ek, fk, Kk = model.evaluate(q[self.sl(k)], order, shell=shell, element_blocks=extra[k], blocks=True)
@@ -317,6 +336,17 @@ class WallSystem:
         if order >= 2:
             # one matrix for all walls; its pattern changes only when other element pairs come into contact
             K = self._assembler.assemble(blocks, coupling, pattern_key=tuple(key))
+        return self._finish(s, q, E, f, K, e_c, gen, order, shell, details)
+
+    def _streams(self) -> bool:
+        """Whether the tangent is streamed into its CSR data (sparse, compiled walls and contact terms)."""
+        from . import compiled as cmp
+
+        return (self.stream_tangent and not self._assembler.dense and self._assembler.scatter and cmp.enabled()
+                and all(t.compiled is not False for _, _, t in self.terms)
+                and all(m.compiled is not False for m in self.models))
+
+    def _finish(self, s, q, E, f, K, e_c, gen, order, shell, details):
         d = {"interaction_energy": e_c, "frame_forces": gen}
         if order >= 1 and shell:
             self._last = (s, q.copy(), E, f.copy(), d)

@@ -491,3 +491,63 @@ def test_a_shell_model_in_chunks_equals_one_chunk(use_compiled, cache_mb, chunk)
     assert E1 == pytest.approx(E0, rel=1e-12)
     assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
     assert np.abs(K1 - K0).max() <= 1e-12 * np.abs(K0).max()
+
+
+@pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
+@pytest.mark.parametrize("periodic", [False, True])
+def test_streamed_tangent_equals_the_assembled_one(periodic):
+    """The sparse tangent streamed chunk by chunk into its CSR data (shell and contact blocks, no block array
+    held) is the matrix assembled from all blocks at once, with the same structure; also on pattern reuse."""
+    cfg = WallsConfig(walls=((26, 0), (35, 0), (44, 0)), periodic=periodic,
+                      lengths=None if periodic else (6.0, 8.0, 10.0),
+                      mesh={"degree": 3, "n_axial": 8, "n_circ": 8, "same_element_size": True}, integration="inner")
+    system = WallSystem(cfg)
+    system._assembler = BlockAssembler(system.n_dofs, dense_limit=0)
+    for t in system.terms:
+        t[2].chunk_points = 200                          # several chunks of slave elements
+    for m in system.models:
+        m.chunk = 7
+    rng = np.random.default_rng(11)
+    for it in range(2):
+        q = 2e-3 * rng.standard_normal(system.n_dofs)
+        system.stream_tangent = True
+        assert system._streams()
+        E1, f1, K1 = system.evaluate(q, 0.07, 2)
+        system.stream_tangent = False
+        E0, f0, K0 = system.evaluate(q, 0.07, 2)
+        assert abs(E1 - E0) <= 1e-12 * abs(E0) and np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
+        assert np.array_equal(K1.indptr, K0.indptr) and np.array_equal(K1.indices, K0.indices)
+        assert np.abs((K1 - K0).data).max() <= 1e-12 * np.abs(K0.data).max()
+
+
+def _chain_laplacian(n_rows: int, n_around: int) -> sp.csc_matrix:
+    """SPD 5-point Laplacian (+ identity) on a cylinder grid: ``n_rows`` rings of ``n_around`` points."""
+    import scipy.sparse as sps
+
+    ring = sps.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n_around, n_around)).tolil()
+    ring[0, -1] = ring[-1, 0] = -1
+    axis = sps.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n_rows, n_rows))
+    A = sps.kron(sps.identity(n_rows), ring) + sps.kron(axis, sps.identity(n_around)) + sps.identity(n_rows * n_around)
+    rng = np.random.default_rng(3)
+    p = rng.permutation(n_rows * n_around)                 # scrambled numbering: the ordering must find the band
+    return sp.csc_matrix(A.tocsr()[p][:, p])
+
+
+@pytest.mark.parametrize("shape, banded", [((400, 6), True), ((24, 24), False)])
+def test_band_ordering_for_long_chains_and_minimum_degree_otherwise(shape, banded):
+    """A long thin cylinder grid (a tube) gets the banded ordering, a square one minimum degree; either way the
+    solve is exact and the inertia is that of the matrix (also when shifted to be indefinite)."""
+    from shellfe.solve import _band_ordering, _factor_sparse
+
+    A = _chain_laplacian(*shape)
+    assert (_band_ordering(A) is not None) == banded
+    b = np.cos(np.arange(A.shape[0]))
+    for shift in (0.0, 2.5):
+        M = sp.csc_matrix(A - shift * sp.identity(A.shape[0]))
+        solve, n_neg = _factor_sparse(M)
+        x = solve(b)
+        assert np.linalg.norm(M @ x - b) <= 1e-10 * np.linalg.norm(b)
+        X = solve(np.stack([b, 2 * b], 1))                 # several right-hand sides (the Woodbury split)
+        assert np.allclose(X[:, 1], 2 * x)
+        expected = int((np.linalg.eigvalsh(M.toarray()) < 0).sum())
+        assert n_neg == expected and (expected > 0) == (shift > 0)
