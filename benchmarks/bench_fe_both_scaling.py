@@ -11,8 +11,9 @@ element size. One Newton iteration = one tangent evaluation (order 2: shells, co
 one factorization and solve of the reduced tangent (:class:`shellfe.solve.ReducedTangent`) and one
 residual evaluation (the trial of the full step), timed at a pulled state (u = l_a / 8, undeformed
 walls) and reported with its parts. Exponents ``b`` of ``time ~ dofs^b`` are least-squares fits in
-log-log. ``--five-walls-um`` adds the relaxation and one pull-out load step (u = l_a / 24, the curve's
-increment) of a five-wall tube of ``--five-walls-length`` nm (default 1 um).
+log-log. ``--five-walls-um`` adds the relaxation (from :func:`shellfe.walls.breathing_start`, every pair in its
+minimum-energy registry) and one pull-out load step (u = l_a / 24, the curve's increment) of a five-wall
+tube of ``--five-walls-length`` nm (default 1 um).
 """
 from __future__ import annotations
 
@@ -117,18 +118,25 @@ def main() -> None:
         exponents(out["lengths"])
     if args.five_walls_um:
         from shellfe.solve import NewtonOptions, newton_step
-        from shellfe.walls import WallSystem
+        from shellfe.walls import WallSystem, breathing_start
 
         L = args.five_walls_length
+        # every other wall offset by l_a/4: each pair starts at its interlayer energy minimum (at the chirality
+        # registry it sits at a maximum, which tubes longer than about 50 nm leave by slipping locally)
         cfg = WallsConfig(walls=walls_of(5), periodic=False, lengths=tuple(L + 2.0 * k for k in range(5)),
-                          mesh=mesh(L), integration="inner")
+                          mesh=mesh(L), integration="inner",
+                          registry_offsets=tuple((k % 2) * L_A / 4 for k in range(5)))
         t0 = time.perf_counter()
         system = WallSystem(cfg)
         t_setup = time.perf_counter() - t0
         system.scale = float(np.linalg.norm(system.evaluate(np.zeros(system.n_dofs), 0.0, 1, shell=False)[1]))
         opt = NewtonOptions(progress=False)
         t0 = time.perf_counter()
-        q, info0 = newton_step(system, np.zeros(system.n_dofs), 0.0, opt)           # relaxation at u = 0
+        q, rec = breathing_start(system)                                             # uniform radial start
+        t_breathe = time.perf_counter() - t0
+        print(f"five walls, {L:g} nm: {system.n_dofs} dofs, setup {t_setup:.1f} s; breathing start {t_breathe:.1f} s "
+              f"(radial displacements {np.round(rec['radial_displacement_nm'], 5)} nm)", flush=True)
+        q, info0 = newton_step(system, q, 0.0, opt)                                  # relaxation at u = 0
         t_relax = time.perf_counter() - t0
         t0 = time.perf_counter()
         q, info = newton_step(system, q, L_A / 24, opt)                              # one load step of the curve
@@ -139,6 +147,7 @@ def main() -> None:
               f"{t:.1f} s, {info.iterations} iterations, {info.evaluations} evaluations, converged {info.converged}; "
               f"max RSS {rss:.0f} MiB", flush=True)
         out["five_walls"] = {"length_nm": L, "dofs": int(system.n_dofs), "step_s": t, "relax_s": t_relax,
+                             "breathing_start_s": t_breathe, "relax_iterations": info0.iterations,
                              "setup_s": t_setup, "iterations": info.iterations, "evaluations": info.evaluations,
                              "converged": bool(info.converged), "rss_mib": rss}
     if args.json:

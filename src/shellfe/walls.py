@@ -82,6 +82,12 @@ class WallsConfig(_Strict):
     material_overrides: dict[str, float] = Field(default_factory=dict)
     wall_overrides: dict[int, dict[str, float]] = Field(default_factory=dict, description="material overrides "
                                                         "of single walls, e.g. {1 = {c_m = 3.4e4}} (a stiff wall)")
+    registry_offsets: tuple[float, ...] | None = Field(None, description="rigid axial offset of each wall [nm] at "
+                                                       "u = 0 (its registry against its neighbours); default 0. "
+                                                       "Commensurate zigzag walls at their chirality registry sit "
+                                                       "at an interlayer energy maximum, which long finite tubes "
+                                                       "leave by slipping locally; offsets of l_a/4 on every other "
+                                                       "wall put each pair at its minimum")
     mesh: WallMesh = WallMesh()
     loading: LoadingConfig = LoadingConfig(n_steps=12)   # max default: one period of walls 0 and 1
     newton: NewtonConfig = NewtonConfig()
@@ -116,6 +122,10 @@ class WallsConfig(_Strict):
                 raise ValueError("lengths (one per wall) are for finite walls: set periodic = false")
             if len(self.lengths) != len(self.walls) or min(self.lengths) <= 0:
                 raise ValueError(f"lengths needs one positive length per wall ({len(self.walls)}), got {self.lengths}")
+        if self.registry_offsets is not None and (len(self.registry_offsets) != len(self.walls) or not all(
+                math.isfinite(x) and abs(x) < 1e3 for x in self.registry_offsets)):
+            raise ValueError(f"registry_offsets needs one finite offset [nm] per wall ({len(self.walls)}), got "
+                             f"{self.registry_offsets}")
         if self.cell_periods is not None and (self.length is not None or not self.periodic):
             raise ValueError("cell_periods sets the length of a periodic cell: give it instead of length, with "
                              "periodic = true")
@@ -246,7 +256,10 @@ class WallSystem:
         axial component and the sum of its circumferential components tied to zero (over all control
         points: the reaction is spread over the wall, as for an infinitely long tube; a single held ring
         would concentrate it). The joint lateral translation of all walls (no energy) is removed by
-        ties over one ring of the outermost wall: a gauge, local to keep the tangent sparse."""
+        ties over one ring of the outermost wall: a gauge, local to keep the tangent sparse. Finite tubes
+        can also tilt jointly about a lateral axis (no energy either; under the unrelaxed state's prestress
+        these modes turn negative in long tubes and stall the stabilized Newton): ties over the ring at the
+        outermost wall's other end remove them."""
         c = Constraints(self.n_dofs)
         last = len(self.models) - 1
         for k, model in enumerate(self.models):
@@ -255,16 +268,20 @@ class WallSystem:
             nodes = np.arange(n)
             base = self.offsets[k]
             _tie_rows(c, np.ones((1, n)), base + sp_.dofs(nodes, 0))             # mean axial displacement 0
-            ring = sp_.node_index(0, np.arange(sp_.basis2.n_functions))
-            others = np.setdiff1d(nodes, ring)
-            order = np.concatenate([ring, others])
+            n1, n2 = sp_.basis1.n_functions, sp_.basis2.n_functions
+            ends = [0] if self.cfg.periodic else [0, n1 - 1]
+            rings = [sp_.node_index(i, np.arange(n2)) for i in ends]
+            held = np.concatenate(rings)
+            order = np.concatenate([held, np.setdiff1d(nodes, held)])
             dofs = base + np.concatenate([sp_.dofs(order, 1), sp_.dofs(order, 2)])
             rows = [np.concatenate([np.zeros(n), np.ones(n)])]                  # no net rotation
-            if k == last:                                                        # joint lateral translation
-                th = sp_.basis2.greville()[ring // sp_.basis1.n_functions]
-                pad = np.zeros(n - len(ring))
-                rows.append(np.concatenate([np.cos(th), pad, -np.sin(th), pad]))
-                rows.append(np.concatenate([np.sin(th), pad, np.cos(th), pad]))
+            if k == last:       # joint lateral translation (one ring) and, for finite tubes, tilt (both ends)
+                th = sp_.basis2.greville()[np.arange(n2)]
+                for r, _ in enumerate(rings[:1] if self.cfg.periodic else rings):
+                    c_, s_ = np.zeros(n), np.zeros(n)
+                    c_[r * n2:(r + 1) * n2], s_[r * n2:(r + 1) * n2] = np.cos(th), np.sin(th)
+                    rows.append(np.concatenate([c_, -s_]))
+                    rows.append(np.concatenate([s_, c_]))
             _tie_rows(c, np.array(rows), dofs)
         P, g = c.build()
         return P, g, c.free()
@@ -276,8 +293,9 @@ class WallSystem:
         return self.scale
 
     def frames(self, s: float) -> list[tuple[float, float]]:
-        f = [(0.0, 0.0) for _ in self.models]
-        f[0] = (s, 0.0) if self.cfg.loading.kind == "pullout" else (0.0, s)
+        off = self.cfg.registry_offsets or (0.0,) * len(self.models)
+        f = [(float(o), 0.0) for o in off]
+        f[0] = (f[0][0] + s, 0.0) if self.cfg.loading.kind == "pullout" else (f[0][0], s)
         return f
 
     def evaluate(self, q: np.ndarray, s: float, order: int, *, shell: bool = True, details: bool = False):
@@ -353,6 +371,64 @@ class WallSystem:
         if details:
             return E, f, K, dict(d)
         return E, f, K
+
+
+def breathing_start(system: WallSystem, s: float = 0.0, reduction: float = 1e-3, max_iter: int = 12) -> tuple:
+    """A starting state for the relaxation: each wall displaced uniformly along its radius by the amount
+    that makes the total energy stationary in that n_walls-dimensional subspace.
+
+    One tangent evaluation gives the subspace Hessian ``V^T K V`` (V: one column per wall, 1 on its radial
+    dofs, which satisfy every tie); then BFGS updates of it with an Armijo backtracking on the energy, order-1
+    evaluations only, until the subspace gradient has dropped by ``reduction``. Returns (q, a record).
+    The unrelaxed walls of a long finite tube carry the interlayer prestress of their chirality radii, which
+    makes several modes of the tangent negative; from this state the full Newton starts near a stable minimum
+    and needs no stabilizing shifts. Displacements [nm], energies [nN nm]."""
+    import scipy.sparse as sp_
+
+    n_w = len(system.models)
+    rows, cols = [], []
+    for k, m in enumerate(system.models):
+        d = system.offsets[k] + m.space.dofs(np.arange(m.space.n_nodes), 1)
+        rows.append(d)
+        cols.append(np.full(len(d), k))
+    V = sp_.csr_matrix((np.ones(sum(map(len, rows))), (np.concatenate(rows), np.concatenate(cols))),
+                       shape=(system.n_dofs, n_w))
+    q = np.zeros(system.n_dofs)
+    E, f, K = system.evaluate(q, s, 2)
+    H = np.asarray((V.T @ (K @ V)).todense()) if sp_.issparse(K) else V.T @ (K @ V.toarray())
+    H = 0.5 * (H + H.T)
+    r = V.T @ f
+    r0 = float(np.linalg.norm(r))
+    delta = np.zeros(n_w)
+    it = 0
+    for it in range(1, max_iter + 1):
+        if float(np.linalg.norm(r)) <= reduction * r0:
+            it -= 1
+            break
+        lam = np.linalg.eigvalsh(H)
+        Hs = H + max(0.0, 1e-8 * abs(lam).max() - lam.min()) * np.eye(n_w)   # a descent direction
+        d = -np.linalg.solve(Hs, r)
+        alpha = 1.0
+        for _ in range(20):
+            qt = q + V @ (alpha * d)
+            try:
+                Et, ft, _ = system.evaluate(qt, s, 1)
+            except ValueError:            # a gap or projection out of range: shorter step
+                alpha *= 0.5
+                continue
+            if Et <= E + 1e-4 * alpha * float(d @ r):
+                break
+            alpha *= 0.5
+        else:
+            break
+        rt = V.T @ ft
+        sk, yk = alpha * d, rt - r
+        if float(sk @ yk) > 0:                                            # BFGS update of the subspace Hessian
+            Hsk = H @ sk
+            H = H - np.outer(Hsk, Hsk) / float(sk @ Hsk) + np.outer(yk, yk) / float(yk @ sk)
+        q, E, r, delta = qt, Et, rt, delta + sk
+    return q, {"radial_displacement_nm": delta, "iterations": it, "gradient_reduction": float(np.linalg.norm(r)) /
+               max(r0, 1e-300)}
 
 
 def pair_fields(system: WallSystem, q: np.ndarray, s: float, pair: int = 0) -> dict:

@@ -299,3 +299,83 @@ def test_example_walls_scenes_load():
     for f in files:
         cfg = load_walls(f)
         assert cfg.periodic and cfg.resolved()["lengths"][0] > 2.0
+
+
+L_A = 3 * 0.1397                        # zigzag axial period [nm]
+
+
+def _finite_walls(n: int = 3, length: float = 6.0, **kw) -> WallSystem:
+    walls = tuple((26 + 9 * k, 0) for k in range(n))
+    return WallSystem(WallsConfig(walls=walls, periodic=False, lengths=tuple(length + 2.0 * k for k in range(n)),
+                                  mesh={"degree": 2, "n_axial": 6, "n_circ": 8, "same_element_size": True},
+                                  integration="inner", **kw))
+
+
+def _rigid_motion(system: WallSystem, kind: str) -> np.ndarray:
+    """Frame components (axial, radial, circumferential) of a joint rigid motion of all walls at their control
+    points: a lateral translation along y or a (linearized) tilt about the y axis through the centre of the
+    outermost wall's end ring (the tilt that a single held ring at that end leaves free)."""
+    q = np.zeros(system.n_dofs)
+    x0 = system.models[-1].space.basis1.a
+    for k, m in enumerate(system.models):
+        sp_ = m.space
+        x = sp_.basis1.greville()[np.arange(sp_.n_nodes) % sp_.basis1.n_functions] - x0
+        th = sp_.basis2.greville()[np.arange(sp_.n_nodes) // sp_.basis1.n_functions]
+        R = m.space.surface.radius
+        if kind == "translation":
+            u = np.stack([0 * x, np.cos(th), -np.sin(th)], 1)             # e_y in (e_1, e_r, e_theta)
+        else:                                                              # e_y x (x, R cos, R sin)
+            u = np.stack([R * np.sin(th), -x * np.sin(th), -x * np.cos(th)], 1)
+        q[system.offsets[k]:system.offsets[k + 1]] = u.ravel()
+    return q
+
+
+@pytest.mark.parametrize("kind", ["translation", "tilt"])
+def test_finite_tubes_tie_their_joint_translation_and_tilt(kind):
+    """Joint rigid lateral translation and tilt of all walls cost no energy; the ties of a finite tube remove
+    both (q = P z + g cannot produce them), so the relaxation's tangent has no zero or negative mode from them."""
+    system = _finite_walls()
+    q = _rigid_motion(system, kind)
+    E0 = system.evaluate(np.zeros(system.n_dofs), 0.0, 0)[0]
+    E1 = system.evaluate(1e-4 * q, 0.0, 0)[0]
+    assert abs(E1 - E0) <= 1e-6 * abs(E0)                                  # (nearly) free motion
+    P, g, _ = system.constraints(0.0)
+    z = np.linalg.lstsq(P.toarray(), q, rcond=None)[0]
+    assert np.linalg.norm(P @ z - q) >= 0.05 * np.linalg.norm(q)          # not reachable through the ties
+
+
+def test_registry_offsets_shift_the_walls_rigidly():
+    """An axial offset of a wall's frame is the same as pulling it by that much; every zigzag pair's energy has
+    period l_a/2 in it, with its maximum at the chirality registry and its minimum a quarter period away."""
+    base = _finite_walls(2, length=8.0)
+    shifted = _finite_walls(2, length=8.0, registry_offsets=(0.03, 0.0))
+    q = np.zeros(base.n_dofs)
+    assert abs(shifted.evaluate(q, 0.01, 0)[0] - base.evaluate(q, 0.04, 0)[0]) <= 1e-10
+    E = [ _finite_walls(2, length=8.0, registry_offsets=(d, 0.0)).evaluate(q, 0.0, 0)[0]
+         for d in (0.0, L_A / 4, L_A / 2)]
+    assert E[1] < E[0] and abs(E[2] - E[0]) <= 1e-3 * abs(E[0] - E[1])
+    with pytest.raises(ValueError, match="registry_offsets needs one finite offset"):
+        _finite_walls(2, registry_offsets=(0.0,))
+
+
+def test_breathing_start_relaxes_the_uniform_radial_modes():
+    """The breathing start leaves the walls' radial subspace at a stationary point of the energy (its gradient
+    reduced a thousandfold), lowers the energy, keeps the ties, and the full relaxation from it reaches the
+    relaxation from the undeformed state."""
+    from shellfe.solve import NewtonOptions, newton_step
+    from shellfe.walls import breathing_start
+
+    system = _finite_walls()
+    system.scale = float(np.linalg.norm(system.evaluate(np.zeros(system.n_dofs), 0.0, 1, shell=False)[1]))
+    q, rec = breathing_start(system)
+    assert rec["gradient_reduction"] <= 1e-3 and rec["iterations"] >= 1
+    E0 = system.evaluate(np.zeros(system.n_dofs), 0.0, 0)[0]
+    assert system.evaluate(q, 0.0, 0)[0] < E0
+    P, g, _ = system.constraints(0.0)
+    z = np.linalg.lstsq(P.toarray(), q - g, rcond=None)[0]
+    assert np.linalg.norm(P @ z + g - q) <= 1e-10
+    d = rec["radial_displacement_nm"]
+    assert d.shape == (3,) and d[-1] < 0 < d[0]                           # outer wall in, inner wall out
+    qa, ia = newton_step(system, q, 0.0, NewtonOptions())
+    qb, ib = newton_step(system, np.zeros(system.n_dofs), 0.0, NewtonOptions())
+    assert ia.converged and ib.converged and np.abs(qa - qb).max() <= 1e-7
