@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from contactlaws.atomistic.adapter import lammps_available
+from cntatomistic.adapter import lammps_available
 
 
 def timed(label, fn, per):
@@ -22,8 +22,8 @@ def main() -> None:
     if not ok:
         print(f"skipped: {why}")
         return
-    from contactlaws.atomistic.scans import flat_scan
-    from contactlaws.atomistic.tubes import rigid_tube_scan, tube_statics
+    from cntatomistic.scans import flat_scan
+    from cntatomistic.tubes import rigid_tube_scan, tube_statics
 
     gn = np.linspace(0.3, 0.5, 5)
     for name in ("LJ", "LJ-AIREBO", "KC", "Lebedeva"):

@@ -15,8 +15,8 @@ import argparse
 import json
 import time
 
-from contactlaws import fidelity
-from contactlaws.scene import Scene
+from cntstudies import fidelity
+from cntstudies.scene import Scene
 
 RUNS = (("fe inner slave", "fe", {"slave": "inner"}), ("fe outer slave", "fe", {"slave": "outer"}),
         ("fe-both inner", "fe-both", {"integration": "inner"}), ("fe-both outer", "fe-both", {"integration": "outer"}),

@@ -110,7 +110,7 @@ def models(meshes: list[tuple[int, int]], fe_both_meshes: list[tuple[int, int]],
 
 
 def scene_for(case: int, mode: str, steps: int, full_period: bool = False):
-    from contactlaws.scene import Scene
+    from cntstudies.scene import Scene
 
     base = Scene.paper_case(case, mode)
     pair = base.tubes.pair
@@ -169,7 +169,7 @@ class _AtomisticCapture:
 
     def __enter__(self):
         try:
-            from contactlaws.atomistic import tubes
+            from cntatomistic import tubes
         except ImportError:
             self.mod = None
             return self
@@ -222,7 +222,7 @@ def atomistic_diagnostics(ds, mode: str, scale: float) -> dict[str, Any]:
 def run_model(scene, label: str, fidelity_name: str, changes: dict[str, Any], case: int, mode: str,
               scale: float = 1.0, cells: int | None = None) -> dict[str, Any]:
     """Run one model and return its record (never raises for a model that cannot run)."""
-    from contactlaws import fidelity
+    from cntstudies import fidelity
 
     sc = scene.with_changes(**changes) if changes else scene
     var, out = scene.loading.variable, scene.loading.output
@@ -419,7 +419,7 @@ def format_tables(summary, markdown: bool = False) -> str:
 def pareto_figure(summary, path: str | Path) -> Path:
     """Error versus wall time: against the md statics relative to its amplitude (left), and
     against the finest FE in absolute terms (right)."""
-    from contactlaws import plots
+    from cntstudies import plots
 
     plt = plots._plt()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))

@@ -172,8 +172,8 @@ def main() -> None:
             show(f"n_circ {n_c} ({r['mesh']})", r)
         report(rows)
     if not args.no_rigid:
-        from contactlaws import fidelity
-        from contactlaws.scene import Scene
+        from cntstudies import fidelity
+        from cntstudies.scene import Scene
 
         print("rigid fidelities, Case 1 (time per 25-point curve)")
         for L in (10.0584, 100.584, 1005.84):

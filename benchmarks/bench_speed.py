@@ -25,8 +25,8 @@ import time
 
 import numpy as np
 
-from contactlaws import fidelity
-from contactlaws.scene import Scene
+from cntstudies import fidelity
+from cntstudies.scene import Scene
 
 
 def scene_of(pair: str, steps: int) -> Scene:

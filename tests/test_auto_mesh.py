@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from contactlaws import fidelity
-from contactlaws.scene import Scene
+from cntstudies import fidelity
+from cntstudies.scene import Scene
 
 SCENE = Scene.paper_case(1).with_changes(fe={"periodic": True}, loading={"steps": 8})
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from contactlaws import archive
-from contactlaws.cli import main
+from cntstudies.cli import main
 
 
 def test_list_json(capsys):
@@ -110,7 +110,7 @@ def test_the_archive_is_written_even_when_stdout_is_closed_early(tmp_path):
     import sys
 
     out = tmp_path / "c.nc"
-    cmd = [sys.executable, "-c", "import sys; from contactlaws.cli import main; sys.exit(main())", "compare", "case1", "-f", "analytical,rigid", "-o", str(out)]
+    cmd = [sys.executable, "-c", "import sys; from cntstudies.cli import main; sys.exit(main())", "compare", "case1", "-f", "analytical,rigid", "-o", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     proc.stdout.close()                                       # like piping into `head -0`
     proc.wait(timeout=120)
@@ -151,8 +151,8 @@ def test_a_comparison_keeps_each_fidelity_s_warnings_also_from_python():
     """(20,0)@(27,0): a 0.27 nm gap, below the conservative limit: each fidelity's warning is in the dataset."""
     import warnings as w
 
-    from contactlaws import fidelity
-    from contactlaws.scene import Scene
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
 
     sc = Scene.from_dict({"name": "tight", "tubes": {"inner": [20, 0], "outer": [27, 0]}, "loading": {"steps": 4}})
     with w.catch_warnings():

@@ -54,8 +54,8 @@ def test_sigkill_during_writes_keeps_the_last_complete_archive(tmp_path):
 
 STUDY = """
 import sys
-from contactlaws.scene import Scene
-from contactlaws.study import run_study
+from cntstudies.scene import Scene
+from cntstudies.study import run_study
 scenes = [Scene.paper_case(c, loading={"steps": 40}) for c in (1, 2, 3)]
 run_study(scenes, ["rigid"], sys.argv[1], progress=False)
 """
@@ -63,8 +63,8 @@ run_study(scenes, ["rigid"], sys.argv[1], progress=False)
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGKILL")
 def test_a_study_killed_midway_resumes_where_it_stopped(tmp_path):
-    from contactlaws.scene import Scene
-    from contactlaws.study import run_study
+    from cntstudies.scene import Scene
+    from cntstudies.study import run_study
 
     proc = _py(STUDY, str(tmp_path))
     t0 = time.time()

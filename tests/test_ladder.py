@@ -5,9 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from contactlaws import archive, fidelity
-from contactlaws.scene import Scene, SceneError
-from contactlaws.study import combine, run_study
+from contactlaws import archive
+from cntstudies import fidelity
+from cntstudies.scene import Scene, SceneError
+from cntstudies.study import combine, run_study
 
 SCENE_TOML = """
 name = "case1-pullout"
@@ -52,10 +53,10 @@ def test_compare_records_cost_errors_and_failures(monkeypatch):
     def broken(scene):
         raise fidelity.FidelityUnavailable("no engine here")
 
-    import contactlaws.fidelity as mod
+    import cntstudies.fidelity as mod
 
     monkeypatch.setattr(mod, "run_broken", broken, raising=False)
-    monkeypatch.setitem(mod.RUNNERS, "fe", "contactlaws.fidelity:run_broken")
+    monkeypatch.setitem(mod.RUNNERS, "fe", "cntstudies.fidelity:run_broken")
     sc = Scene.paper_case(1, loading={"steps": 12})
     ds = fidelity.compare(sc, ["analytical", "rigid", "fe"], reference="rigid")
     assert list(ds.fidelity.values) == ["analytical", "rigid", "fe"]
@@ -74,7 +75,7 @@ def test_compare_records_cost_errors_and_failures(monkeypatch):
 def test_auto_picks_the_coarsest_converged_level(monkeypatch):
     """A fake FE whose output converges like 1/n_circ^2 towards the rigid curve plus a
     deformation part: auto must stop at the first mesh that agrees with its refinement."""
-    import contactlaws.fidelity as mod
+    import cntstudies.fidelity as mod
 
     def fake_fe(scene):
         ds = mod.run_rigid(scene)
@@ -83,7 +84,7 @@ def test_auto_picks_the_coarsest_converged_level(monkeypatch):
         return ds
 
     monkeypatch.setattr(mod, "run_fake_fe", fake_fe, raising=False)
-    monkeypatch.setitem(mod.RUNNERS, "fe", "contactlaws.fidelity:run_fake_fe")
+    monkeypatch.setitem(mod.RUNNERS, "fe", "cntstudies.fidelity:run_fake_fe")
     sc = Scene.paper_case(1, fe={"n_circ": 8, "n_axial": 4}, loading={"steps": 8})
     best = fidelity.auto(sc, 0.005, max_fe_refinements=4)
     trail = json.loads(best.attrs["auto"])
@@ -93,7 +94,7 @@ def test_auto_picks_the_coarsest_converged_level(monkeypatch):
     assert '"n_circ": 64' in best.attrs["auto_reason"].split(" agrees")[0]
     assert [t["candidate"].split()[0] for t in trail] == ["analytical", "fe", "fe", "fe", "fe", "fe"]
     # when the rigid model already meets the tolerance, the closed form wins
-    monkeypatch.setitem(mod.RUNNERS, "fe", "contactlaws.fidelity:run_rigid")
+    monkeypatch.setitem(mod.RUNNERS, "fe", "cntstudies.fidelity:run_rigid")
     cheap = fidelity.auto(sc, 1e-6)
     assert cheap.attrs["fidelity"] == "analytical" and cheap.attrs["auto_converged"] == 1
 
@@ -109,7 +110,7 @@ def _study_scenes():
 
 
 def test_study_in_process_writes_skips_and_records_failures(tmp_path, monkeypatch):
-    import contactlaws.fidelity as mod
+    import cntstudies.fidelity as mod
 
     def flaky(scene):
         if scene.name.startswith("case2"):
@@ -117,7 +118,7 @@ def test_study_in_process_writes_skips_and_records_failures(tmp_path, monkeypatc
         return mod.run_rigid(scene)
 
     monkeypatch.setattr(mod, "run_flaky", flaky, raising=False)
-    monkeypatch.setitem(mod.RUNNERS, "fe", "contactlaws.fidelity:run_flaky")
+    monkeypatch.setitem(mod.RUNNERS, "fe", "cntstudies.fidelity:run_flaky")
     outcomes = run_study(_study_scenes(), ["analytical", "fe"], tmp_path, progress=False)
     assert sorted(o.status for o in outcomes) == ["done", "done", "done", "failed"]
     failed = [o for o in outcomes if o.status == "failed"][0]
@@ -201,7 +202,7 @@ def test_scene_geometry_errors(data, match):
 @pytest.mark.lammps
 def test_flat_bilayer_atomistic_scan_along_zigzag():
     pytest.importorskip("lammps")
-    from contactlaws.atomistic.adapter import lammps_available
+    from cntatomistic.adapter import lammps_available
 
     if not lammps_available()[0]:
         pytest.skip("LAMMPS extra not usable")

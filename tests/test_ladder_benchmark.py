@@ -53,7 +53,7 @@ def test_md_box_reduction_scales_to_paper_length():
 
 
 def test_unavailable_or_failing_fidelity_is_recorded_and_the_rest_runs(tmp_path, monkeypatch):
-    from contactlaws import fidelity
+    from cntstudies import fidelity
 
     def unavailable(scene):
         raise fidelity.FidelityUnavailable("not implemented yet")

@@ -3,12 +3,12 @@ import numpy as np
 import pytest
 
 import contactlaws as cl
-from contactlaws.cli import main
+from cntstudies.cli import main
 
 pytest.importorskip("matplotlib")
-from contactlaws import fidelity, plots  # noqa: E402
+from cntstudies import fidelity, plots  # noqa: E402
 from contactlaws.rigid import RigidTubes, surface_fields  # noqa: E402
-from contactlaws.scene import Scene  # noqa: E402
+from cntstudies.scene import Scene  # noqa: E402
 
 
 def test_fidelity_curves_plot_the_comparison_data():

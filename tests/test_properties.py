@@ -14,7 +14,7 @@ from hypothesis import strategies as st                                      # n
 import contactlaws                                                           # noqa: E402
 from contactlaws import GapError, LawOutputError                             # noqa: E402
 from contactlaws.interface import TangentialRangeWarning                     # noqa: E402
-from contactlaws.scene import Scene, SceneError                              # noqa: E402
+from cntstudies.scene import Scene, SceneError                              # noqa: E402
 
 LAW = contactlaws.get_law("mgs2024", "LJ", variants=("curvature",), below_limit="ignore")
 FIELDS = {"mean_curvature": 0.1, "gaussian_curvature": 0.0, "reference_gap": 0.34}
@@ -95,7 +95,7 @@ def _analytical_equals_rigid(scene):
 
 
 def _compare_rigid(scene):
-    from contactlaws import fidelity
+    from cntstudies import fidelity
 
     try:
         a = fidelity.run(scene, "analytical", trace_memory=False)

@@ -130,8 +130,8 @@ def test_scan_dataset_round_trip(tmp_path):
 def test_every_fidelity_refuses_a_misaligned_pair_the_same_way():
     """(15,0)@(12,12): different chiral angles. The closed form, the rigid quadrature and both shell FE
     fidelities refuse it with the same reason (issue 12, class 3), through compare and the engines."""
-    from contactlaws import fidelity
-    from contactlaws.scene import Scene
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
     from shellfe.scene import SceneConfig
     from shellfe.walls import WallsConfig
 

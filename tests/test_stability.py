@@ -10,9 +10,9 @@ import warnings
 import numpy as np
 import pytest
 
-from contactlaws import fidelity
+from cntstudies import fidelity
 from contactlaws.interface import GapError
-from contactlaws.scene import Scene
+from cntstudies.scene import Scene
 
 
 def _scene(inner, outer, **kw):

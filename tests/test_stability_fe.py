@@ -8,9 +8,9 @@ import warnings
 import numpy as np
 import pytest
 
-from contactlaws import fidelity
+from cntstudies import fidelity
 from contactlaws.interface import GapError
-from contactlaws.scene import Scene
+from cntstudies.scene import Scene
 
 pytestmark = pytest.mark.slow
 COARSE = {"n_axial": 4, "n_circ": 16, "degree": 3}
@@ -68,7 +68,7 @@ def test_fe_of_a_flat_scene_is_refused_clearly():
 
 def test_fe_field_map_figure(tmp_path):
     pytest.importorskip("matplotlib")
-    from contactlaws.cli import main
+    from cntstudies.cli import main
 
     out = tmp_path / "femap.png"
     assert main(["figure", "femap", "--case", "1", "--field", "t1", "--step", "1", "-o", str(out)]) == 0

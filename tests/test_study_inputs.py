@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from contactlaws.scene import Scene
-from contactlaws.study import load_study, run_study, task_key
+from cntstudies.scene import Scene
+from cntstudies.study import load_study, run_study, task_key
 
 
 def _scenes(steps=4, law_set=None):

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from contactlaws import archive
-from contactlaws.atomistic.scans import flat_scan
+from cntatomistic.scans import flat_scan
 
 CASES = {
     "flat_LJ.nc": dict(potential="LJ", lj_style="lj/smooth/linear"),               # 6 sigma, smooth

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from contactlaws import archive
-from contactlaws.atomistic.tubes import PAPER_CASES, rigid_tube_scan, tube_statics
+from cntatomistic.tubes import PAPER_CASES, rigid_tube_scan, tube_statics
 
 PAPER_MD = {1: (4.091, 1.71e-4), 2: (0.132, 6.64e-3), 3: (9.65e-4, 1.31e-3)}  # pull-out nN, twist nN nm
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from contactlaws import archive
-from contactlaws.atomistic.tubes import tube_statics
+from cntatomistic.tubes import tube_statics
 
 RUNS = {
     "c1-pull-24": dict(case=1, cells=24, mode="pullout", steps=np.linspace(0, 0.4191 / 2, 9), ftol=1e-4),

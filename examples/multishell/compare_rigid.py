@@ -20,8 +20,9 @@ import time
 
 import xarray as xr
 
-from contactlaws import archive, fidelity
-from contactlaws.scene import Scene
+from contactlaws import archive
+from cntstudies import fidelity
+from cntstudies.scene import Scene
 
 PAIRS = {"case1": ([26, 0], [35, 0]), "case2": ([15, 15], [20, 20]), "case3": ([21, 9], [28, 12]),
          "(10,10)@(15,15)": ([10, 10], [15, 15]), "(18,0)@(27,0)": ([18, 0], [27, 0]),

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import argparse
 
-from contactlaws import archive, fidelity
-from contactlaws.scene import Scene
+from contactlaws import archive
+from cntstudies import fidelity
+from cntstudies.scene import Scene
 
 
 def main() -> None:

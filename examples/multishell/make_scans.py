@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from contactlaws import archive
-from contactlaws.atomistic.scans import flat_scan
+from cntatomistic.scans import flat_scan
 
 A_CC = 0.1397
 OUT = Path(__file__).resolve().parents[2] / "plugins/multishell/src/contactlaws_multishell/scans"

@@ -116,3 +116,20 @@ def describe() -> dict[str, Any]:
                     for n, p in sorted(reg.plugins.items())},
         "problems": [str(p) for p in reg.problems],
     }
+
+from . import _moved  # noqa: E402  (after the public names: the aliases of the moved modules)
+
+_moved.install()
+
+
+def __getattr__(name: str):
+    """``from contactlaws import fidelity`` (and the other moved modules): the new module, with a warning."""
+    new = _moved.new_name(f"{__name__}.{name}")
+    if new is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    _moved.warn(f"{__name__}.{name}", new)
+    module = importlib.import_module(new)
+    globals()[name] = module                     # warned once
+    return module

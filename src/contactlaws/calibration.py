@@ -1,7 +1,7 @@
 """Calibration of registered contact laws against energy data (Sec. 4.2 of the paper).
 
 Data: an xarray Dataset with ``energy`` [nN/nm] on dims ``(g_n, g_a, g_z)`` [nm]
-(e.g. :func:`contactlaws.atomistic.scans.flat_scan` or an archive read with
+(e.g. :func:`cntatomistic.scans.flat_scan` or an archive read with
 :func:`contactlaws.archive.read`), or a flat list: a Dataset with ``energy`` on one
 dim and ``g_n, g_a, g_z`` coordinates on it, or a mapping / array with those columns.
 

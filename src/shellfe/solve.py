@@ -173,6 +173,12 @@ def _factor_dense(A: np.ndarray):
     return solve, n_neg
 
 
+#: sparse tangents of at least this many rows are factorized by MKL PARDISO where the optional ``pypardiso``
+#: is installed (extra ``[pardiso]``): single-threaded 2.6x (five walls, 30 nm, 8596 rows) and 1.8x (100 nm,
+#: 26866 rows) faster than SuperLU with a quarter of its memory, and it factorizes the 1 um five-wall
+#: tangent, which SuperLU (32-bit work arrays) cannot
+PARDISO_MIN_DOFS = 2000
+
 #: a reverse Cuthill-McKee ordering is used when its envelope holds at most this many times the entries
 #: of the matrix (measured on shell tangents: long finite tubes fill 1.3-3.5x in that envelope and factorize
 #: 1.5-2.3x faster than with minimum degree; short periodic cells with many elements around fill 7-8x,
@@ -198,9 +204,38 @@ def _band_ordering(A: sp.csc_matrix) -> np.ndarray | None:
     return perm if envelope <= RCM_FILL * A.nnz else None
 
 
+def _pardiso_factor(A: sp.csc_matrix):
+    """(solve, negative eigenvalues) from MKL PARDISO's symmetric indefinite ``L D L^T`` (``mtype = -2``, nested
+    dissection ordering, Bunch-Kaufman pivoting; the inertia is its ``iparm(23)``), or None where the optional
+    ``pypardiso`` is not installed, the factorization fails or it perturbed pivots (inertia then uncertain)."""
+    try:
+        import pypardiso
+    except ImportError:
+        return None
+    import weakref
+
+    U = sp.triu(A, format="csr")
+    U.sort_indices()
+    try:
+        ps = pypardiso.PyPardisoSolver(mtype=-2, size_limit_storage=float("inf"))
+        ps.factorize(U)
+    except Exception:                                 # noqa: BLE001  (any failure: the SuperLU path)
+        return None
+    weakref.finalize(ps, ps.free_memory, True)        # PARDISO's memory goes with the solver object
+    if ps.get_iparm(14) > 0:                          # perturbed pivots: the inertia is not certain
+        return None
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        b = np.asarray(b, float)
+        return ps.solve(U, b)
+
+    return solve, int(ps.get_iparm(23))
+
+
 def _factor_sparse(A) -> tuple:
     """(solve, negative eigenvalues or -1) of a symmetric sparse ``A``.
 
+    MKL PARDISO where installed (:func:`_pardiso_factor`, from :data:`PARDISO_MIN_DOFS` rows); otherwise
     SuperLU with diagonal pivoting on a symmetric ordering: a banded (reverse Cuthill-McKee) one where
     it fills little (long tubes, :func:`_band_ordering`), else minimum degree on A^T + A (about 10x faster
     than COLAMD for shell tangents). For symmetric A this is ``L D L^T`` (``perm_r == perm_c``), whose
@@ -208,12 +243,17 @@ def _factor_sparse(A) -> tuple:
     inaccurate (relative residual > 1e-8 on a probe, possible for indefinite A), threshold pivoting
     (symmetric mode first, then COLAMD) is used and the inertia is unknown (-1)."""
     A = sp.csc_matrix(A)
+    probe = np.cos(np.arange(A.shape[0], dtype=float))
+    fast = _pardiso_factor(A) if A.shape[0] >= PARDISO_MIN_DOFS else None
+    if fast is not None:
+        x = fast[0](probe)
+        if np.all(np.isfinite(x)) and float(np.linalg.norm(A @ x - probe)) <= 1e-8 * float(np.linalg.norm(probe)):
+            return fast
     try:
         perm = _band_ordering(A)
         Ap = A if perm is None else sp.csc_matrix(sp.csr_matrix(A)[perm][:, perm])
         lu = spla.splu(Ap, permc_spec="MMD_AT_PLUS_A" if perm is None else "NATURAL", diag_pivot_thresh=0.0,
                        options=dict(SymmetricMode=True))
-        probe = np.cos(np.arange(A.shape[0], dtype=float))
         x = lu.solve(probe)
         if np.all(np.isfinite(x)) and float(np.linalg.norm(Ap @ x - probe)) <= 1e-8 * float(np.linalg.norm(probe)):
             n_neg = int((lu.U.diagonal() < 0).sum()) if np.array_equal(lu.perm_r, lu.perm_c) else -1

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from contactlaws import archive
-from contactlaws.atomistic import adapter
-from contactlaws.atomistic.structures import A_CC
+from cntatomistic import adapter
+from cntatomistic.structures import A_CC
 
 OK, WHY = adapter.lammps_available()
 pytestmark = [pytest.mark.lammps,
@@ -31,7 +31,7 @@ def test_adapter_quiet_instance_has_the_styles():
                                            ("flat_Lebedeva.nc", "Lebedeva", {}),
                                            ("flat_LJ_airebo.nc", "LJ-AIREBO", {})])
 def test_scan_reproduces_committed_dataset(fname, name, kw):
-    from contactlaws.atomistic.scans import flat_scan
+    from cntatomistic.scans import flat_scan
 
     ref = archive.read(DATA / fname)
     gn = ref.g_n.values[[4, 12, 40]]
@@ -44,7 +44,7 @@ def test_scan_reproduces_committed_dataset(fname, name, kw):
 @pytest.mark.parametrize("name", ["LJ", "KC", "Lebedeva"])
 def test_scan_symmetry_and_periodicity(name):
     """Psi_flat is even in g_a and g_z and periodic with (l_a, l_z) (hexagonal registry)."""
-    from contactlaws.atomistic.scans import flat_scan
+    from cntatomistic.scans import flat_scan
 
     g = np.array([0.031, 0.0712])
     ga = np.array([-L_A + g[0], -g[0], g[0], L_A - g[0]])
@@ -56,7 +56,7 @@ def test_scan_symmetry_and_periodicity(name):
 
 def test_scan_traction_is_minus_energy_gradient():
     """Energy conservation: tangential traction = -dPsi/dg_a, -dPsi/dg_z (finite differences)."""
-    from contactlaws.atomistic.scans import flat_scan
+    from cntatomistic.scans import flat_scan
 
     h = 1e-4
     ds = flat_scan("KC", g_n=[0.34], g_a=[0.05 - h, 0.05, 0.05 + h], g_z=[0.02 - h, 0.02, 0.02 + h], na=3, nz=5)
@@ -67,7 +67,7 @@ def test_scan_traction_is_minus_energy_gradient():
 
 
 def test_rigid_tube_scan_zigzag_is_periodic_and_conservative():
-    from contactlaws.atomistic.tubes import rigid_tube_scan
+    from cntatomistic.tubes import rigid_tube_scan
 
     u = np.linspace(0.0, L_A, 97)
     ds = rigid_tube_scan(inner=(26, 0), outer=(35, 0), cells=2, potential="LJ", steps=u)
@@ -84,7 +84,7 @@ def test_rigid_tube_scan_zigzag_is_periodic_and_conservative():
 
 @pytest.mark.parametrize("intralayer", ["rebo", "airebo"])
 def test_tube_statics_runs_and_balances(intralayer):
-    from contactlaws.atomistic.tubes import tube_statics
+    from cntatomistic.tubes import tube_statics
 
     u = np.linspace(0.0, 0.06, 4)
     ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=3, potential="LJ", steps=u, ftol=1e-5,
@@ -102,7 +102,7 @@ def test_tube_statics_runs_and_balances(intralayer):
 
 
 def test_finite_tube_statics_twist_loads_the_ends():
-    from contactlaws.atomistic.tubes import tube_statics
+    from cntatomistic.tubes import tube_statics
 
     ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=3, intralayer="airebo", mode="twist",
                       steps=[0.0, 0.01], ftol=1e-5, periodic=False)
@@ -112,7 +112,7 @@ def test_finite_tube_statics_twist_loads_the_ends():
 
 
 def test_lebedeva_is_refused_for_tubes():
-    from contactlaws.atomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
+    from cntatomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
 
     with pytest.raises(UnsupportedPotential, match="flat sheets only"):
         rigid_tube_scan(case=1, potential="Lebedeva")

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from contactlaws.atomistic.structures import A_CC, TubeGeometry, coaxial_tubes, flat_bilayer, nanotube
+from cntatomistic.structures import A_CC, TubeGeometry, coaxial_tubes, flat_bilayer, nanotube
 
 PAPER_TUBES = [  # Table cnt_geo: (n, m), unit cells, R [nm], L [nm]
     ((26, 0), 24, 1.0013, 10.0584), ((35, 0), 24, 1.3479, 10.0584),

@@ -179,8 +179,8 @@ def test_explicit_load_values():
 
 
 def test_auto_mesh_records_its_choice_and_an_explicit_mesh_is_honoured():
-    from contactlaws import fidelity
-    from contactlaws.scene import Scene
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
 
     aliased = Scene.paper_case(1).with_changes(fe={"periodic": True}, loading={"steps": 4})
     with pytest.warns(fidelity.FidelityWarning, match="alias the force period"):
@@ -533,14 +533,29 @@ def _chain_laplacian(n_rows: int, n_around: int) -> sp.csc_matrix:
     return sp.csc_matrix(A.tocsr()[p][:, p])
 
 
+def _has_pardiso() -> bool:
+    try:
+        import pypardiso  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("solver", ["superlu", pytest.param("pardiso", marks=pytest.mark.skipif(
+    not _has_pardiso(), reason="pypardiso (extra [pardiso]) not installed"))])
 @pytest.mark.parametrize("shape, banded", [((400, 6), True), ((24, 24), False)])
-def test_band_ordering_for_long_chains_and_minimum_degree_otherwise(shape, banded):
+def test_band_ordering_for_long_chains_and_minimum_degree_otherwise(shape, banded, solver, monkeypatch):
     """A long thin cylinder grid (a tube) gets the banded ordering, a square one minimum degree; either way the
-    solve is exact and the inertia is that of the matrix (also when shifted to be indefinite)."""
+    solve is exact and the inertia is that of the matrix (also when shifted to be indefinite). The same with
+    PARDISO's symmetric indefinite factorization where it is installed."""
+    from shellfe import solve as solve_mod
     from shellfe.solve import _band_ordering, _factor_sparse
 
+    monkeypatch.setattr(solve_mod, "PARDISO_MIN_DOFS", 1 if solver == "pardiso" else 10 ** 12)
+    if solver == "pardiso":
+        monkeypatch.setattr(solve_mod, "_band_ordering", lambda A: pytest.fail("PARDISO path fell back"))
     A = _chain_laplacian(*shape)
-    assert (_band_ordering(A) is not None) == banded
+    assert (_band_ordering(A) is not None) == banded              # the original, imported before the patch
     b = np.cos(np.arange(A.shape[0]))
     for shift in (0.0, 2.5):
         M = sp.csc_matrix(A - shift * sp.identity(A.shape[0]))

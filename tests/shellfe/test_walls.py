@@ -182,8 +182,8 @@ def test_three_walls_relax_and_pull_out_the_core():
 
 
 def test_fe_both_fidelity_in_the_ladder():
-    from contactlaws import fidelity
-    from contactlaws.scene import Scene
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
 
     sc = Scene.paper_case(1).with_changes(fe={"periodic": True, "n_axial": 4, "n_circ": 24},
                                           loading={"stop": 3 * 0.1397 / 8, "steps": 1})

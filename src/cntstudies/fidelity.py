@@ -9,7 +9,7 @@ name            model                                                       size
 ``rigid``       quadrature over the rigid slave (:mod:`contactlaws.rigid`)    quadrature points
 ``fe``          shell FE slave, rigid master (:mod:`shellfe`)                 degrees of freedom
 ``fe-both``     every wall a shell FE, no rigid master (:mod:`shellfe.walls`) degrees of freedom
-``atomistic``   LAMMPS molecular statics (:mod:`contactlaws.atomistic`)        atoms
+``atomistic``   LAMMPS molecular statics (:mod:`cntatomistic`)        atoms
 ==============  ==========================================================  ============
 
 Every runner returns a curve in the archive schema (``pullout_force(u)`` or
@@ -41,17 +41,17 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import analytical, archive, rigid  # noqa: F401  (imported here, not inside the timed runs)
-from .interface import GapError
+from contactlaws import analytical, archive, rigid  # noqa: F401  (imported here, not inside the timed runs)
+from contactlaws.interface import GapError
 from .scene import Scene
 
 #: The fidelities in order of increasing cost, and where their runners live.
 RUNNERS: dict[str, str] = {
-    "analytical": "contactlaws.fidelity:run_analytical",
-    "rigid": "contactlaws.fidelity:run_rigid",
-    "fe": "contactlaws.fidelity:run_fe",
-    "fe-both": "contactlaws.fidelity:run_fe_both",
-    "atomistic": "contactlaws.fidelity:run_atomistic",
+    "analytical": "cntstudies.fidelity:run_analytical",
+    "rigid": "cntstudies.fidelity:run_rigid",
+    "fe": "cntstudies.fidelity:run_fe",
+    "fe-both": "cntstudies.fidelity:run_fe_both",
+    "atomistic": "cntstudies.fidelity:run_atomistic",
 }
 ORDER = tuple(RUNNERS)
 
@@ -122,7 +122,7 @@ def _run_flat(scene: Scene, fidelity: str) -> xr.Dataset:
 
 # -- the built-in fidelities -------------------------------------------------------
 def _rigid_model(scene: Scene):
-    from .rigid import RigidTubes
+    from contactlaws.rigid import RigidTubes
 
     r_in, r_out = scene.tubes.resolved_radii
     return RigidTubes(scene.tubes.pair, scene.law_instance(), scene.tubes.resolved_length, scene.rigid.slave,
@@ -145,7 +145,7 @@ def _rigid_simplifications(scene: Scene) -> list[str]:
 
 def run_analytical(scene: Scene) -> xr.Dataset:
     """Closed form (App. D generalized); needs a law with a Fourier form."""
-    from .analytical import ClosedFormUnavailable, closed_form
+    from contactlaws.analytical import ClosedFormUnavailable, closed_form
 
     if scene.kind == "bilayer":
         return _run_flat(scene, "analytical")
@@ -235,7 +235,7 @@ def fe_config(scene: Scene, **overrides: Any):
 def _run_engine(run: Callable[..., xr.Dataset], cfg: Any, scene: Scene, what: str) -> xr.Dataset:
     """Run a shell engine under the scene's below-limit policy (the engine builds its own law
     instance); a non-converged run raises with the engine's failure record."""
-    from .interface import ConservativeRangeWarning
+    from contactlaws.interface import ConservativeRangeWarning
 
     with warnings.catch_warnings():
         policy = scene.law.below_limit
@@ -521,8 +521,8 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
 def run_atomistic(scene: Scene) -> xr.Dataset:
     """LAMMPS molecular statics (``atomistic.relax``) or a rigid atomistic scan, extra ``[md]``."""
     try:
-        from .atomistic.adapter import LammpsUnavailable
-        from .atomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
+        from cntatomistic.adapter import LammpsUnavailable
+        from cntatomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
     except ImportError as exc:
         raise FidelityUnavailable(f"fidelity 'atomistic' needs the atomistic backend: {exc}") from None
     if scene.kind == "bilayer":
@@ -559,8 +559,8 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
 
 def _run_flat_atomistic(scene: Scene) -> xr.Dataset:
     """A rigid flat-bilayer LAMMPS scan along an armchair or zigzag path."""
-    from .atomistic.adapter import LammpsUnavailable
-    from .atomistic.scans import flat_scan
+    from cntatomistic.adapter import LammpsUnavailable
+    from cntatomistic.scans import flat_scan
 
     b = scene.bilayer
     if b.direction not in ("armchair", "zigzag"):

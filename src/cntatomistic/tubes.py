@@ -25,7 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from .. import archive
+from contactlaws import archive
 from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM, lammps_version, shipped_potentials_dir
 from .potentials import InterlayerPotential, interlayer_potential
 from .runner import LammpsSession

@@ -109,7 +109,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 def cmd_evaluate(args: argparse.Namespace) -> int:
     import xarray as xr
 
-    from . import archive
+    from contactlaws import archive
 
     law = _law(args)
     gn, ga, gz = parse_grid(args.gn, "gn"), parse_grid(args.ga, "ga"), parse_grid(args.gz, "gz")
@@ -141,7 +141,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 def cmd_verify(args: argparse.Namespace) -> int:
     import contactlaws
-    from .verification import verify_law, verify_registered
+    from contactlaws.verification import verify_law, verify_registered
 
     if args.parameters or args.variant:
         if len(args.law) != 1:
@@ -155,9 +155,9 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 
 def cmd_rigid(args: argparse.Namespace) -> int:
-    from . import archive
-    from .nanotube import PAPER_CASE_DATA, PAPER_CASES, parse_pair
-    from .rigid import RigidTubes, scan
+    from contactlaws import archive
+    from contactlaws.nanotube import PAPER_CASE_DATA, PAPER_CASES, parse_pair
+    from contactlaws.rigid import RigidTubes, scan
 
     law = _law(args)
     pair = parse_pair(args.pair)
@@ -197,10 +197,10 @@ def cmd_rigid(args: argparse.Namespace) -> int:
 def cmd_paper(args: argparse.Namespace) -> int:
     """The paper's model-side results on built-in defaults, as archives in ``args.output``."""
     import contactlaws
-    from . import archive
-    from .nanotube import PAPER_CASES
-    from .rigid import RigidTubes, scan
-    from .verification import verify_registered
+    from contactlaws import archive
+    from contactlaws.nanotube import PAPER_CASES
+    from contactlaws.rigid import RigidTubes, scan
+    from contactlaws.verification import verify_registered
 
     out = Path(args.output)
     t0 = time.perf_counter()
@@ -266,7 +266,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
 
 
 def print_comparison(ds: Any, unit: str) -> None:
-    """One row per fidelity of a :func:`contactlaws.fidelity.compare` dataset, units in the header."""
+    """One row per fidelity of a :func:`cntstudies.fidelity.compare` dataset, units in the header."""
     print(f"# {'fidelity':<15} {'amplitude [' + unit + ']':>20} {'error_max [' + unit + ']':>20} {'error_rel':>10} "
           f"{'time [s]':>9} {'memory [MiB]':>13} {'size':>9} status")
     for f in ds.fidelity.values:
@@ -302,7 +302,8 @@ def _scene(args: argparse.Namespace):
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from . import archive, fidelity
+    from contactlaws import archive
+    from . import fidelity
 
     scene = _scene(args)
     fids = [f.strip() for f in args.fidelity.split(",") if f.strip()]
@@ -316,7 +317,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_auto(args: argparse.Namespace) -> int:
-    from . import archive, fidelity
+    from contactlaws import archive
+    from . import fidelity
 
     scene = _scene(args)
     ds = fidelity.auto(scene, args.tol, progress=not getattr(args, "quiet", False))
@@ -341,7 +343,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     for o in outcomes:
         print(f"  {o.scene:<24} {o.fidelity:<11} {o.status:<8} {o.error}")
     ds = combine(args.output, scenes, fids)
-    from . import archive
+    from contactlaws import archive
 
     print(f"wrote {archive.write(ds, Path(args.output) / 'study.nc')}")
     return 0 if all(o.status != "failed" for o in outcomes) else 1
@@ -364,7 +366,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
         fig = plots.pressure_curves(law)
     else:
         from . import fidelity
-        from .rigid import RigidTubes, surface_fields
+        from contactlaws.rigid import RigidTubes, surface_fields
         from .scene import Scene
 
         case = args.case
@@ -393,7 +395,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 # -- entry point ------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    from .archive import package_version
+    from contactlaws.archive import package_version
 
     p = argparse.ArgumentParser(prog="contactlaws", description="Interlayer contact laws for graphene and nanotubes.")
     p.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
@@ -488,10 +490,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.variant = list(args.variant_default)
     try:
         if getattr(args, "output", None) and getattr(args, "output_is_file", False):
-            from . import archive
+            from contactlaws import archive
 
             archive.check_target(args.output)        # before the run, not after it
-        from .archive import recording_warnings
+        from contactlaws.archive import recording_warnings
 
         with recording_warnings():                   # every archive written records the run's warnings
             return int(args.func(args))

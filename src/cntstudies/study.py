@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import archive
+from contactlaws import archive
 from .scene import Scene
 
 

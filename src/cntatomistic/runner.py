@@ -1,4 +1,4 @@
-"""A LAMMPS session on a :class:`~contactlaws.atomistic.structures.Structure`.
+"""A LAMMPS session on a :class:`~cntatomistic.structures.Structure`.
 
 Sets up ``units metal``, ``atom_style full``, the given pair commands and a
 thermo output of the potential energy; gives numpy views of positions and

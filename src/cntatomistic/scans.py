@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from .. import archive
+from contactlaws import archive
 from .adapter import EV_PER_A2_TO_NN_PER_NM, lammps_version
 from .potentials import InterlayerPotential, interlayer_potential
 from .runner import LammpsSession, Stopwatch

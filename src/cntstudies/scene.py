@@ -1,6 +1,6 @@
 """Scenes: one validated description of a tube pair, its law, loading and outputs.
 
-A scene runs at any fidelity (:mod:`contactlaws.fidelity`); each fidelity reads
+A scene runs at any fidelity (:mod:`cntstudies.fidelity`); each fidelity reads
 only the sections it needs (``fe`` for the shell engine, ``atomistic`` for
 LAMMPS). Loadable from TOML::
 
@@ -29,8 +29,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from .nanotube import PAPER_CASE_DATA, PAPER_CASES, ChiralityError, TubePair
-from .parameters import ParameterError, PositiveFinite, describe_validation_error
+from contactlaws.nanotube import PAPER_CASE_DATA, PAPER_CASES, ChiralityError, TubePair
+from contactlaws.parameters import ParameterError, PositiveFinite, describe_validation_error
 
 
 class SceneError(ValueError):
@@ -192,7 +192,7 @@ FIXED_MESH_DEFAULTS = {"degree": 3, "n_axial": 16, "n_circ": 96}
 
 class FEConfig(_Model):
     """Shell FE settings. ``mesh = "auto"`` (the default) picks the coarsest mesh of a ladder whose force
-    amplitude is converged to ``tolerance`` (:func:`contactlaws.fidelity.run_fe`); giving ``n_axial``,
+    amplitude is converged to ``tolerance`` (:func:`cntstudies.fidelity.run_fe`); giving ``n_axial``,
     ``n_circ`` or ``degree`` makes the mesh explicit (``"fixed"``) and it is honoured."""
 
     material: str = Field(default="REBO+LJ", description="graphene parameter set of Table coil_param: REBO+LJ or DFT")

@@ -1,0 +1,62 @@
+"""The package layers: imports run one way, and the old import paths of moved modules still work (with a
+deprecation warning) for one release."""
+from __future__ import annotations
+
+import ast
+import importlib
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+#: layer of each package: a module may import only from its own layer or below
+LAYERS = {"contactlaws": 0, "shellfe": 1, "cntatomistic": 1, "cntstudies": 2}
+
+
+def _imports(path: Path) -> set[str]:
+    """Top-level package names imported anywhere in a module (also inside functions)."""
+    tree = ast.parse(path.read_text())
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out.update(a.name.split(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            out.add(node.module.split(".")[0])
+    return out
+
+
+@pytest.mark.parametrize("package", sorted(LAYERS))
+def test_imports_run_one_way(package):
+    bad = []
+    for path in sorted((SRC / package).rglob("*.py")):
+        for name in _imports(path) & set(LAYERS):
+            if LAYERS[name] > LAYERS[package] or (LAYERS[name] == LAYERS[package] and name != package):
+                bad.append(f"{path.relative_to(SRC)} imports {name}")
+    assert not bad, "imports against the layers:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize("old, new", [("contactlaws.fidelity", "cntstudies.fidelity"),
+                                      ("contactlaws.scene", "cntstudies.scene"),
+                                      ("contactlaws.atomistic.structures", "cntatomistic.structures")])
+def test_old_import_paths_warn_and_give_the_new_module(old, new):
+    code = (f"import warnings, importlib\nwith warnings.catch_warnings(record=True) as w:\n"
+            f"    warnings.simplefilter('always')\n    m = importlib.import_module({old!r})\n"
+            f"import {new} as n\nassert m is n, (m, n)\n"
+            f"assert any(issubclass(x.category, DeprecationWarning) and {new!r} in str(x.message) for x in w), w\n")
+    subprocess.run([sys.executable, "-c", code], check=True)       # a fresh interpreter: nothing cached
+
+
+def test_from_import_of_a_moved_module_warns():
+    import contactlaws
+
+    contactlaws.__dict__.pop("study", None)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        from contactlaws import study
+    assert study is importlib.import_module("cntstudies.study")
+    assert any(issubclass(x.category, DeprecationWarning) and "cntstudies.study" in str(x.message) for x in w)
+    with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
+        contactlaws.nothing_here
