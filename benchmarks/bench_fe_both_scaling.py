@@ -78,7 +78,7 @@ def walls_of(n: int) -> tuple:
 
 
 def main() -> None:
-    from shellfe.walls import WallsConfig
+    from cntstudies.walls import WallsConfig
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--walls", type=int, nargs="*", default=[2, 3, 4, 5])

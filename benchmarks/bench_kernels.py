@@ -27,7 +27,8 @@ import numpy as np
 
 from shellfe import compiled
 from shellfe.kernel import shell_energy
-from shellfe.walls import WallsConfig, WallSystem
+from cntstudies.walls import WallsConfig
+from shellfe.walls import WallSystem
 
 
 def median_time(fn, repeat: int) -> float:

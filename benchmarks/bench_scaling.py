@@ -35,7 +35,7 @@ L_A = 3 * 0.1397         # axial period l_a of Case 1 [nm]
 
 def _run(kw: dict) -> dict:
     """One FE run in this (child) process: costs and a few results."""
-    from shellfe.scene import SceneConfig, run_scene
+    from cntstudies.shell_scene import SceneConfig, run_scene
 
     cache = kw.pop("cache_mb")
     cfg = SceneConfig(progress=False, **kw)

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from shellfe.scene import LoadingConfig, MeshConfig, SceneConfig, run_scene
+from cntstudies.shell_scene import LoadingConfig, MeshConfig, SceneConfig, run_scene
 
 A_CC = 0.1397
 

@@ -10,7 +10,7 @@ import json
 import sys
 import time
 
-from shellfe.scene import LoadingConfig, MeshConfig, SceneConfig, run_scene
+from cntstudies.shell_scene import LoadingConfig, MeshConfig, SceneConfig, run_scene
 
 PAIRS = {1: ((26, 0), (35, 0)), 2: ((15, 15), (20, 20)), 3: ((21, 9), (28, 12))}
 

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from shellfe.walls import WallsConfig, run_walls
+from cntstudies.walls import WallsConfig, run_walls
 
 SERIES = ((26, 0), (35, 0), (44, 0), (53, 0), (62, 0))
 PERIOD = 3 * 0.1397

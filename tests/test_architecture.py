@@ -38,9 +38,16 @@ def test_imports_run_one_way(package):
     assert not bad, "imports against the layers:\n" + "\n".join(bad)
 
 
+def test_the_engine_knows_nothing_of_the_papers_cases():
+    bad = [str(p.relative_to(SRC)) for p in (SRC / "shellfe").rglob("*.py")
+           if any(k in p.read_text() for k in ("PAPER_CASE_DATA", "PAPER_CASES"))]
+    assert not bad, f"shellfe modules that use the paper's cases: {bad}"
+
+
 @pytest.mark.parametrize("old, new", [("contactlaws.fidelity", "cntstudies.fidelity"),
                                       ("contactlaws.scene", "cntstudies.scene"),
-                                      ("contactlaws.atomistic.structures", "cntatomistic.structures")])
+                                      ("contactlaws.atomistic.structures", "cntatomistic.structures"),
+                                      ("shellfe.scene", "cntstudies.shell_scene")])
 def test_old_import_paths_warn_and_give_the_new_module(old, new):
     code = (f"import warnings, importlib\nwith warnings.catch_warnings(record=True) as w:\n"
             f"    warnings.simplefilter('always')\n    m = importlib.import_module({old!r})\n"
@@ -60,3 +67,15 @@ def test_from_import_of_a_moved_module_warns():
     assert any(issubclass(x.category, DeprecationWarning) and "cntstudies.study" in str(x.message) for x in w)
     with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
         contactlaws.nothing_here
+
+
+def test_a_name_that_left_the_engine_module_warns():
+    import shellfe.walls as engine
+
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        cfg_type = engine.WallsConfig
+    assert cfg_type is importlib.import_module("cntstudies.walls").WallsConfig
+    assert any(issubclass(x.category, DeprecationWarning) and "cntstudies.walls" in str(x.message) for x in w)
+    with pytest.raises(AttributeError, match="has no attribute 'nothing'"):
+        engine.nothing

@@ -95,7 +95,7 @@ def test_compare_set_changes_scene_fields(capsys, tmp_path):
 
 
 def test_an_unwritable_output_is_refused_before_the_run(tmp_path, capsys):
-    from shellfe.cli import main as shellfe_main
+    from cntstudies.shell_cli import main as shellfe_main
 
     (tmp_path / "d.nc").mkdir()
     assert main(["compare", "case1", "-f", "analytical", "-o", str(tmp_path / "d.nc")]) == 2
@@ -119,7 +119,7 @@ def test_the_archive_is_written_even_when_stdout_is_closed_early(tmp_path):
 
 
 def test_both_command_lines_share_one_error_policy_and_report_their_version(tmp_path, capsys):
-    from shellfe.cli import main as shellfe_main
+    from cntstudies.shell_cli import main as shellfe_main
 
     from contactlaws.archive import package_version
 

@@ -132,8 +132,8 @@ def test_every_fidelity_refuses_a_misaligned_pair_the_same_way():
     fidelities refuse it with the same reason (issue 12, class 3), through compare and the engines."""
     from cntstudies import fidelity
     from cntstudies.scene import Scene
-    from shellfe.scene import SceneConfig
-    from shellfe.walls import WallsConfig
+    from cntstudies.shell_scene import SceneConfig
+    from cntstudies.walls import WallsConfig
 
     sc = Scene.from_dict({"name": "rotated", "tubes": {"inner": [15, 0], "outer": [12, 12], "length": 5.0},
                           "loading": {"steps": 2}})

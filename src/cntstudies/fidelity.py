@@ -200,9 +200,9 @@ def newton_for(scene: Scene) -> dict[str, float]:
 
 
 def fe_config(scene: Scene, **overrides: Any):
-    """The :class:`shellfe.scene.SceneConfig` of a scene (slave deformable, master rigid)."""
+    """The :class:`cntstudies.shell_scene.SceneConfig` of a scene (slave deformable, master rigid)."""
     _check_fe_scene(scene, "fe")
-    from shellfe.scene import SceneConfig
+    from cntstudies.shell_scene import SceneConfig
 
     fe = scene.fe
     mesh = fe.fixed_mesh()
@@ -251,7 +251,7 @@ def _run_engine(run: Callable[..., xr.Dataset], cfg: Any, scene: Scene, what: st
 
 
 def run_fe(scene: Scene) -> xr.Dataset:
-    """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`shellfe.scene.run_scene`;
+    """Shell FE slave, rigid master (the paper's Sec. 5-6 model), via :func:`cntstudies.shell_scene.run_scene`;
     ``fe.mesh = "auto"``: on the coarsest mesh that meets ``fe.tolerance`` (:func:`run_auto_mesh`)."""
     check_path_aliasing(scene)
     if scene.fe.mesh == "auto":
@@ -260,7 +260,7 @@ def run_fe(scene: Scene) -> xr.Dataset:
 
 
 def _run_fe_fixed(scene: Scene) -> xr.Dataset:
-    from shellfe.scene import run_scene
+    from cntstudies.shell_scene import run_scene
 
     cfg = fe_config(scene)
     ds = _run_engine(run_scene, cfg, scene, "shell FE")
@@ -304,7 +304,7 @@ def _cell_scale(scene: Scene, cell: float) -> tuple[float, str]:
 
 
 def fe_both_config(scene: Scene, **overrides: Any):
-    """The :class:`shellfe.walls.WallsConfig` of a scene: both tubes deformable shells.
+    """The :class:`cntstudies.walls.WallsConfig` of a scene: both tubes deformable shells.
 
     Periodic scenes use a cell (``fe.cell_length`` or the engine's default); finite ones put the
     inner tube (length ``tubes.length``) inside an outer wall longer by
@@ -313,7 +313,7 @@ def fe_both_config(scene: Scene, **overrides: Any):
     then the integrated one.
     """
     _check_fe_scene(scene, "fe-both")
-    from shellfe.walls import WallsConfig
+    from cntstudies.walls import WallsConfig
 
     params = scene.law.parameters
     fe = scene.fe
@@ -341,7 +341,7 @@ def fe_both_config(scene: Scene, **overrides: Any):
 
 
 def run_fe_both(scene: Scene) -> xr.Dataset:
-    """Both tubes deformable (no rigid master, no rigid-master error), via :func:`shellfe.walls.run_walls`;
+    """Both tubes deformable (no rigid master, no rigid-master error), via :func:`cntstudies.walls.run_walls`;
     ``fe.mesh = "auto"``: on the coarsest mesh that meets ``fe.tolerance`` (:func:`run_auto_mesh`)."""
     check_path_aliasing(scene)
     if scene.fe.mesh == "auto":
@@ -350,7 +350,7 @@ def run_fe_both(scene: Scene) -> xr.Dataset:
 
 
 def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
-    from shellfe.walls import run_walls
+    from cntstudies.walls import run_walls
 
     cfg = fe_both_config(scene)
     ds = _run_engine(run_walls, cfg, scene, "shell FE (both walls)")

@@ -1,7 +1,8 @@
 """Old import paths of modules that moved out of the law package (kept for one release, with a warning).
 
 The scenes, fidelities, studies, plots and the command line moved to :mod:`cntstudies`, the atomistic
-reference to :mod:`cntatomistic` (docs/architecture.md). ``import contactlaws.fidelity`` and
+reference to :mod:`cntatomistic`, the shell engine's scene descriptions (``shellfe.scene``, the
+configuration half of ``shellfe.walls``) and its command line to :mod:`cntstudies` too (docs/architecture.md). ``import contactlaws.fidelity`` and
 ``from contactlaws import fidelity`` still work and give the new module, with a :class:`DeprecationWarning`
 that names the new path. The law package itself imports none of them: the alias is resolved by name.
 """
@@ -15,7 +16,11 @@ import warnings
 
 MOVED = {"contactlaws.scene": "cntstudies.scene", "contactlaws.fidelity": "cntstudies.fidelity",
          "contactlaws.study": "cntstudies.study", "contactlaws.plots": "cntstudies.plots",
-         "contactlaws.cli": "cntstudies.cli", "contactlaws.atomistic": "cntatomistic"}
+         "contactlaws.cli": "cntstudies.cli", "contactlaws.atomistic": "cntatomistic",
+         "shellfe.scene": "cntstudies.shell_scene", "shellfe.cli": "cntstudies.shell_cli"}
+#: names that left a module which itself stayed (module, name) -> new module
+MOVED_NAMES = {("shellfe.walls", n): "cntstudies.walls"
+               for n in ("WallsConfig", "WallMesh", "run_walls", "load_walls", "common_axial_period")}
 
 
 def new_name(old: str) -> str | None:
@@ -54,3 +59,12 @@ class _Finder(importlib.abc.MetaPathFinder):
 def install() -> None:
     if not any(isinstance(f, _Finder) for f in sys.meta_path):
         sys.meta_path.insert(0, _Finder())
+
+
+def moved_name(module: str, name: str):
+    """The object ``name`` that moved out of ``module`` (with a warning), or raise AttributeError."""
+    new = MOVED_NAMES.get((module, name))
+    if new is None:
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+    warn(f"{module}.{name}", f"{new}.{name}")
+    return getattr(importlib.import_module(new), name)

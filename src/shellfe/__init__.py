@@ -5,9 +5,12 @@ reference surfaces (:mod:`shellfe.geometry`), the displacement space
 (:mod:`shellfe.space`), the KL kernel (:mod:`shellfe.kernel`), materials
 (:mod:`shellfe.materials`), assembly (:mod:`shellfe.assemble`), constraints and
 Newton-Raphson (:mod:`shellfe.constraints`, :mod:`shellfe.solve`), contact with
-a rigid movable cylinder through any registered contact law
-(:mod:`shellfe.contact`), the obstacle course (:mod:`shellfe.obstacle`) and the
-nanotube scenes (:mod:`shellfe.scene`, CLI ``shellfe run SCENE.toml -o out.nc``).
+a rigid movable cylinder through any contact law object (:mod:`shellfe.contact`),
+one wall against a rigid cylinder (:mod:`shellfe.tube`), coaxial deformable walls
+(:mod:`shellfe.walls`) and the obstacle course (:mod:`shellfe.obstacle`). The
+engine takes explicit geometry, material and law objects; the nanotube scenes
+that name them (chiralities, parameter sets, the paper's cases) and the
+``shellfe`` command are in :mod:`cntstudies`.
 Specification: Mokhalingam, Gupta & Sauer, PRB 109, 035435 (2024), Secs. 5-6;
 see docs/shellfe.md.
 """

@@ -10,9 +10,10 @@ import scipy.sparse as sp
 
 from shellfe import compiled
 from shellfe.assembly import BlockAssembler
-from shellfe.scene import LoadingConfig
+from cntstudies.shell_scene import LoadingConfig
 from shellfe.solve import NewtonOptions, _extrapolate, _solve_inertia, solve_path
-from shellfe.walls import WallsConfig, WallSystem
+from cntstudies.walls import WallsConfig
+from shellfe.walls import WallSystem
 
 
 @pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
@@ -227,7 +228,7 @@ def test_compiled_shell_kernel_equals_the_numpy_reference():
 def test_compiled_and_numpy_fe_both_paths_give_the_same_curve():
     cfg = WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 2, "n_axial": 4, "n_circ": 8},
                       loading={"max": 0.4191 / 4, "n_steps": 2})
-    from shellfe.walls import run_walls
+    from cntstudies.walls import run_walls
 
     fast = run_walls(cfg).pullout_force.values
     system = WallSystem(cfg)

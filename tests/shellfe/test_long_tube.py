@@ -12,7 +12,7 @@ import pytest
 import scipy.sparse as sp
 
 from shellfe.constraints import Constraints
-from shellfe.scene import SceneConfig, run_scene
+from cntstudies.shell_scene import SceneConfig, run_scene
 from shellfe.solve import NewtonOptions, _solve_inertia, solve_path
 
 

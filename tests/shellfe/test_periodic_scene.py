@@ -4,7 +4,7 @@ import pytest
 from pydantic import ValidationError
 
 from contactlaws.nanotube import PAPER_CASES
-from shellfe.scene import MeshConfig, SceneConfig, run_scene
+from cntstudies.shell_scene import MeshConfig, SceneConfig, run_scene
 
 PER = PAPER_CASES[1].axial_period          # (26,0)@(35,0): l_a = 3 a_cc = 0.4191 nm
 COARSE = dict(degree=2, n_axial=4, n_circ=32)   # n_axial + degree even: allowed for a periodic cell only

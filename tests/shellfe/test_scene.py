@@ -6,8 +6,8 @@ import pytest
 from pydantic import ValidationError
 
 from contactlaws import archive
-from shellfe.cli import main
-from shellfe.scene import LoadingConfig, MeshConfig, SceneConfig, load_scene, run_scene
+from cntstudies.shell_cli import main
+from cntstudies.shell_scene import LoadingConfig, MeshConfig, SceneConfig, load_scene, run_scene
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "scenes"
 

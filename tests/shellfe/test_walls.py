@@ -8,7 +8,8 @@ import contactlaws
 from contactlaws.kinematics import RigidCylinder
 from contactlaws.nanotube import PAPER_CASES
 from contactlaws.rigid import RigidTubes
-from shellfe.walls import WallsConfig, WallSystem, common_axial_period, run_walls
+from cntstudies.walls import WallsConfig, common_axial_period, run_walls
+from shellfe.walls import WallSystem
 from shellfe.wallcontact import ProjectionError
 
 COARSE = {"n_axial": 4, "n_circ": 24}
@@ -238,7 +239,7 @@ def test_fields_on_the_integrated_wall_carry_the_pullout_force():
 def test_one_stiff_wall_reproduces_the_rigid_master_model(stiff_wall):
     """Case 2 (a force made by deformation alone): a x1000 stiff wall in fe-both gives the rigid-master shell
     FE with the other wall as slave (same periodic cell, mesh and radii) to the stiffness ratio."""
-    from shellfe.scene import SceneConfig, run_scene
+    from cntstudies.shell_scene import SceneConfig, run_scene
 
     pair = PAPER_CASES[2]
     per = pair.axial_period
@@ -274,7 +275,7 @@ def test_integration_side_does_not_matter_for_radial_deformation():
 
 def test_shellfe_walls_command(tmp_path, capsys):
     from contactlaws import archive
-    from shellfe.cli import main
+    from cntstudies.shell_cli import main
 
     scene = tmp_path / "w.toml"
     scene.write_text('walls = [[26, 0], [35, 0]]\ncell_periods = 5\nintegration = "inner"\n'
@@ -292,7 +293,7 @@ def test_shellfe_walls_command(tmp_path, capsys):
 def test_example_walls_scenes_load():
     from pathlib import Path
 
-    from shellfe.walls import load_walls
+    from cntstudies.walls import load_walls
 
     files = sorted((Path(__file__).parents[2] / "examples" / "walls").glob("*.toml"))
     assert files

@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shellfe.walls import WallsConfig, WallSystem
+from cntstudies.walls import WallsConfig
+from shellfe.walls import WallSystem
 
 MESH = {"n_axial": 4, "n_circ": 16}
 
@@ -141,7 +142,8 @@ def test_joint_rigid_rotation_of_all_walls_costs_nothing(system):
 def test_required_fields_are_the_slave_fields_and_a_missing_one_is_refused():
     """The curvature variant's fields are the master cylinder's slave fields at the slave's reference points,
     for each half of the symmetric form; a law needing fields that a wall pair cannot give is refused."""
-    from shellfe.walls import WallsConfig, WallSystem
+    from cntstudies.walls import WallsConfig
+    from shellfe.walls import WallSystem
 
     system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 2, "n_axial": 4, "n_circ": 8}))
     for i, j, term in system.terms:

@@ -1,5 +1,5 @@
 """``shellfe run SCENE.toml -o result.nc`` (rigid master) and ``shellfe walls WALLS.toml -o result.nc``
-(every wall deformable, :mod:`shellfe.walls`): run a nanotube scene and write the archive."""
+(every wall deformable, :mod:`cntstudies.walls`): run a nanotube scene and write the archive."""
 from __future__ import annotations
 
 import argparse
@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--no-progress", "--quiet", dest="no_progress", action="store_true",
                    help="do not show a progress bar")
     w = sub.add_parser("walls", help="run a multi-walled tube with every wall deformable (TOML of WallsConfig)")
-    w.add_argument("scene", help="TOML file with the fields of shellfe.walls.WallsConfig")
+    w.add_argument("scene", help="TOML file with the fields of cntstudies.walls.WallsConfig")
     w.add_argument("-o", "--output", required=True, help="output .nc file")
     w.add_argument("--no-progress", "--quiet", dest="no_progress", action="store_true",
                    help="do not show a progress bar")
@@ -76,7 +76,7 @@ def _dispatch(args: argparse.Namespace) -> int:
     if args.cmd == "run":
         from contactlaws import archive
 
-        from .scene import load_scene, run_scene
+        from .shell_scene import load_scene, run_scene
 
         cfg = _load(load_scene, args.scene, "scene")
         if cfg is None:
@@ -119,7 +119,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             return 1
         return 0
     if args.cmd == "obstacle":
-        from . import obstacle as ob
+        from shellfe import obstacle as ob
 
         for res in (ob.scordelis_lo(16, args.degree), ob.pinched_cylinder(32, 64, args.degree),
                     ob.hemisphere(16, 64, args.degree)):

@@ -1,0 +1,289 @@
+"""Multi-walled nanotube scenes with every wall deformable (fidelity ``fe-both``; 2 or more coaxial walls).
+
+:class:`WallsConfig` (pydantic, loadable from TOML) names the walls by chirality, the law and the material by
+their registered names and parameter sets, the mesh, the loading and the Newton settings; it resolves the
+geometry (chirality radii; the paper's tube length for its cases) and builds the engine's explicit
+:class:`shellfe.walls.WallsModel`. :func:`run_walls` relaxes all walls, walks the load path and returns an
+archive-schema dataset. The rigid-master error of the paper's model (Sec. 6.2: 2.82 % in Case 1, 18.42 % in
+Case 2) is absent: no wall is rigid.
+
+``pullout_force = dPi/du`` [nN] and ``twisting_moment = dPi/dphi`` [nN nm] are the analytic derivatives of the
+interaction energy with respect to the rigid motion of wall 0. ``periodic = true`` (default) models
+infinitely long walls by a cell of a whole number of common axial periods; finite walls
+(``periodic = false``) need every integrated wall to project inside its partner (give the partner a longer
+``lengths`` entry).
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+import tomllib
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from shellfe.materials import get_material
+from shellfe.solve import NewtonOptions, solve_path
+from shellfe.walls import WallsModel, WallSystem, pair_fields
+
+from .shell_scene import PERIODIC_MIN_LENGTH, LoadingConfig, NewtonConfig, add_solver_and_fields
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class WallMesh(_Strict):
+    degree: int = Field(3, ge=2, le=4, description="B-spline degree (both directions)")
+    n_axial: int = Field(8, ge=2, le=4000, description="elements along the axis per wall")
+    n_circ: int = Field(64, ge=8, le=4000, description="elements around the circumference (of the innermost wall "
+                        "if same_element_size)")
+    same_element_size: bool = Field(False, description="scale n_circ with the wall radius (outer walls finer)")
+    n_gauss: int | None = Field(None, ge=1, le=10, description="Gauss points per direction (default degree + 1)")
+
+
+class WallsConfig(_Strict):
+    """A multi-walled tube with all walls deformable. Lengths in nm, angles in rad."""
+
+    name: str = ""
+    walls: tuple[tuple[int, int], ...] = ((26, 0), (35, 0))
+    periodic: bool = True
+    length: float | None = Field(None, gt=0, lt=1e4, description="periodic cell or wall length [nm]; default the "
+                                 "smallest multiple of the common axial period >= 2 nm (periodic) or Table cnt_geo")
+    cell_periods: int | None = Field(None, ge=1, le=100000, description="periodic cell as a number of common axial "
+                                     "periods (instead of length)")
+    lengths: tuple[float, ...] | None = Field(None, description="finite walls: one length per wall [nm]")
+    integration: Literal["inner", "outer", "both"] = "both"
+    law: str = "mgs2024"
+    law_parameters: str = "LJ"
+    variants: tuple[str, ...] = ("curvature",)
+    material: str = "graphene"
+    material_parameters: str = "REBO+LJ"
+    material_overrides: dict[str, float] = Field(default_factory=dict)
+    wall_overrides: dict[int, dict[str, float]] = Field(default_factory=dict, description="material overrides "
+                                                        "of single walls, e.g. {1 = {c_m = 3.4e4}} (a stiff wall)")
+    registry_offsets: tuple[float, ...] | None = Field(None, description="rigid axial offset of each wall [nm] at "
+                                                       "u = 0 (its registry against its neighbours); default 0. "
+                                                       "Commensurate zigzag walls at their chirality registry sit "
+                                                       "at an interlayer energy maximum, which long finite tubes "
+                                                       "leave by slipping locally; offsets of l_a/4 on every other "
+                                                       "wall put each pair at its minimum")
+    mesh: WallMesh = WallMesh()
+    loading: LoadingConfig = LoadingConfig(n_steps=12)   # max default: one period of walls 0 and 1
+    newton: NewtonConfig = NewtonConfig()
+    fields_at: tuple[int, ...] = Field((), description="step indices (0 = relaxed) at which p, t1, t2, g_n of the "
+                                       "first pair are stored on its integrated wall's quadrature grid")
+    progress: bool = False
+
+    @field_validator("walls")
+    @classmethod
+    def _walls(cls, v):
+        if len(v) < 2:
+            raise ValueError(f"walls needs at least two chiralities (n, m), got {len(v)}")
+        for n, m in v:
+            if n < 0 or m < 0 or n + m == 0:
+                raise ValueError(f"chirality (n, m) needs n, m >= 0 and n + m > 0 (got {(n, m)})")
+        return v
+
+    @model_validator(mode="after")
+    def _geometry(self) -> "WallsConfig":
+        from contactlaws.nanotube import Nanotube
+
+        r = [Nanotube(*w).radius for w in self.walls]
+        if any(b <= a for a, b in zip(r, r[1:])):
+            raise ValueError(f"walls must be listed from the inside out with growing radii (got radii "
+                             f"{[round(x, 4) for x in r]} nm)")
+        from contactlaws.nanotube import TubePair
+
+        for a, b in zip(self.walls, self.walls[1:]):
+            TubePair.from_indices(a, b).require_aligned()                   # as every other fidelity
+        if self.lengths is not None:
+            if self.periodic:
+                raise ValueError("lengths (one per wall) are for finite walls: set periodic = false")
+            if len(self.lengths) != len(self.walls) or min(self.lengths) <= 0:
+                raise ValueError(f"lengths needs one positive length per wall ({len(self.walls)}), got {self.lengths}")
+        if self.registry_offsets is not None and (len(self.registry_offsets) != len(self.walls) or not all(
+                math.isfinite(x) and abs(x) < 1e3 for x in self.registry_offsets)):
+            raise ValueError(f"registry_offsets needs one finite offset [nm] per wall ({len(self.walls)}), got "
+                             f"{self.registry_offsets}")
+        if self.cell_periods is not None and (self.length is not None or not self.periodic):
+            raise ValueError("cell_periods sets the length of a periodic cell: give it instead of length, with "
+                             "periodic = true")
+        if self.periodic:
+            per = common_axial_period(self.walls)
+            if per is None:
+                raise ValueError(f"walls {self.walls} have no common axial period: a periodic cell cannot hold them")
+            if self.length is not None:
+                k = self.length / per
+                if abs(k - round(k)) > 1e-6 * max(1.0, k) or round(k) < 1:
+                    raise ValueError(f"length = {self.length} nm is not a whole number of the common axial period "
+                                     f"{per:.6f} nm of the walls (periodic cell)")
+            if self.mesh.n_axial <= self.mesh.degree:
+                raise ValueError(f"a periodic cell needs mesh.n_axial > degree ({self.mesh.n_axial} <= "
+                                 f"{self.mesh.degree})")
+        return self
+
+    def engine_model(self) -> WallsModel:
+        """The engine's explicit input: radii and lengths [nm], one material per wall, the law object and the
+        masters' kinematics (:class:`contactlaws.kinematics.RigidCylinder` with each wall's lattice)."""
+        import contactlaws
+        from contactlaws.kinematics import RigidCylinder
+
+        geo = self.resolved()
+        tubes = self.tubes()
+        materials = [get_material(self.material, self.material_parameters,
+                                  **{**self.material_overrides, **self.wall_overrides.get(k, {})})
+                     for k in range(len(tubes))]
+        law = contactlaws.get_law(self.law, parameters=self.law_parameters, variants=tuple(self.variants))
+
+        def master_surface(j: int, side: str, reference_gap: float):
+            return RigidCylinder(radius=tubes[j].radius, side=side, chirality=(tubes[j].n, tubes[j].m),
+                                 reference_gap=reference_gap)
+
+        return WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
+                          materials=materials, law=law, master_surface=master_surface, integration=self.integration,
+                          loading=self.loading.kind, registry_offsets=self.registry_offsets)
+
+    def tubes(self):
+        from contactlaws.nanotube import Nanotube
+
+        return [Nanotube(*w) for w in self.walls]
+
+    def resolved(self) -> dict:
+        """Cell/wall lengths [nm], radii [nm], gaps [nm] and load range actually used."""
+        from contactlaws.nanotube import PAPER_CASE_DATA, PAPER_CASES, TubePair
+
+        tubes = self.tubes()
+        pair01 = TubePair(tubes[0], tubes[1])
+        if self.periodic:
+            per = common_axial_period(self.walls)
+            if self.cell_periods is not None:
+                L = self.cell_periods * per
+            else:
+                L = self.length or per * max(1, math.ceil(PERIODIC_MIN_LENGTH / per - 1e-9))
+            lengths = [L] * len(tubes)
+        elif self.lengths is not None:
+            lengths = list(self.lengths)
+        else:
+            case = next((k for k, p in PAPER_CASES.items() if len(tubes) == 2 and
+                         (p.inner.n, p.inner.m, p.outer.n, p.outer.m) == (*self.walls[0], *self.walls[1])), None)
+            L = self.length or PAPER_CASE_DATA.get(case, {}).get("length") or 24 * tubes[0].axial_period
+            lengths = [L] * len(tubes)
+        per01 = pair01.axial_period if self.loading.kind == "pullout" else pair01.torque_period
+        if per01 is None:
+            per01 = tubes[0].axial_period
+        return {"lengths": [float(x) for x in lengths], "radii": [t.radius for t in tubes],
+                "gaps": [b.radius - a.radius for a, b in zip(tubes, tubes[1:])],
+                "load_max": float(self.loading.max if self.loading.max is not None else per01),
+                "common_axial_period": common_axial_period(self.walls)}
+
+
+def common_axial_period(walls) -> float | None:
+    """Least common multiple of the walls' axial unit cells [nm]; None if incommensurate."""
+    from contactlaws.nanotube import Nanotube, common_axial_period as common
+
+    return common([Nanotube(*w) for w in walls])
+
+
+def load_walls(path: str | Path) -> WallsConfig:
+    """Read and validate a multi-wall scene TOML file."""
+    with open(path, "rb") as fh:
+        return WallsConfig.model_validate(tomllib.load(fh))
+
+
+def run_walls(cfg: WallsConfig, progress: bool | None = None):
+    """Relax all walls, then walk the load path; an archive-schema :class:`xarray.Dataset`.
+
+    A non-converged step ends the path: the dataset keeps the converged steps
+    and records ``converged = 0`` and ``failure``.
+    """
+    import xarray as xr
+    from contactlaws import archive
+
+    t0 = time.perf_counter()
+    system = WallSystem(cfg)
+    kind = cfg.loading.kind
+    q0 = np.zeros(system.n_dofs)
+    F0 = float(np.linalg.norm(system.evaluate(q0, 0.0, 1, shell=False)[1]))
+    system.scale = max(F0, 1e-12)
+    opt = NewtonOptions(rtol=cfg.newton.rtol, atol=cfg.newton.atol, max_iter=cfg.newton.max_iter,
+                        max_cuts=cfg.newton.max_cuts, stabilize=cfg.newton.stabilize,
+                        reuse_tangent=cfg.newton.reuse_tangent,
+                        progress=cfg.progress if progress is None else progress)
+    t_relax = time.perf_counter()
+    relax = solve_path(system, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
+    t_relax = time.perf_counter() - t_relax
+    geo = cfg.resolved()
+    attrs = {"scene": cfg.model_dump(mode="json"), "geometry": geo, "n_dofs": system.n_dofs,
+             "n_walls": len(system.models), "integration": cfg.integration, "periodic": int(cfg.periodic),
+             "mesh": cfg.mesh.model_dump(),
+             "material": {"name": cfg.material, "set": cfg.material_parameters, **system.materials[0].model_dump()}}
+    if not relax.converged:
+        return xr.Dataset(attrs=archive.provenance(fidelity="fe-both", law=system.law, converged=0,
+                                                   failure=_failure(relax.failure), **attrs))
+    values = cfg.loading.path(geo["load_max"])
+    t_path = time.perf_counter()
+    res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
+    t_path = time.perf_counter() - t_path
+    n_ok = len(res.states)
+    coord = "u" if kind == "pullout" else "phi"
+    main = "pullout_force" if kind == "pullout" else "twisting_moment"
+    comp = 0 if kind == "pullout" else 1
+    out, e_c, e_s, iters, rfin, t_asm, t_sol = ([] for _ in range(7))
+    radius = np.full((max(n_ok, 1), len(system.models)), np.nan)
+    fields = []
+    hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
+    for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
+        E, _, _, d = system.evaluate(q, s, 1, details=True)
+        out.append(float(d["frame_forces"][0, comp]))
+        e_c.append(d["interaction_energy"])
+        e_s.append(E - d["interaction_energy"])
+        iters.append(info.iterations)
+        rfin.append(info.residuals[-1])
+        t_asm.append(info.time_assembly)
+        t_sol.append(info.time_solve)
+        hist[k, :len(info.residuals)] = info.residuals
+        for w, model in enumerate(system.models):
+            x = model.positions(q[system.sl(w)])
+            radius[k, w] = float(np.average(np.linalg.norm(x[:, 1:], axis=1), weights=model.w))
+        if k in cfg.fields_at:
+            fields.append((k, pair_fields(system, q, s)))
+    ds = xr.Dataset(coords={coord: values[:n_ok], "iteration": np.arange(opt.max_iter + 1),
+                            "wall": np.arange(len(system.models))})
+    ds[main] = (coord, np.asarray(out))
+    ds["interaction_energy"] = (coord, np.asarray(e_c))
+    ds["strain_energy"] = (coord, np.asarray(e_s))
+    ds["strain_energy"].attrs.update(units="nN nm", long_name="shell strain energy of all walls")
+    ds["mean_radius"] = ((coord, "wall"), radius[:n_ok])
+    ds["mean_radius"].attrs.update(units="nm", long_name="area-weighted mean radius of each wall")
+    ds["wall"].attrs.update(units="1", long_name="wall index from the inside out")
+    ds["wall_chirality"] = ("wall", [f"({n},{m})" for n, m in cfg.walls])
+    ds["wall_chirality"].attrs.update(units="1", long_name="chirality (n, m) of each wall")
+    ds["newton_iterations"] = (coord, np.asarray(iters, int))
+    ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
+    ds["kept_tangent_corrections"] = (coord, np.asarray([st.reused for st in res.steps[:n_ok]], int))
+    ds["kept_tangent_corrections"].attrs.update(units="1", long_name="corrections of the step made with a tangent "
+                                                "kept from an earlier state (0: fresh tangents only)")
+    ds = add_solver_and_fields(ds, coord, rfin, hist[:n_ok], t_asm, t_sol, fields, values,
+                               where=" on the integrated wall of pair 0")
+    if fields:
+        ds["theta1"].attrs.update(units="nm", long_name="axial reference coordinate (quadrature grid)")
+        ds["theta2"].attrs.update(units="rad", long_name="polar reference angle about +e1 (quadrature grid)")
+    ds = archive.annotate(ds)
+    r_relaxed = radius[0] if n_ok else np.full(len(system.models), np.nan)
+    ds.attrs.update(archive.provenance(
+        fidelity="fe-both", law=system.law, converged=int(res.converged),
+        failure=_failure(res.failure) if res.failure else "",
+        relaxed_radii=[float(r) for r in r_relaxed],
+        relaxation_iterations=relax.steps[0].iterations, relaxation_residuals=relax.steps[0].residuals,
+        wall_time=time.perf_counter() - t0, wall_time_relax_s=t_relax, wall_time_path_s=t_path,
+        evaluations=int(sum(st.evaluations for st in res.steps)), **attrs))
+    return ds
+
+
+def _failure(info) -> str:
+    return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,
+                       "step_lengths": info.step_lengths})
