@@ -55,6 +55,7 @@ def main() -> None:
     s = 0.05
     frames = system.frames(s)
     i, j, term = system.terms[0]
+    term.keep_last = True                                        # the Hessian row reads the last kinematics
     qs, qm = q[system.sl(i)], q[system.sl(j)]
     model = system.models[i]
     m = len(model.w)

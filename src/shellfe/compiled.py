@@ -544,7 +544,7 @@ if HAVE_NUMBA:
             out[p, 5, x] = ddX[p, 2, x] + a22
 
     @numba.njit(cache=True)
-    def _contact_gradient(gxs, N0s, Ts, sdofs, wd, N, T, dT, mdofs, fs, fm):  # pragma: no cover
+    def _contact_gradient(gxs, N0s, Ts, edofs, nq, wd, N, T, dT, mdofs, fs, fm):  # pragma: no cover
         m = gxs.shape[0]
         nls = N0s.shape[1]
         nlm = N.shape[2]
@@ -553,7 +553,7 @@ if HAVE_NUMBA:
             for k in range(3):
                 gk = gxs[p, 0] * Ts[p, 0, k] + gxs[p, 1] * Ts[p, 1, k] + gxs[p, 2] * Ts[p, 2, k]
                 for I in range(nls):
-                    fs[sdofs[p, 3 * I + k]] += N0s[p, I] * gk
+                    fs[edofs[p // nq, 3 * I + k]] += N0s[p, I] * gk
             # master: rows (x, a1, a2) of its kinematic operator
             for k in range(3):
                 c0 = 0.0
@@ -574,10 +574,11 @@ def surface_jet(N, U, X, dX, ddX, T, dT, ddT) -> np.ndarray:
     return _surface_jet(f(N), f(U, dtype=float), f(X), f(dX), f(ddX), f(T), f(dT), f(ddT))
 
 
-def contact_gradient(gxs, N0s, Ts, sdofs, wd, N, T, dT, mdofs, fs, fm) -> None:
-    """Scatter the contact gradient of points into the slave (``fs``) and master (``fm``) dof vectors."""
+def contact_gradient(gxs, N0s, Ts, edofs, nq, wd, N, T, dT, mdofs, fs, fm) -> None:
+    """Scatter the contact gradient of points into the slave (``fs``) and master (``fm``) dof vectors; the
+    slave's dofs are its element dofs ``edofs`` of point ``p``'s element ``p // nq``."""
     f = np.ascontiguousarray
-    _contact_gradient(f(gxs), f(N0s), f(Ts), f(sdofs, dtype=np.int64), f(wd), f(N), f(T), f(dT),
+    _contact_gradient(f(gxs), f(N0s), f(Ts), f(edofs, dtype=np.int64), int(nq), f(wd), f(N), f(T), f(dT),
                       f(mdofs, dtype=np.int64), fs, fm)
 
 

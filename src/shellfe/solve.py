@@ -214,10 +214,9 @@ def _pardiso_factor(A: sp.csc_matrix):
         return None
     import weakref
 
-    U = sp.triu(A, format="csr")
-    U.sort_indices()
+    U = _upper_csr(A)
     try:
-        ps = pypardiso.PyPardisoSolver(mtype=-2, size_limit_storage=float("inf"))
+        ps = pypardiso.PyPardisoSolver(mtype=-2)       # matrices above its size limit are hashed, not copied
         ps.factorize(U)
     except Exception:                                 # noqa: BLE001  (any failure: the SuperLU path)
         return None
@@ -226,10 +225,24 @@ def _pardiso_factor(A: sp.csc_matrix):
         return None
 
     def solve(b: np.ndarray) -> np.ndarray:
-        b = np.asarray(b, float)
-        return ps.solve(U, b)
+        """Triangular solves with the kept factors (PARDISO phase 33), one or several right-hand sides."""
+        ps.set_phase(33)
+        return ps._call_pardiso(U, np.asfortranarray(np.asarray(b, float)))
 
     return solve, int(ps.get_iparm(23))
+
+
+def _upper_csr(A: sp.csc_matrix) -> sp.csr_matrix:
+    """The upper triangle (diagonal included) of a symmetric ``A`` as a sorted CSR matrix, from its CSC arrays
+    (which are the CSR arrays of ``A^T = A``) without a coordinate-format copy."""
+    A = sp.csc_matrix(A)
+    A.sort_indices()
+    n = A.shape[0]
+    row = np.repeat(np.arange(n, dtype=np.int32), np.diff(A.indptr))
+    keep = A.indices >= row
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(row[keep], minlength=n))])
+    del row
+    return sp.csr_matrix((A.data[keep], A.indices[keep], indptr), shape=A.shape)
 
 
 def _factor_sparse(A) -> tuple:

@@ -125,6 +125,7 @@ class WallPairContact:
     chunk_points: int = 4096
     fields: dict = field(default_factory=dict)
     compiled: bool | None = None        #: compiled point kernels (None: when numba is installed)
+    keep_last: bool = False             #: keep the last tangent's kinematics (profiling; memory of every point)
 
     def __post_init__(self) -> None:
         if self.tangent not in ("full", "gauss-newton"):
@@ -149,11 +150,16 @@ class WallPairContact:
         sp_ = self.slave.space
         nq = sp_.weights.shape[1]
         self._Bs = None
-        self.sdofs = np.repeat(self.slave.edofs, nq, axis=0)
         self._xi = None
         mb = self.master.space.basis1
         self._master_open = mb.kind == "open"
         self._master_range = (mb.a, mb.b)
+
+    @property
+    def sdofs(self) -> np.ndarray:
+        """Slave dofs of every quadrature point (m, nd); the NumPy path's scatter (the compiled one reads the
+        element dofs)."""
+        return np.repeat(self.slave.edofs, self.slave.nq, axis=0)
 
     @property
     def Bs(self) -> np.ndarray:
@@ -301,7 +307,8 @@ class WallPairContact:
         fs = np.zeros(self.slave.n_dofs)
         fm = np.zeros(self.master.n_dofs)
         if use_cmp:
-            cmp.contact_gradient(gx @ Rb, self._slave_N0(), self.slave.space.geo.T, self.sdofs, wd, N, geo.T, geo.dT,
+            cmp.contact_gradient(gx @ Rb, self._slave_N0(), self.slave.space.geo.T, self.slave.edofs, self.slave.nq,
+                                 wd, N, geo.T, geo.dT,
                                  mdofs, fs, fm)
         else:
             Bm = _jet_operator(N, geo.T, geo.dT)                   # (m,9,nd_m) in the master's own frame
@@ -327,7 +334,8 @@ class WallPairContact:
         Kmm_el = np.zeros((self.master.space.n_elements, nd, nd))
         ksm, Ksm = [], []
         dPsi, d2Psi = -ev.traction, -ev.tangent
-        self._last_kin, self._last_dpsi, self._last_d2psi = kin, dPsi, d2Psi      # for profiling (benchmarks)
+        if self.keep_last:                       # for profiling (benchmarks/bench_kernels.py)
+            self._last_kin, self._last_dpsi, self._last_d2psi = kin, dPsi, d2Psi
         full = self.tangent == "full"
         per = max(1, self.chunk_points // nq)
         from . import compiled as cmp
