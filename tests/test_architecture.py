@@ -79,3 +79,24 @@ def test_a_name_that_left_the_engine_module_warns():
     assert any(issubclass(x.category, DeprecationWarning) and "cntstudies.walls" in str(x.message) for x in w)
     with pytest.raises(AttributeError, match="has no attribute 'nothing'"):
         engine.nothing
+
+
+def test_the_equation_table_matches_the_code():
+    """docs/architecture.md's table from each equation of the paper to the code that cites it is regenerated
+    from the docstrings (scripts/equation_table.py); a stale table fails."""
+    root = Path(__file__).resolve().parents[1]
+    proc = subprocess.run([sys.executable, str(root / "scripts/equation_table.py"), "--check",
+                           str(root / "docs/architecture.md")], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_one_equation_label_style():
+    """Docstrings cite the paper's equations as ``Eq. (e:label)``: no bare or prefix-less labels."""
+    import re
+
+    bad = []
+    for path in sorted(SRC.rglob("*.py")) + sorted((SRC.parent / "plugins").rglob("*.py")):
+        for i, line in enumerate(path.read_text().splitlines(), 1):
+            if re.search(r"\bEqs?\. (?!\((?:e|eq):)", line):
+                bad.append(f"{path.name}:{i}: {line.strip()[:80]}")
+    assert not bad, "equation citations not in the style Eq. (e:label):\n" + "\n".join(bad)

@@ -4,7 +4,7 @@
 * :mod:`.structures` -- flat bilayers, nanotubes CNT(n, m), coaxial multi-walled tubes (nm);
 * :mod:`.potentials` -- LJ / KC / Lebedeva interlayer potentials with parameter files
   written from the paper's Appendix A constants;
-* :mod:`.scans` -- rigid flat-bilayer scans ``Psi_flat(g_n, g_a, g_z)`` (Eq. e:Psif);
+* :mod:`.scans` -- rigid flat-bilayer scans ``Psi_flat(g_n, g_a, g_z)`` (Eq. (e:Psif));
 * :mod:`.tubes` -- rigid-tube scans and molecular statics of double-walled tube
   pull-out and twisting.
 

@@ -2,14 +2,14 @@
 
 Appendix A (s:contact_pressure) of the paper:
 
-* LJ (Eq. eq:vdw): ``sigma = 3.4 A``, ``epsilon = 2.8437 meV``;
-* KC (Eq. eq:vdw_KC), constants of Ouyang et al. (2018) as printed in the paper:
+* LJ (Eq. (eq:vdw)): ``sigma = 3.4 A``, ``epsilon = 2.8437 meV``;
+* KC (Eq. (eq:vdw_KC)), constants of Ouyang et al. (2018) as printed in the paper:
   ``z0 = 3.33 A, C0 = 21.84, C2 = 12.06, C4 = 4.711, C = 6.678e-4, A = 12.66 meV,
   delta = 0.7718 A, lambda = 3.143 1/A``; LAMMPS ``kolmogorov/crespi/full`` cut at 16 A,
   by default without the Ouyang taper (``taper=True`` switches it on): untapered, the rigid
   AB binding energy is -48.8 meV/atom, the paper's Table pot_comp value (-48.90); tapered
   it is -41.1 meV/atom;
-* Lebedeva (Eq. eq:vdw_Leb), constants of Lebedeva et al. (2011) as printed in the
+* Lebedeva (Eq. (eq:vdw_Leb)), constants of Lebedeva et al. (2011) as printed in the
   paper: ``A = 10.510, B = 11.652, C = 35.883 meV, z0 = 3.34 A, alpha = 4.16 1/A,
   D1 = -0.86232 1/A^2, D2 = 0.1005 1/A^4, lambda1 = 0.487 1/A^2, lambda2 = 0.46445 1/A^2``;
   LAMMPS ``lebedeva/z`` (normals along z: flat sheets only).
@@ -25,7 +25,7 @@ import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-#: LJ constants of Appendix A (Eq. eq:vdw): epsilon [eV], sigma [Angstrom]
+#: LJ constants of Appendix A (Eq. (eq:vdw)): epsilon [eV], sigma [Angstrom]
 LJ_EPSILON_EV = 2.8437e-3
 LJ_SIGMA_A = 3.4
 
@@ -160,7 +160,7 @@ def interlayer_potential(name: str, cutoff: float | None = None, lj_style: str =
         modify = "shift yes" if lj_style == "lj/cut-shift" else ""
         return InterlayerPotential(
             "LJ", style, f"{rc}", (f"{{i}} {{j}} {style} {LJ_EPSILON_EV} {LJ_SIGMA_A}",), rc, modify=modify,
-            normals="none", note=f"LJ sigma {LJ_SIGMA_A} A, epsilon {LJ_EPSILON_EV} eV (Appendix A, Eq. eq:vdw); {lj_style}")
+            normals="none", note=f"LJ sigma {LJ_SIGMA_A} A, epsilon {LJ_EPSILON_EV} eV (Appendix A, Eq. (eq:vdw)); {lj_style}")
     if name == "KC":
         rc = 16.0 if cutoff is None else float(cutoff)
         return InterlayerPotential(

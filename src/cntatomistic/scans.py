@@ -1,4 +1,4 @@
-"""Rigid flat-bilayer energy scans ``Psi_flat(g_n, g_a, g_z)`` (Eq. e:Psif) with LAMMPS.
+"""Rigid flat-bilayer energy scans ``Psi_flat(g_n, g_a, g_z)`` (Eq. (e:Psif)) with LAMMPS.
 
 Two rigid, periodic, AA-aligned sheets (no relaxation): the top sheet is moved to
 each gap ``(g_n, g_a, g_z)`` [nm] and ``run 0`` gives the energy. Only the

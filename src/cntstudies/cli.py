@@ -217,7 +217,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
     for name, (ga, gz) in {"AA": (0.0, 0.0), "AB": (a, 0.0), "SP": (1.5 * a, 0.0)}.items():
         d0 = brentq(lambda gn: law.evaluate([gn, ga, gz], 1).traction[0], 0.3, 0.4, xtol=1e-12)
         _, _, k = law.fourier_modes(np.array(0.34))
-        psit = float(np.cos(k @ np.array([ga, gz])).sum())           # PsiT, Eq. (Psit)
+        psit = float(np.cos(k @ np.array([ga, gz])).sum())           # PsiT, Eq. (e:Psit)
         p03 = float(law.evaluate([0.3, ga, gz], 1).traction[0])
         print(f"{name:<9} {psit:6.2f} {d0:9.4f} {p03:16.3f}")
     curved = contactlaws.get_law("mgs2024", "LJ", variants=("curvature",))

@@ -158,7 +158,7 @@ class SceneConfig(_Strict):
     master_radius: float | None = Field(None, gt=0, lt=1e3, description="rigid master radius [nm]; default the "
                                         "combined-relaxation radius of Table cnt_geo_after_relax (paper cases) "
                                         "or the chirality radius")
-    reference_gap: float | None = Field(None, gt=0, lt=10, description="G_n of Eq. (g2) [nm]; default R_o - R_i")
+    reference_gap: float | None = Field(None, gt=0, lt=10, description="G_n of Eq. (e:g2) [nm]; default R_o - R_i")
     law: str = "mgs2024"
     law_parameters: str = "LJ"
     variants: tuple[str, ...] = ("curvature",)

@@ -3,7 +3,7 @@
 For a law ``Psi = c(g_n) [Psi_0(g_n) + sum_k A_k(g_n) cos(k . g_cc)]`` (see
 :meth:`ContactLaw.fourier_modes`; ``c`` is a per-tube constant such as the
 curvature factor ``S``) and rigid tubes, the gap along the slave circumference
-is linear in ``xibar_p0`` (Eqs. g1, g2): ``g = (g^1, c_0 + c_1 xibar_p0)``.
+is linear in ``xibar_p0`` (Eqs. (e:g1), (e:g2)): ``g = (g^1, c_0 + c_1 xibar_p0)``.
 With ``q = Q^T k``::
 
     int_{-pi}^{pi} cos(q . g) dxibar = 2 pi cos(q_1 g^1 + q_2 c_0) sinc(q_2 c_1)
@@ -16,7 +16,9 @@ and ``P = dPi/du``, ``M = dPi/dphi`` follow in closed form. A harmonic
 survives only if ``q_2 G_n`` is not a nonzero integer: for Case 1 only
 ``k_1`` survives, giving ``P = -P_max sin(4 pi u / l_a)`` with
 ``P_max = 8 pi^2 Psi_2 L Rbar / l_a`` (App. D.1); for Cases 2 and 3 all
-harmonics vanish (App. D.2, D.3).
+harmonics vanish (App. D.2, D.3). This one integral replaces the appendix's case-by-case derivation:
+its tractions Eq. (e:t2), the gaps of Eqs. (e:gz2), (e:ga1), (e:hatg) and the integrands of Eqs. (e:t1P3),
+(e:t2M3) are the special cases of the cylinder gap and the Fourier form above.
 """
 from __future__ import annotations
 

@@ -9,10 +9,10 @@ dim and ``g_n, g_a, g_z`` coordinates on it, or a mapping / array with those col
   the chosen fields of any registered law's parameter model to all points in a
   normal-gap range; the other fields stay at a base set's values.
 * :func:`calibrate_mgs2024` -- the paper's two-stage procedure (Sec. 4.2):
-  ``Psi_1`` (Eq. e:psi1) from the data at the registry point where ``PsiT = 0``
-  (Eq. e:Psit; ``g_a = 3 a_cc/8``, ``g_z = sqrt(3) a_cc/4``), then ``Psi_2``
-  (Eq. e:psi2) from ``(Psi_flat - Psi_1) / PsiT`` averaged over the registry grid
-  at each ``g_n`` (Eq. e:Psif).
+  ``Psi_1`` (Eq. (e:psi1)) from the data at the registry point where ``PsiT = 0``
+  (Eq. (e:Psit); ``g_a = 3 a_cc/8``, ``g_z = sqrt(3) a_cc/4``), then ``Psi_2``
+  (Eq. (e:psi2)) from ``(Psi_flat - Psi_1) / PsiT`` averaged over the registry grid
+  at each ``g_n`` (Eq. (e:Psif)).
 * :func:`fit_range_sensitivity` -- the fitted values over several fit ranges.
 
 Both return a :class:`CalibrationResult`: fitted values, fit errors (absolute and
@@ -382,7 +382,7 @@ def calibrate_mgs2024(data: Any, psi1_range: Sequence[float] | None = (0.29, 1.0
     where ``PsiT = 0`` (``g_a = 3 a_cc/8``, ``g_z = sqrt(3) a_cc/4``, or any grid point with
     ``|PsiT| < tol``), ``g_n`` in ``psi1_range`` [nm].
     Stage 2: at each ``g_n`` in ``psi2_range``, ``Psi_2 = mean over registry points with
-    |PsiT| >= psit_min of (Psi_flat - Psi_1) / PsiT`` (Eq. e:Psif); ``Psi_1`` is the
+    |PsiT| >= psit_min of (Psi_flat - Psi_1) / PsiT`` (Eq. (e:Psif)); ``Psi_1`` is the
     data at the PsiT = 0 point (``psi1_reference="data"``, removes the Psi_1 fit error,
     which is larger than the LJ corrugation) or the stage-1 fit (``"fit"``). Then fit
     ``p02, g02`` of Eq. (e:psi2), residuals ``"absolute"`` [nN/nm] or ``"log"``

@@ -10,7 +10,7 @@ import numpy as np
 
 
 def lj_10_4(gn: np.ndarray, p0: float, g0: float, order: int = 0) -> list[np.ndarray]:
-    """``Psi_1 = p0 g0 ((g0/g_n)^10 / 10 - (g0/g_n)^4 / 4)`` (Eq. psi1), ``p_1`` (Eq. p1), ``p_1'``."""
+    """``Psi_1 = p0 g0 ((g0/g_n)^10 / 10 - (g0/g_n)^4 / 4)`` (Eq. (e:psi1)), ``p_1`` (Eq. (e:p1)), ``p_1'``."""
     r = g0 / gn
     r4 = r**4
     r10 = r4 * r4 * r * r
@@ -23,7 +23,7 @@ def lj_10_4(gn: np.ndarray, p0: float, g0: float, order: int = 0) -> list[np.nda
 
 
 def exponential(gn: np.ndarray, p0: float | np.ndarray, g0: float | np.ndarray, order: int = 0) -> list[np.ndarray]:
-    """``Psi_2 = p0 g0 exp(-g_n / g0)`` (Eq. psi2), ``p_2 = p0 exp(-g_n/g0)`` (Eq. p2), ``p_2'``.
+    """``Psi_2 = p0 g0 exp(-g_n / g0)`` (Eq. (e:psi2)), ``p_2 = p0 exp(-g_n/g0)`` (Eq. (e:p2)), ``p_2'``.
 
     ``p0``, ``g0`` may be arrays broadcasting against ``gn`` (several terms at once).
     """

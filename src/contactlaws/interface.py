@@ -12,7 +12,7 @@ vectorized over any batch shape. The caller chooses what it needs with
 ``order`` (0: energy, 1: + traction, 2: + tangent); nothing more is computed.
 
 Some laws need per-point data besides the gap (e.g. the curvature correction
-of Eq. (Psic) needs the mean and Gaussian curvature and the reference gap);
+of Eq. (e:Psic) needs the mean and Gaussian curvature and the reference gap);
 they list them in :attr:`ContactLaw.required_fields` and receive them as
 keyword arrays broadcastable to the batch shape. The known field names and
 their units are in :data:`FIELDS`.
@@ -34,7 +34,7 @@ CONSERVATIVE_GAP_MIN = 0.29
 #: Per-point fields a law may require: name -> (units, description, sample range).
 FIELDS: dict[str, tuple[str, str, tuple[float, float]]] = {
     "mean_curvature": ("1/nm", "mean curvature H_0 of the slave surface, signed w.r.t. the "
-                       "direction towards the neighbouring sheet (Eq. dA0)", (-0.6, 0.4)),
+                       "direction towards the neighbouring sheet (Eq. (e:dA0))", (-0.6, 0.4)),
     "gaussian_curvature": ("1/nm^2", "Gaussian curvature kappa_0 of the slave surface", (-0.05, 0.1)),
     "reference_gap": ("nm", "initial (reference) normal gap G_n", (0.3, 0.36)),
     "stretch_a": ("1", "stretch lambda_a of the neighbouring lattice along armchair (Remark r:strain)",

@@ -5,36 +5,36 @@ cylinder (axis point ``x_0``, axis ``e_1``, radius ``R_m``, inside or outside
 the slave; rigid axial displacement ``u_m`` and rotation ``alpha`` about
 ``e_1``) gives
 
-* ``n_p = +-P(x_s - x_0)/|P(x_s - x_0)|``                    (Eq. np)
-* ``g_n = +-(|P(x_s - x_0)| - R_m)``                          (Eq. gn)
-* ``xi^1_p = (x_s - x_0).e_1 - u_m``, ``xi^2_p = R_m xibar^2_p``   (Eqs. xi1, xi2)
-* ``g^1 = xi^1_p - xi^1_p0``, ``g^2 = xi^2_p - xi^2_p0 -+ G_n xibar^2_p0``  (Eqs. g1, g2)
-* ``g_cc = Q g``                                              (Eqs. gaz, gcc)
+* ``n_p = +-P(x_s - x_0)/|P(x_s - x_0)|``                    (Eq. (e:np))
+* ``g_n = +-(|P(x_s - x_0)| - R_m)``                          (Eq. (e:gn))
+* ``xi^1_p = (x_s - x_0).e_1 - u_m``, ``xi^2_p = R_m xibar^2_p``   (Eqs. (e:xi1), (e:xi2))
+* ``g^1 = xi^1_p - xi^1_p0``, ``g^2 = xi^2_p - xi^2_p0 -+ G_n xibar^2_p0``  (Eqs. (e:g1), (e:g2))
+* ``g_cc = Q g``                                              (Eqs. (e:gaz), (e:gcc))
 
 The upper sign holds for a master inside the slave. ``a_1 = e_1`` and
-``a_2 = n_p x e_1`` (Eq. ap2) form with ``n_p`` a right-handed orthonormal basis.
+``a_2 = n_p x e_1`` (Eq. (e:ap2)) form with ``n_p`` a right-handed orthonormal basis.
 
 Traction and its gradient. With the law's traction ``t_law = -dPsi/dg`` and
 tangent ``K = dt_law/dg`` and the gap Jacobian ``J = dg/dx_s`` (rows ``n_p``
-and ``Q c a``, Eqs. dgndx, dgcdx)::
+and ``Q c a``, Eqs. (e:dgndx), (e:dgcdx))::
 
-    t_s = J^T t_law = p n_p + t^gamma a_gamma                          (Eq. ts)
+    t_s = J^T t_law = p n_p + t^gamma a_gamma                          (Eq. (e:ts))
     dt_s/dx_s = J^T K J + t_n d^2 g_n/dx^2 + t_cc,alpha d^2 g_cc^alpha/dx^2
               = J^T K J + p (s/r) a_2 (x) a_2
                 - (t_cc Q)_2 (s R_m / r^2) (a_2 (x) n_p + n_p (x) a_2)
 
 with ``s = +1`` (master inside) or ``-1`` and ``r = R_m + s g_n``. This is
 the full Hessian of ``-Psi``, symmetric. It differs from the printed
-Appendix C in the terms that involve ``t^2``: the printed Eq. (dtsdxs2) has
-the opposite sign of ``d a_2 / d x_s`` to Eq. (dadx), the derivative of
-``c^22 = R_m / (R_m +- g_n)`` is missing from ``dt^gamma/dg_n`` (Eq. dt), and
+Appendix C in the terms that involve ``t^2``: the printed Eq. (e:dtsdxs2) has
+the opposite sign of ``d a_2 / d x_s`` to Eq. (e:dadx), the derivative of
+``c^22 = R_m / (R_m +- g_n)`` is missing from ``dt^gamma/dg_n`` (Eq. (e:dt)), and
 the ``t^gamma M`` term is dropped from ``C_na``. The tests compare both with
 finite differences of the energy.
 
 Chirality and mirror images: the basis ``{a_1, a_2, n_p}`` is right-handed
 w.r.t. the normal pointing at the slave, so ``a_2`` points in opposite physical
 directions for an inner and an outer master. Used with the same ``theta`` in
-Eq. (gcc), the two descriptions model mirror-image chiral pairs. Here ``theta``
+Eq. (e:gcc), the two descriptions model mirror-image chiral pairs. Here ``theta``
 is the chiral angle of the master tube as seen from outside; for an outer
 master the lattice seen from its inner face is mirrored and ``-theta`` enters
 ``Q``, so that inner-as-slave and outer-as-slave describe the same pair
@@ -59,7 +59,7 @@ class ContactState:
 
     ``gap`` (g_n, g_a, g_z) [nm]; ``g_cov`` (g^1, g^2) [nm]; ``normal``, ``a1``,
     ``a2`` (..., 3); ``energy`` Psi [nN/nm]; ``traction`` t_s [nN/nm^2];
-    ``pressure`` p and ``t_cov`` (t^1, t^2) [nN/nm^2] (Eqs. ts, p, t);
+    ``pressure`` p and ``t_cov`` (t^1, t^2) [nN/nm^2] (Eqs. (e:ts), (e:p), (e:t));
     ``stiffness`` dt_s/dx_s [nN/nm^3] (order 2 only, else None).
     """
 
@@ -97,7 +97,7 @@ class RigidCylinder:
     chirality, chiral_angle
         Lattice of the master sheet: chirality ``(n, m)`` or ``theta`` [rad].
     reference_gap
-        ``G_n`` [nm] of the lattice-interference term of Eq. (g2), usually
+        ``G_n`` [nm] of the lattice-interference term of Eq. (e:g2), usually
         ``R_out - R_in`` of the unrelaxed tubes (exact interference periods).
     axis_point, axis, reference_direction
         ``x_0``, ``e_1`` and ``e_2`` (orthogonalized against ``e_1``); the AA
@@ -160,7 +160,7 @@ class RigidCylinder:
 
     @property
     def Q(self) -> np.ndarray:
-        """``[Q^alpha_beta]`` of Eq. (gQ) with the effective angle (see module docstring)."""
+        """``[Q^alpha_beta]`` of Eq. (e:gQ) with the effective angle (see module docstring)."""
         th = self.sign * self.theta
         c, s = math.cos(th), math.sin(th)
         return np.array([[c, s], [-s, c]])
@@ -178,7 +178,7 @@ class RigidCylinder:
         rvec = d - axial[..., None] * e1
         r = np.linalg.norm(rvec, axis=-1)
         if np.any(r == 0.0):
-            raise ValueError("a slave point lies on the master axis: the normal is undefined (Eq. np)")
+            raise ValueError("a slave point lies on the master axis: the normal is undefined (Eq. (e:np))")
         rho = rvec / r[..., None]
         psi = np.arctan2(rho @ e3, rho @ e2)  # physical angle, right-handed about e1, 0 along e2
         return axial, r, rho, psi
@@ -197,7 +197,7 @@ class RigidCylinder:
         a2 = np.cross(n, e1)
         gn = s * (r - R)
         batch = np.broadcast_shapes(gn.shape, np.shape(self.u), np.shape(self.rotation))
-        # xibar = -s (psi - alpha) + pi (derived from Eq. xi2); reference master: alpha = 0, u_m = 0
+        # xibar = -s (psi - alpha) + pi (derived from Eq. (e:xi2)); reference master: alpha = 0, u_m = 0
         xibar0 = np.mod(-s * psi0, 2.0 * math.pi) - math.pi         # in [-pi, pi), 0 on the AA line
         dpsi = np.mod(psi - psi0 + math.pi, 2.0 * math.pi) - math.pi  # slave rotation, wrapped
         g1 = axial - axial0 - self.u
@@ -218,7 +218,7 @@ class RigidCylinder:
         ``gaussian_curvature = 0`` and ``reference_gap`` the initial normal gap
         ``g_n(X_s)`` (Sec. 3.4), so that ``S R_s = Rbar`` exactly (Sec. 3.2)
         whichever tube is the slave, also for relaxed radii. (The interference
-        term of Eq. (g2) keeps the master's ``reference_gap``, the chirality
+        term of Eq. (e:g2) keeps the master's ``reference_gap``, the chirality
         gap, which makes it periodic.)
         """
         _, r0, _, _ = self._polar(np.asarray(X, dtype=float))
@@ -226,7 +226,7 @@ class RigidCylinder:
                 "reference_gap": self.sign * (r0 - self.radius)}
 
     def contact(self, law: ContactLaw, x: Any, X: Any, order: int = 2, **fields: Any) -> ContactState:
-        """Energy, traction ``t_s`` (Eq. ts) and ``dt_s/dx_s`` at slave points.
+        """Energy, traction ``t_s`` (Eq. (e:ts)) and ``dt_s/dx_s`` at slave points.
 
         ``order`` 0: energy only; 1: + traction; 2: + stiffness. ``fields`` are
         passed to the law (e.g. those of :meth:`slave_fields`).
@@ -243,7 +243,7 @@ class RigidCylinder:
         c22 = R / r
         t_law = ev.traction
         tQ = t_law[..., 1:] @ Q                       # t^c_alpha Q^alpha_beta
-        t_cov = np.stack([tQ[..., 0], tQ[..., 1] * c22], axis=-1)     # Eq. (t)
+        t_cov = np.stack([tQ[..., 0], tQ[..., 1] * c22], axis=-1)     # Eq. (e:t)
         p = t_law[..., 0]
         traction = p[..., None] * n + t_cov[..., :1] * a1 + t_cov[..., 1:] * a2
         out = dict(base, traction=traction, pressure=p, t_cov=t_cov)

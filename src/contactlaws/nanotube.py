@@ -4,7 +4,7 @@ Formulas (Dresselhaus et al. 1995, as used in paper Secs. 3.4, 6.1-6.3):
 
 * radius ``R = sqrt(3) a_cc sqrt(n^2 + nm + m^2) / (2 pi)``              (Sec. 6.1.1)
 * chiral angle ``cos theta = (2n+m) / (2 sqrt(n^2+nm+m^2))``,
-  ``sin theta = sqrt(3) m / (2 sqrt(n^2+nm+m^2))``                        (Eq. gaz)
+  ``sin theta = sqrt(3) m / (2 sqrt(n^2+nm+m^2))``                        (Eq. (e:gaz))
 * axial unit-cell length ``T = sqrt(3) L_c / d_R``, ``d_R = gcd(2n+m, 2m+n)``  (Sec. 6.2.1)
 * atoms per unit cell ``4 (n^2+nm+m^2) / d_R``
 * rotational symmetry order ``gcd(n, m)``; torque period of a pair
@@ -155,7 +155,7 @@ class TubePair:
     def aligned(self) -> bool:
         """True if both chiral vectors are parallel (same chiral angle).
 
-        Only then is the lattice interference ``2 pi G_n`` of Eq. (g2) a lattice
+        Only then is the lattice interference ``2 pi G_n`` of Eq. (e:g2) a lattice
         translation of the master around the circumference, so that the
         continuum gap is periodic (Sec. 3.3); other pairs are rotated
         (incommensurate, Moire) bilayers outside the paper's aligned-lattice law.
@@ -170,7 +170,7 @@ class TubePair:
             raise MisalignedError(
                 f"tubes {self} have different chiral angles ({math.degrees(self.inner.chiral_angle):.3f} and "
                 f"{math.degrees(self.outer.chiral_angle):.3f} deg): the lattices are rotated against each other, "
-                "the aligned-lattice law does not apply and the interference term of Eq. (g2) jumps at the seam "
+                "the aligned-lattice law does not apply and the interference term of Eq. (e:g2) jumps at the seam "
                 "(results would depend on where the seam is)")
 
     @property

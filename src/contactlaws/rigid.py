@@ -5,9 +5,9 @@ is the rigid master of :mod:`contactlaws.kinematics`. For a relative axial
 displacement ``u`` [nm] and rotation ``phi`` [rad] of the inner tube w.r.t. the
 outer one (about ``+e1``, right-hand rule):
 
-* ``Pi = int Psi dA`` over the slave reference surface (Eq. Pic) [nN nm],
-* ``P = dPi/du = -+ int t_s . e1 dA`` [nN] (Eq. P up to its sign convention),
-* ``M = dPi/dphi = -+ int R_s t_s . e_theta dA`` [nN nm] (Eq. M_T),
+* ``Pi = int Psi dA`` over the slave reference surface (Eq. (e:Pic)) [nN nm],
+* ``P = dPi/du = -+ int t_s . e1 dA`` [nN] (Eq. (e:P) up to its sign convention),
+* ``M = dPi/dphi = -+ int R_s t_s . e_theta dA`` [nN nm] (Eq. (e:M_T)),
 
 with the upper sign for an inner slave. These definitions do not depend on
 which tube is the slave, so both choices must agree (action = reaction).

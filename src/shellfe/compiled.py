@@ -874,7 +874,7 @@ if HAVE_NUMBA:
 
 
 def radial_gap(xl, xm, xi, a1, a2, A, s, Rm, psi0, axial0, gxi0, Q):
-    """(gap (m,3), normal n_p (m,3), dg/d(x_l, x_m) (m,3,6)) of the radial pairing (Eqs. np, gn, g1, g2, gcc);
+    """(gap (m,3), normal n_p (m,3), dg/d(x_l, x_m) (m,3,6)) of the radial pairing (Eqs. (e:np), (e:gn), (e:g1), (e:g2), (e:gcc));
     ``gxi0 = G_n xibar_0`` [nm]. The compiled first-order part of :class:`shellfe.wallcontact._RadialKinematics`."""
     m = xl.shape[0]
     gap, nrm, J = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3, 6))

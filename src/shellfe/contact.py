@@ -6,9 +6,9 @@ at every reference slave point it evaluates ``master.contact(law, x, X)``
 ``Psi`` per reference slave area [nN/nm], its gradient ``-t_s`` and Hessian
 ``-dt_s/dx_s``, so that the assembled vectors are the paper's Sec. 5 arrays
 ``f_c^e = -int N^T t_s dA`` and ``k_c^e = -int N^T (dt_s/dx_s) N dA`` over the
-reference slave element (Eqs. ts, dtsdxs). The law's required fields
+reference slave element (Eqs. (e:ts), (e:dtsdxs)). The law's required fields
 (e.g. ``mean_curvature``, ``gaussian_curvature``, ``reference_gap`` of the
-curvature variant, Eq. Psic) come from ``master.slave_fields`` at the exact
+curvature variant, Eq. (e:Psic)) come from ``master.slave_fields`` at the exact
 reference points. The engine knows nothing about graphene.
 """
 from __future__ import annotations
@@ -57,9 +57,9 @@ class CylinderContact:
     def master_generalized_forces(self, x: np.ndarray, weights: np.ndarray) -> dict[str, float]:
         """``dPi_c/du_m`` [nN] and ``dPi_c/dalpha`` [nN nm] at fixed slave state (master displacement/rotation).
 
-        From Eqs. (xi1, g1, g2): ``dg^1/du_m = -1`` and ``dg^2/dalpha = s R_m``, so with
-        ``t^c = -dPsi/dg^c`` (after Q of Eq. gcc): ``dPsi/du_m = t^1`` and
-        ``dPsi/dalpha = -s r t^2`` (``r`` the current distance to the axis, Eq. t).
+        From Eqs. (e:xi1), (e:g1), (e:g2): ``dg^1/du_m = -1`` and ``dg^2/dalpha = s R_m``, so with
+        ``t^c = -dPsi/dg^c`` (after Q of Eq. (e:gcc)): ``dPsi/du_m = t^1`` and
+        ``dPsi/dalpha = -s r t^2`` (``r`` the current distance to the axis, Eq. (e:t)).
         """
         cs = self.state(x, order=1)
         s = self.master.sign

@@ -13,10 +13,10 @@ xi^2 [rad])``:
 
 The gap vector is then that of :class:`contactlaws.kinematics.RigidCylinder`
 with the deformed master: ``g_n = s (|P x_s| - |P x_m|)`` (``P`` projects
-normal to the axis), ``n_p = s e_rho`` (Eqs. np, gn), ``g^1 = xi^1 - X_s^1`` and
-``g^2 = -s R_m wrap(xi^2 - psi_s0) - s G_n xibar_0`` (Eqs. xi1, xi2, g1, g2, with
+normal to the axis), ``n_p = s e_rho`` (Eqs. (e:np), (e:gn)), ``g^1 = xi^1 - X_s^1`` and
+``g^2 = -s R_m wrap(xi^2 - psi_s0) - s G_n xibar_0`` (Eqs. (e:xi1), (e:xi2), (e:g1), (e:g2), with
 ``xi`` the *reference* coordinates of the master's material point, so the
-master lattice moves and stretches with its wall) and ``g_cc = Q g`` (Eq. gcc).
+master lattice moves and stretches with its wall) and ``g_cc = Q g`` (Eq. (e:gcc)).
 For a rigidly moved master this is exactly the rigid kinematics (tested).
 
 Why radial and not closest-point: the closest point on a wavy master shifts by
@@ -147,8 +147,6 @@ class WallPairContact:
             if missing:
                 raise ValueError(f"law needs fields {missing} that the wall pair cannot provide")
             self.fields = {k: np.asarray(avail[k], float) for k in req}
-        sp_ = self.slave.space
-        nq = sp_.weights.shape[1]
         self._Bs = None
         self._xi = None
         mb = self.master.space.basis1
@@ -279,7 +277,7 @@ class WallPairContact:
             rho_m = np.linalg.norm(xm[:, 1:], axis=1)
             gn = s * (rho_s - rho_m)
             nrm = np.zeros_like(xl)
-            nrm[:, 1:] = s * xl[:, 1:] / rho_s[:, None]                   # n_p = s e_rho (Eq. np)
+            nrm[:, 1:] = s * xl[:, 1:] / rho_s[:, None]                   # n_p = s e_rho (Eq. (e:np))
             dpsi = np.mod(xi[:, 1] - self.psi0 + math.pi, 2.0 * math.pi) - math.pi
             g1 = xi[:, 0] - self.axial0
             g2 = -s * self.Rm * dpsi - s * float(self.master_cylinder.reference_gap) * self.xibar0

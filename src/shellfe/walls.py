@@ -327,7 +327,7 @@ def pair_fields(system: WallSystem, q: np.ndarray, s: float, pair: int = 0) -> d
 
     ``pressure`` p = t_s . n_p and ``t1``, ``t2`` = t_s . a^_1, t_s . a^_2 [nN/nm^2] (the traction on
     the integrated wall in the orthonormal basis of the master at the projection, a^_1 along the
-    axis, a^_2 = n_p x a^_1, as in Eq. ts) and ``g_n`` [nm], with the grid's ``theta1`` [nm] and
+    axis, a^_2 = n_p x a^_1, as in Eq. (e:ts)) and ``g_n`` [nm], with the grid's ``theta1`` [nm] and
     ``theta2`` [rad] (reference coordinates of the integrated wall).
     """
     i, j, term = system.terms[pair]

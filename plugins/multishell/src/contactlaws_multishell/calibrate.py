@@ -6,7 +6,7 @@ functions by linear least squares::
     Psi(g_n, g_t) = c_0(g_n) + sum_k c_k(g_n) PsiT^(k)(g_t)
 
 (``c_0`` is the registry average, since every ``PsiT^(k)`` averages to zero
-over the cell). Then Eq. (psi1) is fitted to ``c_0`` and, per shell, the decay
+over the cell). Then Eq. (e:psi1) is fitted to ``c_0`` and, per shell, the decay
 law ``p0_k g0_k exp(-g_n / g0_k)`` to ``c_k`` (least squares, as the paper's
 Psi_2). With one shell this is the paper's procedure with the registry average
 in place of the single point where ``PsiT = 0`` (for K > 1 that point is no
@@ -152,7 +152,7 @@ def fit_multishell(data: Any, shells: int, gn_range: tuple[float, float] = (0.29
                    a_cc: float = 0.1397, source: str | None = None, decay_law: str = "exponential") -> MultiShellFit:
     """Fit ``shells`` shells to energy data (a scan dataset, archive path or point list).
 
-    ``decay_law``: ``"exponential"`` (Eq. psi2 per shell) or ``"biexponential"``
+    ``decay_law``: ``"exponential"`` (Eq. (e:psi2) per shell) or ``"biexponential"``
     (two exponentials per shell, for coefficients that change sign or are not exponential,
     e.g. the Gaussian normal dependence of the Lebedeva potential).
     """

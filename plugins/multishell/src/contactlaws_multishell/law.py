@@ -2,14 +2,14 @@
 
 ``Psi = Psi_1(g_n) + sum_{k=1}^{K} Psi_2^(k)(g_n) PsiT^(k)(g_a, g_z)``
 
-* ``Psi_1`` as Eq. (psi1) of Mokhalingam, Gupta & Sauer (2024);
-* ``Psi_2^(k) = p0_k g0_k exp(-g_n / g0_k)`` (the paper's Eq. (psi2) per shell;
+* ``Psi_1`` as Eq. (e:psi1) of Mokhalingam, Gupta & Sauer (2024);
+* ``Psi_2^(k) = p0_k g0_k exp(-g_n / g0_k)`` (the paper's Eq. (e:psi2) per shell;
   ``p0_k`` may be negative for k > 1);
 * ``PsiT^(k) = sum_{b in shell k, one of each +-b} cos(b . g_t)`` over the k-th
   orbit of reciprocal lattice vectors under the point group of the bilayer
   registry (6-fold rotations about AA and the mirrors), so each term has the
   stacking symmetries of the registry. Shell 1 is ``{(4pi/l_a, 0),
-  (2pi/l_a, +-2pi/l_z)}``, i.e. the paper's Eq. (Psit): ``K = 1`` reproduces
+  (2pi/l_a, +-2pi/l_z)}``, i.e. the paper's Eq. (e:Psit): ``K = 1`` reproduces
   the paper's law exactly.
 
 Reciprocal vectors are ``b = (2 pi p / l_a, 2 pi q / l_z)`` with integers
@@ -32,7 +32,7 @@ from contactlaws import (ContactLaw, Finite, HexagonalLatticeParameters, LawEval
 class ShellTerm(BaseModel):
     """Decay law of one shell: ``Psi_2^(k) = a g0 exp(-g_n / g0) [+ a' g0' exp(-g_n / g0')]``.
 
-    One exponential by default (as the paper's Eq. psi2); a second one
+    One exponential by default (as the paper's Eq. (e:psi2)); a second one
     (``amplitude2``, ``decay2``) lets a shell coefficient change sign with the gap.
     """
 
@@ -44,8 +44,8 @@ class ShellTerm(BaseModel):
 
 
 class MultiShellParameters(HexagonalLatticeParameters):
-    p01: PositiveFinite = quantity("nN/nm^2", "pressure scale of Psi_1 (Eq. psi1)")
-    g01: PositiveFinite = quantity("nm", "length scale of Psi_1 (Eq. psi1)")
+    p01: PositiveFinite = quantity("nN/nm^2", "pressure scale of Psi_1 (Eq. (e:psi1))")
+    g01: PositiveFinite = quantity("nm", "length scale of Psi_1 (Eq. (e:psi1))")
     shells: list[ShellTerm] = Field(min_length=1, max_length=12,
                                     description="decay laws of shells 1..K of the reciprocal lattice")
 
@@ -111,7 +111,7 @@ class MultiShellLaw(ContactLaw):
         return len(self.decays)
 
     def psi1(self, gn, order=0):
-        """``Psi_1`` (Eq. psi1) and its derivatives, see :func:`contactlaws.forms.lj_10_4`."""
+        """``Psi_1`` (Eq. (e:psi1)) and its derivatives, see :func:`contactlaws.forms.lj_10_4`."""
         return forms.lj_10_4(gn, self.parameters.p01, self.parameters.g01, order)
 
     def psi2(self, gn, order=0):

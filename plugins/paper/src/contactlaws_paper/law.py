@@ -8,7 +8,7 @@
 
 with ``l_a = 3 a_cc``, ``l_z = sqrt(3) a_cc`` (Table potential_param). Traction
 ``t = -dPsi/dg = (p, Psi_2 tbar_a, Psi_2 tbar_z)`` with ``p = p_1 + p_2 PsiT``
-(Eqs. p1, p2, btaz) and the tangent ``dt/dg`` (Sec. 4.1, Appendix C).
+(Eqs. (e:p1), (e:p2), (e:btaz)) and the tangent ``dt/dg`` (Sec. 4.1, Appendix C).
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from contactlaws import (ContactLaw, HexagonalLatticeParameters, LawEvaluation, 
 
 
 class MGS2024Parameters(HexagonalLatticeParameters):
-    """Parameters of Eqs. (psi1), (psi2) (Table fitting_param); ``a_cc``, ``l_a``, ``l_z`` from the base."""
+    """Parameters of Eqs. (e:psi1), (e:psi2) (Table fitting_param); ``a_cc``, ``l_a``, ``l_z`` from the base."""
 
     p01: PositiveFinite = quantity("nN/nm^2", "pressure scale of Psi_1")
     g01: PositiveFinite = quantity("nm", "length scale of Psi_1 (zero of p_1)")
@@ -54,9 +54,9 @@ def registry_potential(ga: np.ndarray, gz: np.ndarray, l_a: float, l_z: float, o
 
 
 class MGS2024Law(ContactLaw):
-    """Flat graphene bilayer law, Eq. (Psif), energy per reference area [nN/nm]."""
+    """Flat graphene bilayer law, Eq. (e:Psif), energy per reference area [nN/nm]."""
 
-    description = "Mokhalingam-Gupta-Sauer 2024 flat graphene bilayer law, Eq. (Psif)"
+    description = "Mokhalingam-Gupta-Sauer 2024 flat graphene bilayer law, Eq. (e:Psif)"
     symmetry = "hexagonal"
 
     def __init__(self, parameters: MGS2024Parameters, **options) -> None:
@@ -65,16 +65,16 @@ class MGS2024Law(ContactLaw):
 
     # Normal parts ------------------------------------------------------------
     def psi1(self, gn: np.ndarray, order: int = 0):
-        """``Psi_1`` [nN/nm], ``p_1 = -dPsi_1/dg_n`` [nN/nm^2], ``p_1'`` [nN/nm^3] (Eqs. psi1, p1)."""
+        """``Psi_1`` [nN/nm], ``p_1 = -dPsi_1/dg_n`` [nN/nm^2], ``p_1'`` [nN/nm^3] (Eqs. (e:psi1), (e:p1))."""
         return forms.lj_10_4(gn, self.parameters.p01, self.parameters.g01, order)
 
     def psi2(self, gn: np.ndarray, order: int = 0):
-        """``Psi_2`` [nN/nm], ``p_2 = -dPsi_2/dg_n`` [nN/nm^2], ``p_2'`` [nN/nm^3] (Eqs. psi2, p2)."""
+        """``Psi_2`` [nN/nm], ``p_2 = -dPsi_2/dg_n`` [nN/nm^2], ``p_2'`` [nN/nm^3] (Eqs. (e:psi2), (e:p2))."""
         return forms.exponential(gn, self.parameters.p02, self.parameters.g02, order)
 
     def fourier_modes(self, gn):
         """``PsiT = cos(k1.g) + cos(k2.g) + cos(k3.g)`` with the first reciprocal shell
-        ``k1 = (4 pi/l_a, 0)``, ``k2,3 = (2 pi/l_a, +-2 pi/l_z)`` [1/nm] (Eq. Psit)."""
+        ``k1 = (4 pi/l_a, 0)``, ``k2,3 = (2 pi/l_a, +-2 pi/l_z)`` [1/nm] (Eq. (e:Psit))."""
         gn = np.asarray(gn, dtype=float)
         l_a, l_z = self.lattice_periods
         k = np.array([[4.0 * math.pi / l_a, 0.0], [2.0 * math.pi / l_a, 2.0 * math.pi / l_z],
@@ -92,12 +92,12 @@ class MGS2024Law(ContactLaw):
         if order == 0:
             return LawEvaluation(0, energy)
         traction = np.empty(gap.shape)
-        traction[..., 0] = n1[1] + n2[1] * psit                  # p, Eq. (p2) with S = 1
-        traction[..., 1:] = n2[0][..., None] * tbar              # Eq. (tc2) with S = 1
+        traction[..., 0] = n1[1] + n2[1] * psit                  # p, Eq. (e:p2) with S = 1
+        traction[..., 1:] = n2[0][..., None] * tbar              # Eq. (e:tc2) with S = 1
         if order == 1:
             return LawEvaluation(1, energy, traction)
         tangent = np.empty(gap.shape + (3,))
-        tangent[..., 0, 0] = n1[2] + n2[2] * psit                # C_nn, Eq. (dp)
+        tangent[..., 0, 0] = n1[2] + n2[2] * psit                # C_nn, Eq. (e:dp)
         tangent[..., 0, 1:] = -n2[1][..., None] * tbar           # dp/dg_cc = -p_2 tbar
         tangent[..., 1:, 0] = tangent[..., 0, 1:]
         tangent[..., 1:, 1:] = n2[0][..., None, None] * dtbar    # Psi_2 d tbar/d g_cc

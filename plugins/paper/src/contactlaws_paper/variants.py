@@ -1,7 +1,7 @@
 """Variants that apply to any registered law.
 
 * ``curvature``: ``Psi_c = S Psi`` with ``S = 1 - H_0 G_n + kappa_0 G_n^2 / 4``
-  (Eq. Psic). ``S`` depends on reference quantities only, so traction and
+  (Eq. (e:Psic)). ``S`` depends on reference quantities only, so traction and
   tangent scale by the same ``S``.
 * ``strain``: lattice periods ``l_a = lambda_a L_a``, ``l_z = lambda_z L_z``
   (Remark r:strain). For a law that depends on the tangential gaps only through
@@ -43,15 +43,15 @@ class _Wrapped(ContactLaw):
 
 
 class CurvatureCorrected(_Wrapped):
-    """``Psi_c = S Psi`` (Eq. Psic); needs ``mean_curvature`` [1/nm],
+    """``Psi_c = S Psi`` (Eq. (e:Psic)); needs ``mean_curvature`` [1/nm],
     ``gaussian_curvature`` [1/nm^2] and ``reference_gap`` [nm] per point."""
 
-    description = "curvature correction Psi_c = S Psi, S = 1 - H0 Gn + K0 Gn^2/4 (Eq. Psic)"
+    description = "curvature correction Psi_c = S Psi, S = 1 - H0 Gn + K0 Gn^2/4 (Eq. (e:Psic))"
     extra_fields = ("mean_curvature", "gaussian_curvature", "reference_gap")
 
     @staticmethod
     def factor(mean_curvature, gaussian_curvature, reference_gap) -> np.ndarray:
-        """``S = 1 - H_0 G_n + kappa_0 G_n^2 / 4`` (Eq. Psic), dimensionless."""
+        """``S = 1 - H_0 G_n + kappa_0 G_n^2 / 4`` (Eq. (e:Psic)), dimensionless."""
         G = np.asarray(reference_gap, dtype=float)
         return 1.0 - np.asarray(mean_curvature) * G + np.asarray(gaussian_curvature) * G * G / 4.0
 
@@ -59,7 +59,7 @@ class CurvatureCorrected(_Wrapped):
         S = self.factor(fields["mean_curvature"], fields["gaussian_curvature"], fields["reference_gap"])
         if np.any(S <= 0.0):
             raise GapError(f"curvature correction factor S = 1 - H0 Gn + K0 Gn^2/4 is {S.min():.4g} <= 0: "
-                           "the curvature radius is below half the reference gap (Eq. Psic)")
+                           "the curvature radius is below half the reference gap (Eq. (e:Psic))")
         return self.base._evaluate(gap, order, self._base_fields(fields)).scaled(S)
 
 
