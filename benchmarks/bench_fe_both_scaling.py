@@ -28,7 +28,7 @@ L_A = 3 * 0.1397                      # zigzag axial period [nm]
 
 
 def iteration_cost(cfg) -> dict:
-    from shellfe.solve import ReducedTangent
+    from shellfe.linalg import ReducedTangent
     from shellfe.walls import WallSystem
 
     t0 = time.perf_counter()

@@ -56,7 +56,7 @@ class ShellProblem:
 
     def linear_solution(self, s: float = 1.0) -> np.ndarray:
         """One Newton correction from q = g(s): the linearized (small-displacement) solution."""
-        from .solve import _linsolve, reduce_tangent
+        from .linalg import _linsolve, reduce_tangent
 
         P, g, free = self.constraints(s)
         E, R, K = self.evaluate(g, s, 2)

@@ -11,7 +11,8 @@ import scipy.sparse as sp
 from shellfe import compiled
 from shellfe.assembly import BlockAssembler
 from cntstudies.shell_scene import LoadingConfig
-from shellfe.solve import NewtonOptions, _extrapolate, _solve_inertia, solve_path
+from shellfe.linalg import _solve_inertia
+from shellfe.solve import NewtonOptions, _extrapolate, solve_path
 from cntstudies.walls import WallsConfig
 from shellfe.walls import WallSystem
 
@@ -264,7 +265,7 @@ def test_split_reduced_tangent_solves_and_counts_like_the_dense_reduction(shift)
     """Mean ties make dense rows of P; the Woodbury split keeps the factorization sparse and gives the same
     solution and the same number of negative eigenvalues (Haynsworth) as the dense P^T K P."""
     from shellfe.assembly import BlockAssembler
-    from shellfe.solve import ReducedTangent, reduce_tangent
+    from shellfe.linalg import ReducedTangent, reduce_tangent
 
     system = WallSystem(WallsConfig(walls=((26, 0), (35, 0)), mesh={"degree": 3, "n_axial": 5, "n_circ": 12}))
     system._assembler = BlockAssembler(system.n_dofs, dense_limit=0)
@@ -549,8 +550,8 @@ def test_band_ordering_for_long_chains_and_minimum_degree_otherwise(shape, bande
     """A long thin cylinder grid (a tube) gets the banded ordering, a square one minimum degree; either way the
     solve is exact and the inertia is that of the matrix (also when shifted to be indefinite). The same with
     PARDISO's symmetric indefinite factorization where it is installed."""
-    from shellfe import solve as solve_mod
-    from shellfe.solve import _band_ordering, _factor_sparse
+    from shellfe import linalg as solve_mod
+    from shellfe.linalg import _band_ordering, _factor_sparse
 
     monkeypatch.setattr(solve_mod, "PARDISO_MIN_DOFS", 1 if solver == "pardiso" else 10 ** 12)
     if solver == "pardiso":

@@ -13,7 +13,8 @@ import scipy.sparse as sp
 
 from shellfe.constraints import Constraints
 from cntstudies.shell_scene import SceneConfig, run_scene
-from shellfe.solve import NewtonOptions, _solve_inertia, solve_path
+from shellfe.linalg import _solve_inertia
+from shellfe.solve import NewtonOptions, solve_path
 
 
 class Chain:
