@@ -83,32 +83,44 @@ def _band_ordering(A: sp.csc_matrix) -> np.ndarray | None:
     return perm if envelope <= RCM_FILL * A.nnz else None
 
 
+class _PardisoFactors:
+    """MKL PARDISO's factors of one matrix, released when this object goes (PARDISO keeps them in its own memory,
+    which no Python reference counts: without the release every factorization of a Newton run would stay)."""
+
+    def __init__(self, U: sp.csr_matrix) -> None:
+        import pypardiso
+
+        self.U = U
+        self.solver = pypardiso.PyPardisoSolver(mtype=-2)      # matrices above its size limit are hashed, not copied
+        self.solver.factorize(U)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """Triangular solves with the kept factors (PARDISO phase 33), one or several right-hand sides."""
+        self.solver.set_phase(33)
+        return self.solver._call_pardiso(self.U, np.asfortranarray(np.asarray(b, float)))
+
+    def __del__(self) -> None:
+        try:
+            self.solver.free_memory(everything=True)
+        except Exception:                               # noqa: BLE001  (interpreter shutdown)
+            pass
+
+
 def _pardiso_factor(A: sp.csc_matrix):
     """(solve, negative eigenvalues) from MKL PARDISO's symmetric indefinite ``L D L^T`` (``mtype = -2``, nested
     dissection ordering, Bunch-Kaufman pivoting; the inertia is its ``iparm(23)``), or None where the optional
     ``pypardiso`` is not installed, the factorization fails or it perturbed pivots (inertia then uncertain)."""
     try:
-        import pypardiso
+        import pypardiso  # noqa: F401
     except ImportError:
         return None
-    import weakref
-
-    U = _upper_csr(A)
     try:
-        ps = pypardiso.PyPardisoSolver(mtype=-2)       # matrices above its size limit are hashed, not copied
-        ps.factorize(U)
+        f = _PardisoFactors(_upper_csr(A))
     except Exception:                                 # noqa: BLE001  (any failure: the SuperLU path)
         return None
-    weakref.finalize(ps, ps.free_memory, True)        # PARDISO's memory goes with the solver object
-    if ps.get_iparm(14) > 0:                          # perturbed pivots: the inertia is not certain
+    if f.solver.get_iparm(14) > 0:                    # perturbed pivots: the inertia is not certain
         return None
-
-    def solve(b: np.ndarray) -> np.ndarray:
-        """Triangular solves with the kept factors (PARDISO phase 33), one or several right-hand sides."""
-        ps.set_phase(33)
-        return ps._call_pardiso(U, np.asfortranarray(np.asarray(b, float)))
-
-    return solve, int(ps.get_iparm(23))
+    return f.solve, int(f.solver.get_iparm(23))
 
 
 def _upper_csr(A: sp.csc_matrix) -> sp.csr_matrix:

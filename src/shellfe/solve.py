@@ -269,7 +269,12 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
             tol = max(opt.atol, opt.rtol * r_ref)
             trial_order = 1 if (contraction is not None and contraction * rn * rn <= 0.1 * tol) else 2
             t0 = time.perf_counter()
+            # the last factorization goes before the next is made (a large tangent's factors are gigabytes)
+            Kr = Kr_kept = None
+            if kept is not None:
+                kept.K = kept.Kr = None           # (kept.keep below stores the new one; its statistics stay)
             Kr = ReducedTangent(PT, K, P)
+            K = None                  # reduced: the assembled tangent is no longer needed in this iteration
             info.factorizations += 1
             try:
                 dz, n_neg = Kr.solve(-r)

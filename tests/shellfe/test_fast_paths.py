@@ -568,3 +568,25 @@ def test_band_ordering_for_long_chains_and_minimum_degree_otherwise(shape, bande
         assert np.allclose(X[:, 1], 2 * x)
         expected = int((np.linalg.eigvalsh(M.toarray()) < 0).sum())
         assert n_neg == expected and (expected > 0) == (shift > 0)
+
+
+@pytest.mark.skipif(not _has_pardiso(), reason="pypardiso (extra [pardiso]) not installed")
+def test_pardiso_factors_are_released_with_their_solve(monkeypatch):
+    """PARDISO holds its factors outside Python's memory: they must go when the solve that uses them goes
+    (a Newton run factorizes once per iteration; kept factors would add up to gigabytes on long tubes)."""
+    import gc
+    import weakref
+
+    from shellfe import linalg
+
+    monkeypatch.setattr(linalg, "PARDISO_MIN_DOFS", 1)
+    solve, n_neg = linalg._factor_sparse(_chain_laplacian(200, 6))
+    factors = solve.__self__
+    assert isinstance(factors, linalg._PardisoFactors) and n_neg == 0
+    released = []
+    original = factors.solver.free_memory
+    factors.solver.free_memory = lambda everything=False: (released.append(everything), original(everything))
+    ref = weakref.ref(factors)
+    del solve, factors
+    gc.collect()
+    assert ref() is None and released == [True]
