@@ -1,11 +1,12 @@
 """The table from each equation of the paper to the code that implements it (docs/architecture.md).
 
-    python scripts/equation_table.py [--check docs/architecture.md]
+    python scripts/equation_table.py [--check FILE | --write FILE]
 
 Every equation label of the paper (``\\label{e:...}``/``\\label{eq:...}`` in the shared TeX source, or the
 labels already in the table when that source is absent) is looked up in the docstrings and comments of
 ``src/`` and ``plugins/``, where the style is ``Eq. (e:label)``; each row names the functions and classes
-whose text cites it. ``--check FILE`` exits 1 when the table in FILE differs from the one the code gives.
+whose text cites it. ``--check FILE`` exits 1 when the table in FILE differs from the one the code gives;
+``--write FILE`` replaces the table in FILE (between its markers).
 """
 from __future__ import annotations
 
@@ -74,7 +75,14 @@ def table(labels: list[str]) -> str:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", default="", help="a Markdown file holding the table between the markers")
+    ap.add_argument("--write", default="", help="a Markdown file whose table (between the markers) is regenerated")
     args = ap.parse_args()
+    if args.write:
+        doc = Path(args.write)
+        head, rest = doc.read_text().split(BEGIN, 1)
+        tail = rest.split(END, 1)[1]
+        doc.write_text(f"{head}{BEGIN}\n{table(paper_labels(doc))}\n{END}{tail}")
+        return 0
     if args.check:
         doc = Path(args.check)
         text = doc.read_text()

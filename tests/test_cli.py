@@ -151,13 +151,13 @@ def test_a_comparison_keeps_each_fidelity_s_warnings_also_from_python():
     """(20,0)@(27,0): a 0.27 nm gap, below the conservative limit: each fidelity's warning is in the dataset."""
     import warnings as w
 
-    from cntstudies import fidelity
+    from cntstudies import ladder
     from cntstudies.scene import Scene
 
     sc = Scene.from_dict({"name": "tight", "tubes": {"inner": [20, 0], "outer": [27, 0]}, "loading": {"steps": 4}})
     with w.catch_warnings():
         w.simplefilter("ignore")
-        ds = fidelity.compare(sc, ["analytical", "rigid"])
+        ds = ladder.compare(sc, ["analytical", "rigid"])
     for f in ("analytical", "rigid"):
         rec = json.loads(str(ds["warnings"].sel(fidelity=f).item()))
         assert any("ConservativeRangeWarning" in m and "below 0.29 nm" in m for m in rec), (f, rec)

@@ -7,6 +7,7 @@ import pytest
 
 from contactlaws import archive
 from cntstudies import fidelity
+from cntstudies import ladder
 from cntstudies.scene import Scene, SceneError
 from cntstudies.study import combine, run_study
 
@@ -58,7 +59,7 @@ def test_compare_records_cost_errors_and_failures(monkeypatch):
     monkeypatch.setattr(mod, "run_broken", broken, raising=False)
     monkeypatch.setitem(mod.RUNNERS, "fe", "cntstudies.fidelity:run_broken")
     sc = Scene.paper_case(1, loading={"steps": 12})
-    ds = fidelity.compare(sc, ["analytical", "rigid", "fe"], reference="rigid")
+    ds = ladder.compare(sc, ["analytical", "rigid", "fe"], reference="rigid")
     assert list(ds.fidelity.values) == ["analytical", "rigid", "fe"]
     assert ds.status.sel(fidelity="fe").item().startswith("failed: FidelityUnavailable: no engine here")
     assert np.isnan(ds.pullout_force.sel(fidelity="fe")).all()
@@ -86,7 +87,7 @@ def test_auto_picks_the_coarsest_converged_level(monkeypatch):
     monkeypatch.setattr(mod, "run_fake_fe", fake_fe, raising=False)
     monkeypatch.setitem(mod.RUNNERS, "fe", "cntstudies.fidelity:run_fake_fe")
     sc = Scene.paper_case(1, fe={"n_circ": 8, "n_axial": 4}, loading={"steps": 8})
-    best = fidelity.auto(sc, 0.005, max_fe_refinements=4)
+    best = ladder.auto(sc, 0.005, max_fe_refinements=4)
     trail = json.loads(best.attrs["auto"])
     assert best.attrs["auto_converged"] == 1
     # |P_n - P_2n| = 37.5/n^2 max|P_rigid| (max|P_rigid| ~ 2.09 nN) against 0.005 x amplitude (~4.6 nN):
@@ -95,7 +96,7 @@ def test_auto_picks_the_coarsest_converged_level(monkeypatch):
     assert [t["candidate"].split()[0] for t in trail] == ["analytical", "fe", "fe", "fe", "fe", "fe"]
     # when the rigid model already meets the tolerance, the closed form wins
     monkeypatch.setitem(mod.RUNNERS, "fe", "cntstudies.fidelity:run_rigid")
-    cheap = fidelity.auto(sc, 1e-6)
+    cheap = ladder.auto(sc, 1e-6)
     assert cheap.attrs["fidelity"] == "analytical" and cheap.attrs["auto_converged"] == 1
 
 
@@ -156,13 +157,13 @@ def test_labeled_models_compare_laws_on_one_scene():
     paper's LJ row equals the paper's law, the registered 3-shell fit does not."""
     sc = Scene.paper_case(2, loading={"steps": 8})
     ms = lambda p: {"law": {"name": "multishell", "parameters": p}}  # noqa: E731
-    ds = fidelity.compare(sc, {"paper": ("rigid", {}), "K1": ("rigid", ms("LJ-K1")),
+    ds = ladder.compare(sc, {"paper": ("rigid", {}), "K1": ("rigid", ms("LJ-K1")),
                                "K3": ("analytical", ms("LJ-scan-K3"))}, reference="paper")
     assert list(ds.fidelity.values) == ["paper", "K1", "K3"]
     assert float(ds.error_max.sel(fidelity="K1")) < 1e-12
     assert float(ds.amplitude.sel(fidelity="K3")) > 0.1          # the armchair harmonic of shell 2
     with pytest.raises(ValueError, match="unknown fidelity 'nope'"):
-        fidelity.compare(sc, {"x": ("nope", {})})
+        ladder.compare(sc, {"x": ("nope", {})})
 
 
 def _flat(direction="armchair", **kw):
@@ -207,6 +208,6 @@ def test_flat_bilayer_atomistic_scan_along_zigzag():
     if not lammps_available()[0]:
         pytest.skip("LAMMPS extra not usable")
     sc = _flat("zigzag", loading={"mode": "slide", "steps": 8})
-    ds = fidelity.compare(sc, ["analytical", "atomistic"], reference="atomistic")
+    ds = ladder.compare(sc, ["analytical", "atomistic"], reference="atomistic")
     # the continuum law fits the LJ MD corrugation to a few percent (Sec. 4.3)
     assert float(ds.error_rel.sel(fidelity="analytical")) < 0.1

@@ -6,13 +6,13 @@ import contactlaws as cl
 from cntstudies.cli import main
 
 pytest.importorskip("matplotlib")
-from cntstudies import fidelity, plots  # noqa: E402
+from cntstudies import ladder, plots  # noqa: E402
 from contactlaws.rigid import RigidTubes, surface_fields  # noqa: E402
 from cntstudies.scene import Scene  # noqa: E402
 
 
 def test_fidelity_curves_plot_the_comparison_data():
-    ds = fidelity.compare(Scene.paper_case(1, loading={"steps": 8}), ["analytical", "rigid"])
+    ds = ladder.compare(Scene.paper_case(1, loading={"steps": 8}), ["analytical", "rigid"])
     fig = plots.fidelity_curves(ds)
     lines = fig.axes[0].get_lines()
     assert [l.get_label() for l in lines] == ["analytical", "rigid"]
@@ -44,7 +44,7 @@ def test_figure_command_writes_images(name, tmp_path):
 
 
 def test_pareto_leaves_out_the_reference_and_plots_cost_against_error():
-    ds = fidelity.compare(Scene.paper_case(1, loading={"steps": 6}), ["analytical", "rigid"], reference="rigid")
+    ds = ladder.compare(Scene.paper_case(1, loading={"steps": 6}), ["analytical", "rigid"], reference="rigid")
     fig = plots.pareto(ds)
     (line,) = fig.axes[0].get_lines()
     np.testing.assert_allclose(line.get_xdata(), [float(ds.wall_time.sel(fidelity="analytical"))])

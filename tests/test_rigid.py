@@ -130,14 +130,14 @@ def test_scan_dataset_round_trip(tmp_path):
 def test_every_fidelity_refuses_a_misaligned_pair_the_same_way():
     """(15,0)@(12,12): different chiral angles. The closed form, the rigid quadrature and both shell FE
     fidelities refuse it with the same reason (issue 12, class 3), through compare and the engines."""
-    from cntstudies import fidelity
+    from cntstudies import ladder
     from cntstudies.scene import Scene
     from cntstudies.shell_scene import SceneConfig
     from cntstudies.walls import WallsConfig
 
     sc = Scene.from_dict({"name": "rotated", "tubes": {"inner": [15, 0], "outer": [12, 12], "length": 5.0},
                           "loading": {"steps": 2}})
-    ds = fidelity.compare(sc, ["analytical", "rigid", "fe", "fe-both"])
+    ds = ladder.compare(sc, ["analytical", "rigid", "fe", "fe-both"])
     for f in ("analytical", "rigid", "fe", "fe-both"):
         status = str(ds.status.sel(fidelity=f).item())
         assert status.startswith("failed") and "different chiral angles" in status, (f, status)

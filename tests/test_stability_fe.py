@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from cntstudies import fidelity
+from cntstudies import ladder
 from contactlaws.interface import GapError
 from cntstudies.scene import Scene
 
@@ -62,7 +63,7 @@ def test_fe_of_a_flat_scene_is_refused_clearly():
     sc = Scene.from_dict({"name": "flat", "bilayer": {}, "loading": {"mode": "slide", "steps": 2}})
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        ds = fidelity.compare(sc, ["analytical", "fe"])
+        ds = ladder.compare(sc, ["analytical", "fe"])
     assert ds.status.sel(fidelity="fe").item().startswith("failed: FidelityUnavailable")
 
 

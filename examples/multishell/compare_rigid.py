@@ -21,7 +21,7 @@ import time
 import xarray as xr
 
 from contactlaws import archive
-from cntstudies import fidelity
+from cntstudies import ladder
 from cntstudies.scene import Scene
 
 PAIRS = {"case1": ([26, 0], [35, 0]), "case2": ([15, 15], [20, 20]), "case3": ([21, 9], [28, 12]),
@@ -49,7 +49,7 @@ def main() -> None:
             scene = Scene.from_dict({"name": pname.replace("(", "").replace(")", "").replace(",", "-").replace("@", "_"),
                                      "tubes": {"inner": inner, "outer": outer}, "loading": {"steps": args.steps}})
             t0 = time.perf_counter()
-            ds = fidelity.compare(scene, models(pot), reference="MD-rigid")
+            ds = ladder.compare(scene, models(pot), reference="MD-rigid")
             for m in ds.fidelity.values:
                 r = ds.sel(fidelity=m)
                 print(f"{pname:<16} {pot:<4} {m:<9} {float(r.amplitude):15.4e} {float(r.error_max):15.4e} "

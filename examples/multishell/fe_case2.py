@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 
 from contactlaws import archive
-from cntstudies import fidelity
+from cntstudies import ladder
 from cntstudies.scene import Scene
 
 
@@ -33,7 +33,7 @@ def main() -> None:
     ms = {"law": {"name": "multishell", "parameters": "LJ-scan-K3"}}
     models = {"paper rigid": ("rigid", {}), "paper FE": ("fe", {}),
               "multishell rigid": ("rigid", ms), "multishell FE": ("fe", ms)}
-    ds = fidelity.compare(scene, models, reference="multishell FE", progress=True)
+    ds = ladder.compare(scene, models, reference="multishell FE", progress=True)
     for m in ds.fidelity.values:
         r = ds.sel(fidelity=m)
         print(f"{m:<17} amplitude {float(r.amplitude):.4e} nN  time {float(r.wall_time):8.2f} s  size {int(r['size'])}"

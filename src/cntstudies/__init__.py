@@ -2,8 +2,8 @@
 
 A scene (:mod:`cntstudies.scene`: a tube pair or bilayer, a law, one loading) runs at any fidelity
 (:mod:`cntstudies.fidelity`: closed form, rigid quadrature, the shell engine :mod:`shellfe` with one or
-all walls deformable, the atomistic reference :mod:`cntatomistic`); :func:`cntstudies.fidelity.compare`
-and :func:`cntstudies.fidelity.auto` put them side by side, :mod:`cntstudies.study` runs sweeps,
+all walls deformable, the atomistic reference :mod:`cntatomistic`); :func:`cntstudies.ladder.compare`
+and :func:`cntstudies.ladder.auto` put them side by side, :mod:`cntstudies.study` runs sweeps,
 :mod:`cntstudies.plots` draws them and :mod:`cntstudies.cli` is the ``contactlaws`` command.
 
 Imports run one way: :mod:`contactlaws` (laws, kinematics, rigid results, archive) at the bottom, the

@@ -238,12 +238,12 @@ def cmd_paper(args: argparse.Namespace) -> int:
             archive.write(ds_u, out / f"case{case}_pullout_{fid}.nc")
             archive.write(ds_phi, out / f"case{case}_twisting_{fid}.nc")
     if not args.no_fe:
-        from . import fidelity
+        from . import ladder
         from .scene import Scene
 
         scene = Scene.paper_case(1, fe={"n_axial": 8, "n_circ": 32, "degree": 3}, loading={"steps": 12})
         t1 = time.perf_counter()
-        cmp = fidelity.compare(scene, ["analytical", "rigid", "fe"], reference="fe")
+        cmp = ladder.compare(scene, ["analytical", "rigid", "fe"], reference="fe")
         print(f"Case 1 with relaxed radii, rigid vs shell FE (8 x 32 cubic elements, 12 steps; "
               f"{time.perf_counter() - t1:.1f} s):")
         print_comparison(cmp, scene.output_units)
@@ -254,7 +254,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
         cell = scene.with_changes(fe={"periodic": True, "n_axial": 4, "n_circ": 24}, loading={"steps": 4,
                                                                                               "stop": 0.4191 / 4})
         t1 = time.perf_counter()
-        both = fidelity.compare(cell, models, reference="fe-both")
+        both = ladder.compare(cell, models, reference="fe-both")
         a = {str(f): float(both.amplitude.sel(fidelity=f)) for f in both.fidelity.values}
         print(f"Case 1, rigid master against both walls deformable (periodic cell 4 x 24, "
               f"{time.perf_counter() - t1:.1f} s); rigid-master error "
@@ -266,7 +266,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
 
 
 def print_comparison(ds: Any, unit: str) -> None:
-    """One row per fidelity of a :func:`cntstudies.fidelity.compare` dataset, units in the header."""
+    """One row per fidelity of a :func:`cntstudies.ladder.compare` dataset, units in the header."""
     print(f"# {'fidelity':<15} {'amplitude [' + unit + ']':>20} {'error_max [' + unit + ']':>20} {'error_rel':>10} "
           f"{'time [s]':>9} {'memory [MiB]':>13} {'size':>9} status")
     for f in ds.fidelity.values:
@@ -303,11 +303,11 @@ def _scene(args: argparse.Namespace):
 
 def cmd_compare(args: argparse.Namespace) -> int:
     from contactlaws import archive
-    from . import fidelity
+    from . import ladder
 
     scene = _scene(args)
     fids = [f.strip() for f in args.fidelity.split(",") if f.strip()]
-    ds = fidelity.compare(scene, fids, reference=args.reference, isolate=args.isolate, progress=not args.quiet)
+    ds = ladder.compare(scene, fids, reference=args.reference, isolate=args.isolate, progress=not args.quiet)
     path = archive.write(ds, args.output) if args.output else None     # saved before anything is printed
     print(f"# {scene.describe()}  reference: {ds.attrs['reference']}")
     print_comparison(ds, scene.output_units)
@@ -318,10 +318,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_auto(args: argparse.Namespace) -> int:
     from contactlaws import archive
-    from . import fidelity
+    from . import ladder
 
     scene = _scene(args)
-    ds = fidelity.auto(scene, args.tol, progress=not getattr(args, "quiet", False))
+    ds = ladder.auto(scene, args.tol, progress=not getattr(args, "quiet", False))
     path = archive.write(ds, args.output) if args.output else None     # saved before anything is printed
     print(f"# {scene.describe()}")
     print(f"chosen: {ds.attrs['fidelity']} ({ds.attrs['auto_reason']})")
@@ -366,6 +366,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
         fig = plots.pressure_curves(law)
     else:
         from . import fidelity
+        from . import ladder
         from contactlaws.rigid import RigidTubes, surface_fields
         from .scene import Scene
 
@@ -373,7 +374,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
         scene = Scene.paper_case(case, args.mode, law={"name": args.law, "parameters": args.parameters or "LJ"})
         if args.name == "compare":
             fids = [f.strip() for f in args.fidelity.split(",")]
-            fig = plots.fidelity_curves(fidelity.compare(scene, fids))
+            fig = plots.fidelity_curves(ladder.compare(scene, fids))
         elif args.name == "femap":
             fid = args.fidelity if args.fidelity in ("fe", "fe-both") else "fe"
             fe = {"n_axial": 8, "n_circ": 64, "degree": 3}

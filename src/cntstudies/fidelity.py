@@ -30,12 +30,11 @@ import contextvars
 import importlib
 import json
 import math
-import sys
 import threading
 import time
 import tracemalloc
 import warnings
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -43,7 +42,11 @@ import xarray as xr
 
 from contactlaws import analytical, archive, rigid  # noqa: F401  (imported here, not inside the timed runs)
 from contactlaws.interface import GapError
+from .runners_base import FidelityUnavailable, FidelityWarning, curve_dataset  # noqa: F401
+from .runners_md import _run_flat_atomistic, run_atomistic  # noqa: F401
+from .runners_rigid import _rigid_model, _rigid_simplifications, _run_flat, _uphi, run_analytical, run_rigid  # noqa: F401
 from .scene import Scene
+from .shell_configs import NEWTON_RTOL_PER_TOLERANCE, _check_fe_scene, fe_both_config, fe_config, newton_for  # noqa: F401
 
 #: The fidelities in order of increasing cost, and where their runners live.
 RUNNERS: dict[str, str] = {
@@ -60,14 +63,6 @@ ORDER = tuple(RUNNERS)
 ENGINE_PROGRESS: contextvars.ContextVar[bool] = contextvars.ContextVar("engine_progress", default=False)
 
 
-class FidelityUnavailable(RuntimeError):
-    """A fidelity cannot model this scene (or its backend is not installed)."""
-
-
-class FidelityWarning(UserWarning):
-    """A warning raised inside a fidelity run (also recorded in the result's ``warnings``)."""
-
-
 def _runner(fidelity: str) -> Callable[..., xr.Dataset]:
     if fidelity not in RUNNERS:
         raise ValueError(f"unknown fidelity {fidelity!r}; known: {', '.join(ORDER)}")
@@ -80,156 +75,6 @@ def _runner(fidelity: str) -> Callable[..., xr.Dataset]:
     if fn is None:
         raise FidelityUnavailable(f"fidelity {fidelity!r}: {module}.{name} does not exist (not implemented yet)")
     return fn
-
-
-def curve_dataset(scene: Scene, values: np.ndarray, output: np.ndarray, fidelity: str, law: Any,
-                  simplifications: Sequence[str], size: int, size_kind: str,
-                  energy: np.ndarray | None = None, **attrs: Any) -> xr.Dataset:
-    """The standard curve of a scene at one fidelity (archive schema)."""
-    var = scene.loading.variable
-    data = {scene.loading.output: ((var,), np.asarray(output, dtype=float))}
-    if energy is not None:
-        data["interaction_energy"] = ((var,), np.asarray(energy, dtype=float))
-    ds = xr.Dataset(data, coords={var: np.asarray(values, dtype=float)})
-    if energy is not None and scene.kind == "bilayer":
-        ds = ds.rename({"interaction_energy": "energy"})
-    geometry: dict[str, Any] = {}
-    if scene.tubes is not None:
-        r_in, r_out = scene.tubes.resolved_radii
-        geometry = dict(tube_pair=str(scene.tubes.pair), length_nm=scene.tubes.resolved_length,
-                        r_inner_nm=r_in, r_outer_nm=r_out)
-    else:
-        geometry = dict(g_n_nm=scene.bilayer.g_n, direction=str(scene.bilayer.direction),
-                        offset_nm=list(scene.bilayer.offset))
-    ds.attrs.update(archive.provenance(
-        fidelity, law, scene=scene.name, scene_json=scene.model_dump_json(), **geometry,
-        simplifications=json.dumps(list(simplifications)), size=int(size), size_kind=size_kind, **attrs))
-    return archive.annotate(ds)
-
-
-def _run_flat(scene: Scene, fidelity: str) -> xr.Dataset:
-    """A flat rigid bilayer: the law itself along the path is exact (no quadrature needed)."""
-    law = scene.law_instance()
-    s = scene.path_values()
-    b = scene.bilayer
-    ev = law.evaluate(b.gaps(s), 1)
-    t_s = ev.traction[:, 1] * math.cos(b.angle) + ev.traction[:, 2] * math.sin(b.angle)
-    simp = ["flat rigid sheets: the law along the path is exact (no mesh, no quadrature)",
-            "flat scene: no curvature correction", "law evaluated to order 1"]
-    return curve_dataset(scene, s, t_s, fidelity, law, simp, size=s.size, size_kind="law evaluations",
-                         energy=ev.energy)
-
-
-# -- the built-in fidelities -------------------------------------------------------
-def _rigid_model(scene: Scene):
-    from contactlaws.rigid import RigidTubes
-
-    r_in, r_out = scene.tubes.resolved_radii
-    return RigidTubes(scene.tubes.pair, scene.law_instance(), scene.tubes.resolved_length, scene.rigid.slave,
-                      r_inner=r_in, r_outer=r_out)
-
-
-def _uphi(scene: Scene, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    zeros = np.zeros_like(values)
-    return (values, zeros) if scene.loading.mode == "pullout" else (zeros, values)
-
-
-def _rigid_simplifications(scene: Scene) -> list[str]:
-    out = ["rigid tubes: no deformation, gap uniform along the axis (one axial point times the length)"]
-    if scene.outputs.fields:
-        out.append("no surface fields (rigid fidelities give only integrated force and moment)")
-    else:
-        out.append("no field output (not requested)")
-    return out
-
-
-def run_analytical(scene: Scene) -> xr.Dataset:
-    """Closed form (App. D generalized); needs a law with a Fourier form."""
-    from contactlaws.analytical import ClosedFormUnavailable, closed_form
-
-    if scene.kind == "bilayer":
-        return _run_flat(scene, "analytical")
-    model = _rigid_model(scene)
-    values = scene.path_values()
-    try:
-        res = closed_form(model, *_uphi(scene, values))
-        modes = model.law.fourier_modes(np.asarray(model.gap))
-    except ClosedFormUnavailable as exc:
-        raise FidelityUnavailable(str(exc)) from None
-    simp = _rigid_simplifications(scene) + ["law evaluated once per tube (order 0), no quadrature"]
-    return curve_dataset(scene, values, res[scene.loading.output], "analytical", model.law, simp,
-                         size=len(modes[2]), size_kind="Fourier terms", energy=res["interaction_energy"])
-
-
-def run_rigid(scene: Scene) -> xr.Dataset:
-    """Quadrature over the rigid slave surface (order-1 law evaluations)."""
-    if scene.kind == "bilayer":
-        return _run_flat(scene, "rigid")
-    model = _rigid_model(scene)
-    values = scene.path_values()
-    res = model.evaluate(*_uphi(scene, values), n_circ=scene.rigid.n_circ)
-    simp = _rigid_simplifications(scene) + ["law evaluated to order 1 (traction; no tangent needed)"]
-    return curve_dataset(scene, values, res[scene.loading.output], "rigid", model.law, simp,
-                         size=int(res["n_circ"]), size_kind="quadrature points", energy=res["interaction_energy"],
-                         n_circ=int(res["n_circ"]))
-
-
-def _check_fe_scene(scene: Scene, fidelity: str) -> None:
-    """What every shell FE fidelity needs of a scene (tubes, the engine, a path from rest, a named set)."""
-    if scene.kind != "tubes":
-        raise FidelityUnavailable("the shell FE models tube pairs; flat bilayer scenes are rigid or atomistic")
-    try:
-        import shellfe  # noqa: F401
-    except ImportError as exc:
-        raise FidelityUnavailable(f"fidelity {fidelity!r} needs the shell engine (shellfe): {exc}") from None
-    if scene.loading.start != 0.0:
-        raise FidelityUnavailable("the shell FE load path starts at the relaxed state: loading.start must be 0")
-    if not isinstance(scene.law.parameters, str):
-        raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
-
-
-#: Newton's relative residual tolerance of the shell fidelities as a fraction of ``fe.tolerance``: 0.01 x 0.5 %
-#: = 5e-5 converges every Case 1-2 load step in one correction and moves the force by 1e-6 of its amplitude
-#: against rtol = 1e-8 (2e-5 for the high-curvature (9,0)@(18,0); measured): far inside fe.tolerance
-NEWTON_RTOL_PER_TOLERANCE = 0.01
-
-
-def newton_for(scene: Scene) -> dict[str, float]:
-    """Newton settings of a scene's shell run: ``rtol`` from the accuracy the scene asks for."""
-    return {"rtol": min(1e-4, NEWTON_RTOL_PER_TOLERANCE * scene.fe.tolerance)}
-
-
-def fe_config(scene: Scene, **overrides: Any):
-    """The :class:`cntstudies.shell_scene.SceneConfig` of a scene (slave deformable, master rigid)."""
-    _check_fe_scene(scene, "fe")
-    from cntstudies.shell_scene import SceneConfig
-
-    fe = scene.fe
-    mesh = fe.fixed_mesh()
-    r_in, r_out = scene.tubes.resolved_radii
-    n_axial = mesh["n_axial"] if (mesh["n_axial"] + mesh["degree"]) % 2 == 1 else mesh["n_axial"] + 1  # centre row
-    params = scene.law.parameters
-    variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
-    data = dict(name=scene.name, inner=scene.tubes.inner, outer=scene.tubes.outer, slave=fe.slave,
-                length=scene.tubes.resolved_length, master_radius=r_out if fe.slave == "inner" else r_in,
-                reference_gap=scene.tubes.pair.gap, law=scene.law.name, law_parameters=params, variants=variants,
-                material_parameters=fe.material,
-                mesh={"degree": mesh["degree"], "n_axial": n_axial, "n_circ": mesh["n_circ"]},
-                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
-                         "n_steps": scene.loading.steps},
-                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else (), progress=False)
-    if fe.periodic:
-        # cell: fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
-        data.update(periodic=True, length=fe.cell_length, mesh={**data["mesh"], "n_axial": mesh["n_axial"]})
-    data["newton"] = newton_for(scene)
-    data.update(fe.options)
-    data.update(overrides)
-    try:
-        return SceneConfig(**data)
-    except ValueError as exc:
-        if not fe.periodic:
-            raise
-        raise FidelityUnavailable(f"fe cannot model this periodic cell (fe.cell_length): {exc}") from None
 
 
 def _run_engine(run: Callable[..., xr.Dataset], cfg: Any, scene: Scene, what: str) -> xr.Dataset:
@@ -301,43 +146,6 @@ def _cell_scale(scene: Scene, cell: float) -> tuple[float, str]:
     L = scene.tubes.resolved_length
     return L / cell, (f"axially periodic cell of {cell:.4f} nm (infinitely long tubes, no ends, mean axial strain 0); "
                       f"force, moment and energy scaled to the tube length {L:.4f} nm")
-
-
-def fe_both_config(scene: Scene, **overrides: Any):
-    """The :class:`cntstudies.walls.WallsConfig` of a scene: both tubes deformable shells.
-
-    Periodic scenes use a cell (``fe.cell_length`` or the engine's default); finite ones put the
-    inner tube (length ``tubes.length``) inside an outer wall longer by
-    ``2 (u_max + 1 nm)``, so that every integrated point keeps a partner (the
-    finite analogue of the paper's infinite rigid master); the inner wall is
-    then the integrated one.
-    """
-    _check_fe_scene(scene, "fe-both")
-    from cntstudies.walls import WallsConfig
-
-    params = scene.law.parameters
-    fe = scene.fe
-    variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
-    u_max = float(np.max(np.abs(scene.path_values())))
-    data = dict(name=scene.name, walls=(scene.tubes.inner, scene.tubes.outer), law=scene.law.name,
-                law_parameters=params, variants=variants, material_parameters=fe.material,
-                mesh=fe.fixed_mesh(),
-                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
-                         "n_steps": scene.loading.steps}, integration=fe.integration, progress=False,
-                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else ())
-    data["newton"] = newton_for(scene)
-    if fe.periodic:
-        data.update(periodic=True, length=fe.cell_length)
-    else:
-        L = scene.tubes.resolved_length
-        extra = 2.0 * ((u_max if scene.loading.mode == "pullout" else 0.0) + 1.0)
-        data.update(periodic=False, lengths=(L, L + extra), integration="inner")
-    data.update(fe.options)
-    data.update(overrides)
-    try:
-        return WallsConfig(**data)
-    except ValueError as exc:
-        raise FidelityUnavailable(f"fe-both cannot model this scene: {exc}") from None
 
 
 def run_fe_both(scene: Scene) -> xr.Dataset:
@@ -444,6 +252,10 @@ def check_path_aliasing(scene: Scene) -> str:
     return ""
 
 
+def _amplitude(y: np.ndarray) -> float:
+    return float(np.nanmax(y) - np.nanmin(y)) if np.any(np.isfinite(y)) else math.nan
+
+
 def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     """The curve on the coarsest mesh of the ladder (:func:`auto_mesh_level`) that meets ``fe.tolerance``.
 
@@ -518,69 +330,6 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     return ds
 
 
-def run_atomistic(scene: Scene) -> xr.Dataset:
-    """LAMMPS molecular statics (``atomistic.relax``) or a rigid atomistic scan, extra ``[md]``."""
-    try:
-        from cntatomistic.adapter import LammpsUnavailable
-        from cntatomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
-    except ImportError as exc:
-        raise FidelityUnavailable(f"fidelity 'atomistic' needs the atomistic backend: {exc}") from None
-    if scene.kind == "bilayer":
-        return _run_flat_atomistic(scene)
-    pair = scene.tubes.pair
-    period = pair.axial_period
-    if period is None:
-        raise FidelityUnavailable(f"atomistic tubes need a common axial period; {pair} is incommensurate")
-    cells = max(1, round(scene.tubes.resolved_length / period))
-    opts = dict(scene.atomistic.options)
-    opts.setdefault("periodic", True)
-    fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
-    try:
-        ds = fn(inner=scene.tubes.inner, outer=scene.tubes.outer, cells=cells, potential=scene.atomistic.potential,
-                mode=scene.loading.mode, steps=scene.path_values(), **opts)
-    except (LammpsUnavailable, UnsupportedPotential) as exc:
-        raise FidelityUnavailable(str(exc)) from None
-    var, out = scene.loading.variable, scene.loading.output
-    simp = [f"{cells} common axial periods ({cells * period:.4f} nm)"
-            + (", axially periodic box" if opts["periodic"] else ", finite tubes with open ends"),
-            "flexible walls (REBO) minimized at every step" if scene.atomistic.relax
-            else "rigid ideal tubes, no relaxation (the counterpart of the rigid quadrature)",
-            f"interlayer potential {scene.atomistic.potential}; the scene's continuum law and radii are not used"]
-    atoms = int(ds.attrs.get("atoms", ds.attrs.get("n_atoms", -1)))
-    timing = {k: float(ds.attrs[k]) for k in ("wall_time_relax_s", "wall_time_per_step_s") if k in ds.attrs}
-    res = curve_dataset(scene, ds[var].values, ds[out].values, "atomistic", None, simp, size=atoms,
-                        size_kind="atoms", energy=ds["interaction_energy"].values if "interaction_energy" in ds else None,
-                        potential=scene.atomistic.potential, relax=int(scene.atomistic.relax), **timing)
-    for name in ("wall_time", "min_iterations"):            # per-step cost of the reference, kept
-        if name in ds:
-            res[name] = ds[name]
-    return res
-
-
-def _run_flat_atomistic(scene: Scene) -> xr.Dataset:
-    """A rigid flat-bilayer LAMMPS scan along an armchair or zigzag path."""
-    from cntatomistic.adapter import LammpsUnavailable
-    from cntatomistic.scans import flat_scan
-
-    b = scene.bilayer
-    if b.direction not in ("armchair", "zigzag"):
-        raise FidelityUnavailable("atomistic flat scans follow the armchair or zigzag direction only")
-    s = scene.path_values()
-    g = b.gaps(s)
-    along_a = b.direction == "armchair"
-    try:
-        ds = flat_scan(scene.atomistic.potential, g_n=[b.g_n], g_a=g[:, 1] if along_a else [b.offset[0]],
-                       g_z=[b.offset[1]] if along_a else g[:, 2], a_cc=b.a_cc, **scene.atomistic.options)
-    except LammpsUnavailable as exc:
-        raise FidelityUnavailable(str(exc)) from None
-    comp = 1 if along_a else 2
-    t = ds["traction"].values[0, :, :, comp].ravel()
-    e = ds["energy"].values[0].ravel()
-    simp = ["rigid flat sheets (no relaxation), periodic box", f"interlayer potential {scene.atomistic.potential}"]
-    return curve_dataset(scene, s, t, "atomistic", None, simp, size=int(ds.attrs.get("atoms_per_sheet", -1)) * 2,
-                         size_kind="atoms", energy=e, potential=scene.atomistic.potential)
-
-
 # -- measurement ----------------------------------------------------------------------
 def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: bool | None = None) -> xr.Dataset:
     """Run one fidelity and record its cost (``wall_time_s``, ``peak_memory_mib``).
@@ -651,183 +400,8 @@ def _run_isolated(scene: Scene, fidelity: str) -> xr.Dataset:
         return pool.submit(_child, scene.model_dump_json(), fidelity).result()
 
 
-def _amplitude(y: np.ndarray) -> float:
-    return float(np.nanmax(y) - np.nanmin(y)) if np.any(np.isfinite(y)) else math.nan
+def __getattr__(name: str):
+    """:func:`compare` and :func:`auto` moved to :mod:`cntstudies.ladder` (old path kept for one release)."""
+    from contactlaws import _moved
 
-
-def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[str, Any]]] = ("analytical", "rigid"),
-            *, reference: str | None = None, isolate: bool = False, progress: bool = False) -> xr.Dataset:
-    """Run ``fidelities`` on ``scene`` into one dataset along ``fidelity``.
-
-    ``fidelities`` are fidelity names, or a mapping ``label -> (fidelity,
-    scene changes)`` to compare models that differ in more than the fidelity,
-    e.g. ``{"paper law": ("rigid", {}), "multishell": ("rigid", {"law":
-    {"name": "multishell", "parameters": "LJ-scan-K3"}}), "MD rigid":
-    ("atomistic", {"atomistic": {"relax": False}})}``.
-    ``reference`` (default: the most expensive fidelity that succeeded) gives
-    ``error_max`` [nN or nN nm] = max |output - reference| over the path and
-    ``error_rel`` = error_max / reference amplitude (NaN if that amplitude is
-    zero). A fidelity that fails is kept with ``status`` = its error and NaN
-    output: nothing is dropped silently.
-    """
-    specs = dict(fidelities) if isinstance(fidelities, dict) else {f: (f, {}) for f in dict.fromkeys(fidelities)}
-    fids = list(specs)
-    if not fids:
-        raise ValueError("fidelities must name at least one fidelity")
-    for label, (f, _) in specs.items():
-        if f not in RUNNERS:
-            raise ValueError(f"unknown fidelity {f!r} (for {label!r}); known: {', '.join(ORDER)}")
-    iterator: Iterable[str] = fids
-    token = ENGINE_PROGRESS.set(bool(progress))          # engines show their load steps too
-    if progress:
-        try:
-            from tqdm import tqdm
-
-            iterator = tqdm(fids, desc=scene.name, unit="fidelity")
-        except ImportError:
-            pass
-    try:
-        ds = _compare_runs(scene, specs, fids, iterator, isolate, reference)
-    finally:
-        ENGINE_PROGRESS.reset(token)
-    return ds
-
-
-def _compare_runs(scene, specs, fids, iterator, isolate, reference):
-    values = scene.path_values()
-    var, out = scene.loading.variable, scene.loading.output
-    curves, status, attrs = {}, {}, {}
-    for f in iterator:
-        if hasattr(iterator, "set_postfix_str"):
-            iterator.set_postfix_str(f)
-        fid_name, changes = specs[f]
-        try:
-            ds = run(scene.with_changes(**changes) if changes else scene, fid_name, isolate=isolate)
-            curves[f] = np.interp(values, ds[var].values, ds[out].values) if ds.sizes[var] != values.size \
-                or not np.allclose(ds[var].values, values) else ds[out].values
-            status[f], attrs[f] = "ok", ds.attrs
-        except (FidelityUnavailable, ValueError, RuntimeError, ArithmeticError) as exc:
-            curves[f] = np.full(values.size, np.nan)
-            status[f], attrs[f] = f"failed: {type(exc).__name__}: {exc}", {}
-    ok = [f for f in fids if status[f] == "ok"]
-    if reference is None:
-        reference = max(ok, key=lambda f: ORDER.index(specs[f][0])) if ok else fids[-1]
-    if reference not in fids:
-        raise ValueError(f"reference {reference!r} is not among the fidelities {fids}")
-    ref = curves[reference]
-    amp_ref = _amplitude(ref)
-    unit = scene.output_units
-    err = np.array([np.nanmax(np.abs(curves[f] - ref)) if status[f] == "ok" and status[reference] == "ok"
-                    else math.nan for f in fids])
-    ds = xr.Dataset(
-        {
-            out: (("fidelity", var), np.stack([curves[f] for f in fids])),
-            "amplitude": (("fidelity",), np.array([_amplitude(curves[f]) for f in fids]),
-                          {"units": unit, "long_name": "max - min of the output over the path"}),
-            "error_max": (("fidelity",), err, {"units": unit, "long_name": f"max |output - {reference}| over the path"}),
-            "error_rel": (("fidelity",), err / amp_ref if amp_ref > 0 else np.full(len(fids), math.nan),
-                          {"units": "1", "long_name": f"error_max / amplitude of {reference}"}),
-            "wall_time": (("fidelity",), np.array([attrs[f].get("wall_time_s", math.nan) for f in fids]),
-                          {"units": "s", "long_name": "wall-clock time of the run"}),
-            "peak_memory": (("fidelity",), np.array([attrs[f].get("peak_memory_mib", math.nan) for f in fids]),
-                            {"units": "MiB", "long_name": "peak memory of the run"}),
-            "size": (("fidelity",), np.array([attrs[f].get("size", -1) for f in fids]),
-                     {"units": "1", "long_name": "model size (see size_kind)"}),
-            "size_kind": (("fidelity",), np.array([attrs[f].get("size_kind", "") for f in fids], dtype=object).astype(str),
-                          {"units": "1", "long_name": "what size counts"}),
-            "status": (("fidelity",), np.array([status[f] for f in fids]).astype(str),
-                       {"units": "1", "long_name": "'ok' or the error of the run"}),
-            "simplifications": (("fidelity",), np.array([attrs[f].get("simplifications", "[]") for f in fids]).astype(str),
-                                {"units": "1", "long_name": "JSON list of simplifications applied"}),
-            "warnings": (("fidelity",), np.array([attrs[f].get("warnings", "[]") for f in fids]).astype(str),
-                         {"units": "1", "long_name": "JSON list of the warnings of the run"}),
-        },
-        coords={"fidelity": ("fidelity", np.array(fids).astype(str), {"units": "1", "long_name": "model fidelity"}),
-                var: values},
-    )
-    law = None
-    try:
-        law = scene.law_instance()
-    except Exception:  # the law itself may be the reason of failures; they are in status
-        pass
-    ds.attrs.update(archive.provenance("comparison", law, scene=scene.name, scene_json=scene.model_dump_json(),
-                                       reference=reference, fidelities=",".join(fids)))
-    return archive.annotate(ds)
-
-
-def auto(scene: Scene, tolerance: float, *, levels: Sequence[Sequence[tuple[str, dict[str, Any]]]] | None = None,
-         max_fe_refinements: int = 3, progress: bool = False) -> xr.Dataset:
-    """The cheapest model whose output is converged to a relative ``tolerance``.
-
-    ``levels`` are models of increasing richness; each level lists equivalent
-    alternatives in order of cost (the first that can run represents it).
-    Level *i* is accepted when ``max |out_i - out_{i+1}| <= tolerance * amplitude(out_{i+1})``.
-    Default: rigid tubes (``analytical``, else ``rigid``: the same physics, the
-    closed form is cheaper), then ``fe`` on its automatic mesh with ``fe.tolerance = tolerance``
-    (which climbs its own mesh ladder from the coarsest level with two-level checks, see
-    :func:`run_auto_mesh`): rigid is chosen when it agrees with the converged shell, else the
-    shell. With an explicit (``fixed``) scene mesh, ``fe`` on that mesh refined by 2 in each
-    direction up to ``max_fe_refinements`` times. The trail of decisions is stored in the
-    attribute ``auto`` (JSON); a result whose convergence is not established has
-    ``auto_converged = 0``.
-    """
-    if not (tolerance > 0 and math.isfinite(tolerance)):
-        raise ValueError(f"tolerance must be a positive relative tolerance, got {tolerance!r}")
-    if levels is None:
-        levels = [[("analytical", {}), ("rigid", {})]]
-        if scene.kind == "tubes" and scene.fe.mesh == "fixed":
-            mesh = scene.fe.fixed_mesh()
-            levels += [[("fe", {"n_axial": mesh["n_axial"] * 2**k, "n_circ": mesh["n_circ"] * 2**k})]
-                       for k in range(max_fe_refinements + 1)]
-        elif scene.kind == "tubes":        # the shell on its own tolerance-driven mesh
-            levels += [[("fe", {"tolerance": min(tolerance, 0.5)})]]
-    token = ENGINE_PROGRESS.set(bool(progress))
-    try:
-        return _auto_levels(scene, tolerance, levels, progress)
-    finally:
-        ENGINE_PROGRESS.reset(token)
-
-
-def _auto_levels(scene, tolerance, levels, progress):
-    out = scene.loading.output
-    trail: list[dict[str, Any]] = []
-    previous: tuple[str, xr.Dataset] | None = None
-    for level in levels:
-        ds, label = None, ""
-        for fid, fe_changes in level:
-            sc = scene.with_changes(fe=fe_changes) if fe_changes else scene
-            label = f"{fid}{' ' + json.dumps(fe_changes) if fe_changes else ''}"
-            if progress:
-                print(f"auto: running {label}", file=sys.stderr, flush=True)
-            try:
-                ds = run(sc, fid)
-                break
-            except FidelityUnavailable as exc:
-                trail.append({"candidate": label, "skipped": str(exc)})
-        if ds is None:
-            continue
-        entry: dict[str, Any] = {"candidate": label, "wall_time_s": ds.attrs["wall_time_s"],
-                                 "amplitude": _amplitude(ds[out].values)}
-        trail.append(entry)
-        if previous is not None:
-            prev_label, prev = previous
-            diff = float(np.max(np.abs(prev[out].values - ds[out].values)))
-            scale = _amplitude(ds[out].values)
-            entry["difference_to_previous"] = diff
-            if diff <= tolerance * scale:
-                prev.attrs.update(auto=json.dumps(trail), auto_converged=1,
-                                  auto_reason=f"{prev_label} agrees with {label}: {diff:.3e} <= {tolerance} x {scale:.3e}")
-                return prev
-        previous = (label, ds)
-    if previous is None:
-        raise FidelityUnavailable("no candidate fidelity could run this scene")
-    label, ds = previous
-    if int(ds.attrs.get("mesh_tolerance_met", 0)):
-        sel = json.loads(ds.attrs["mesh_selection"])
-        ds.attrs.update(auto=json.dumps(trail), auto_converged=1,
-                        auto_reason=f"{label} on its automatic mesh ({sel['reason']}); the cheaper levels differ by "
-                                    f"more than the tolerance")
-        return ds
-    ds.attrs.update(auto=json.dumps(trail), auto_converged=0,
-                    auto_reason="no two successive levels agreed within the tolerance; richest result returned")
-    return ds
+    return _moved.moved_name(__name__, name)

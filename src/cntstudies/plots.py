@@ -129,7 +129,7 @@ def pressure_curves(law: Any, g_n: np.ndarray | None = None):
 
 
 def fidelity_curves(comparison: Any):
-    """The output of :func:`cntstudies.fidelity.compare` for every fidelity."""
+    """The output of :func:`cntstudies.ladder.compare` for every fidelity."""
     plt = _plt()
     out = "pullout_force" if "pullout_force" in comparison else "twisting_moment"
     var = comparison[out].dims[-1]

@@ -19,8 +19,9 @@ MOVED = {"contactlaws.scene": "cntstudies.scene", "contactlaws.fidelity": "cntst
          "contactlaws.cli": "cntstudies.cli", "contactlaws.atomistic": "cntatomistic",
          "shellfe.scene": "cntstudies.shell_scene", "shellfe.cli": "cntstudies.shell_cli"}
 #: names that left a module which itself stayed (module, name) -> new module
-MOVED_NAMES = {("shellfe.walls", n): "cntstudies.walls"
-               for n in ("WallsConfig", "WallMesh", "run_walls", "load_walls", "common_axial_period")}
+MOVED_NAMES = {**{("shellfe.walls", n): "cntstudies.walls"
+                  for n in ("WallsConfig", "WallMesh", "run_walls", "load_walls", "common_axial_period")},
+               **{("cntstudies.fidelity", n): "cntstudies.ladder" for n in ("compare", "auto")}}
 
 
 def new_name(old: str) -> str | None:

@@ -1,0 +1,72 @@
+"""The atomistic fidelity: LAMMPS molecular statics through :mod:`cntatomistic` (optional extra ``[md]``)."""
+from __future__ import annotations
+
+
+import xarray as xr
+
+
+from .scene import Scene
+from .runners_base import FidelityUnavailable, curve_dataset
+
+
+def run_atomistic(scene: Scene) -> xr.Dataset:
+    """LAMMPS molecular statics (``atomistic.relax``) or a rigid atomistic scan, extra ``[md]``."""
+    try:
+        from cntatomistic.adapter import LammpsUnavailable
+        from cntatomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
+    except ImportError as exc:
+        raise FidelityUnavailable(f"fidelity 'atomistic' needs the atomistic backend: {exc}") from None
+    if scene.kind == "bilayer":
+        return _run_flat_atomistic(scene)
+    pair = scene.tubes.pair
+    period = pair.axial_period
+    if period is None:
+        raise FidelityUnavailable(f"atomistic tubes need a common axial period; {pair} is incommensurate")
+    cells = max(1, round(scene.tubes.resolved_length / period))
+    opts = dict(scene.atomistic.options)
+    opts.setdefault("periodic", True)
+    fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
+    try:
+        ds = fn(inner=scene.tubes.inner, outer=scene.tubes.outer, cells=cells, potential=scene.atomistic.potential,
+                mode=scene.loading.mode, steps=scene.path_values(), **opts)
+    except (LammpsUnavailable, UnsupportedPotential) as exc:
+        raise FidelityUnavailable(str(exc)) from None
+    var, out = scene.loading.variable, scene.loading.output
+    simp = [f"{cells} common axial periods ({cells * period:.4f} nm)"
+            + (", axially periodic box" if opts["periodic"] else ", finite tubes with open ends"),
+            "flexible walls (REBO) minimized at every step" if scene.atomistic.relax
+            else "rigid ideal tubes, no relaxation (the counterpart of the rigid quadrature)",
+            f"interlayer potential {scene.atomistic.potential}; the scene's continuum law and radii are not used"]
+    atoms = int(ds.attrs.get("atoms", ds.attrs.get("n_atoms", -1)))
+    timing = {k: float(ds.attrs[k]) for k in ("wall_time_relax_s", "wall_time_per_step_s") if k in ds.attrs}
+    res = curve_dataset(scene, ds[var].values, ds[out].values, "atomistic", None, simp, size=atoms,
+                        size_kind="atoms", energy=ds["interaction_energy"].values if "interaction_energy" in ds else None,
+                        potential=scene.atomistic.potential, relax=int(scene.atomistic.relax), **timing)
+    for name in ("wall_time", "min_iterations"):            # per-step cost of the reference, kept
+        if name in ds:
+            res[name] = ds[name]
+    return res
+
+
+def _run_flat_atomistic(scene: Scene) -> xr.Dataset:
+    """A rigid flat-bilayer LAMMPS scan along an armchair or zigzag path."""
+    from cntatomistic.adapter import LammpsUnavailable
+    from cntatomistic.scans import flat_scan
+
+    b = scene.bilayer
+    if b.direction not in ("armchair", "zigzag"):
+        raise FidelityUnavailable("atomistic flat scans follow the armchair or zigzag direction only")
+    s = scene.path_values()
+    g = b.gaps(s)
+    along_a = b.direction == "armchair"
+    try:
+        ds = flat_scan(scene.atomistic.potential, g_n=[b.g_n], g_a=g[:, 1] if along_a else [b.offset[0]],
+                       g_z=[b.offset[1]] if along_a else g[:, 2], a_cc=b.a_cc, **scene.atomistic.options)
+    except LammpsUnavailable as exc:
+        raise FidelityUnavailable(str(exc)) from None
+    comp = 1 if along_a else 2
+    t = ds["traction"].values[0, :, :, comp].ravel()
+    e = ds["energy"].values[0].ravel()
+    simp = ["rigid flat sheets (no relaxation), periodic box", f"interlayer potential {scene.atomistic.potential}"]
+    return curve_dataset(scene, s, t, "atomistic", None, simp, size=int(ds.attrs.get("atoms_per_sheet", -1)) * 2,
+                         size_kind="atoms", energy=e, potential=scene.atomistic.potential)

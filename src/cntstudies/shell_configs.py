@@ -1,0 +1,106 @@
+"""A scene as the shell engine's scene descriptions: :class:`cntstudies.shell_scene.SceneConfig` (rigid master)
+and :class:`cntstudies.walls.WallsConfig` (every wall deformable), with the Newton tolerance the scene asks for."""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+from .scene import Scene
+from .runners_base import FidelityUnavailable
+
+
+def _check_fe_scene(scene: Scene, fidelity: str) -> None:
+    """What every shell FE fidelity needs of a scene (tubes, the engine, a path from rest, a named set)."""
+    if scene.kind != "tubes":
+        raise FidelityUnavailable("the shell FE models tube pairs; flat bilayer scenes are rigid or atomistic")
+    try:
+        import shellfe  # noqa: F401
+    except ImportError as exc:
+        raise FidelityUnavailable(f"fidelity {fidelity!r} needs the shell engine (shellfe): {exc}") from None
+    if scene.loading.start != 0.0:
+        raise FidelityUnavailable("the shell FE load path starts at the relaxed state: loading.start must be 0")
+    if not isinstance(scene.law.parameters, str):
+        raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
+
+
+#: Newton's relative residual tolerance of the shell fidelities as a fraction of ``fe.tolerance``: 0.01 x 0.5 %
+#: = 5e-5 converges every Case 1-2 load step in one correction and moves the force by 1e-6 of its amplitude
+#: against rtol = 1e-8 (2e-5 for the high-curvature (9,0)@(18,0); measured): far inside fe.tolerance
+NEWTON_RTOL_PER_TOLERANCE = 0.01
+
+
+def newton_for(scene: Scene) -> dict[str, float]:
+    """Newton settings of a scene's shell run: ``rtol`` from the accuracy the scene asks for."""
+    return {"rtol": min(1e-4, NEWTON_RTOL_PER_TOLERANCE * scene.fe.tolerance)}
+
+
+def fe_config(scene: Scene, **overrides: Any):
+    """The :class:`cntstudies.shell_scene.SceneConfig` of a scene (slave deformable, master rigid)."""
+    _check_fe_scene(scene, "fe")
+    from cntstudies.shell_scene import SceneConfig
+
+    fe = scene.fe
+    mesh = fe.fixed_mesh()
+    r_in, r_out = scene.tubes.resolved_radii
+    n_axial = mesh["n_axial"] if (mesh["n_axial"] + mesh["degree"]) % 2 == 1 else mesh["n_axial"] + 1  # centre row
+    params = scene.law.parameters
+    variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
+    data = dict(name=scene.name, inner=scene.tubes.inner, outer=scene.tubes.outer, slave=fe.slave,
+                length=scene.tubes.resolved_length, master_radius=r_out if fe.slave == "inner" else r_in,
+                reference_gap=scene.tubes.pair.gap, law=scene.law.name, law_parameters=params, variants=variants,
+                material_parameters=fe.material,
+                mesh={"degree": mesh["degree"], "n_axial": n_axial, "n_circ": mesh["n_circ"]},
+                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
+                         "n_steps": scene.loading.steps},
+                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else (), progress=False)
+    if fe.periodic:
+        # cell: fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
+        data.update(periodic=True, length=fe.cell_length, mesh={**data["mesh"], "n_axial": mesh["n_axial"]})
+    data["newton"] = newton_for(scene)
+    data.update(fe.options)
+    data.update(overrides)
+    try:
+        return SceneConfig(**data)
+    except ValueError as exc:
+        if not fe.periodic:
+            raise
+        raise FidelityUnavailable(f"fe cannot model this periodic cell (fe.cell_length): {exc}") from None
+
+
+def fe_both_config(scene: Scene, **overrides: Any):
+    """The :class:`cntstudies.walls.WallsConfig` of a scene: both tubes deformable shells.
+
+    Periodic scenes use a cell (``fe.cell_length`` or the engine's default); finite ones put the
+    inner tube (length ``tubes.length``) inside an outer wall longer by
+    ``2 (u_max + 1 nm)``, so that every integrated point keeps a partner (the
+    finite analogue of the paper's infinite rigid master); the inner wall is
+    then the integrated one.
+    """
+    _check_fe_scene(scene, "fe-both")
+    from cntstudies.walls import WallsConfig
+
+    params = scene.law.parameters
+    fe = scene.fe
+    variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
+    u_max = float(np.max(np.abs(scene.path_values())))
+    data = dict(name=scene.name, walls=(scene.tubes.inner, scene.tubes.outer), law=scene.law.name,
+                law_parameters=params, variants=variants, material_parameters=fe.material,
+                mesh=fe.fixed_mesh(),
+                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
+                         "n_steps": scene.loading.steps}, integration=fe.integration, progress=False,
+                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else ())
+    data["newton"] = newton_for(scene)
+    if fe.periodic:
+        data.update(periodic=True, length=fe.cell_length)
+    else:
+        L = scene.tubes.resolved_length
+        extra = 2.0 * ((u_max if scene.loading.mode == "pullout" else 0.0) + 1.0)
+        data.update(periodic=False, lengths=(L, L + extra), integration="inner")
+    data.update(fe.options)
+    data.update(overrides)
+    try:
+        return WallsConfig(**data)
+    except ValueError as exc:
+        raise FidelityUnavailable(f"fe-both cannot model this scene: {exc}") from None
