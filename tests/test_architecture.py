@@ -100,3 +100,10 @@ def test_one_equation_label_style():
             if re.search(r"\bEqs?\. (?!\((?:e|eq):)", line):
                 bad.append(f"{path.name}:{i}: {line.strip()[:80]}")
     assert not bad, "equation citations not in the style Eq. (e:label):\n" + "\n".join(bad)
+
+
+def test_no_module_over_450_lines():
+    """Short modules with one job each: none of the packages' or plugins' modules is over 450 lines."""
+    long = [f"{p.relative_to(SRC.parent)} ({n} lines)" for p in sorted(SRC.rglob("*.py")) +
+            sorted((SRC.parent / "plugins").rglob("*.py")) if (n := len(p.read_text().splitlines())) > 450]
+    assert not long, "modules over 450 lines: " + ", ".join(long)
