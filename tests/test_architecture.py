@@ -9,6 +9,7 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -107,3 +108,27 @@ def test_no_module_over_450_lines():
     long = [f"{p.relative_to(SRC.parent)} ({n} lines)" for p in sorted(SRC.rglob("*.py")) +
             sorted((SRC.parent / "plugins").rglob("*.py")) if (n := len(p.read_text().splitlines())) > 450]
     assert not long, "modules over 450 lines: " + ", ".join(long)
+
+
+def test_one_loading_class_for_every_scene_and_engine():
+    """One loading description: the scene's and both shell scene files' loadings are the same class, the shell
+    files' older field names are accepted, and the shell engines refuse a path they cannot walk."""
+    import re
+
+    from cntstudies.loading import Loading
+    from cntstudies.scene import Scene
+    from cntstudies.shell_scene import SceneConfig
+    from cntstudies.walls import WallsConfig
+
+    defs = [p.name for p in SRC.rglob("*.py") if re.search(r"^class \w*Loading\w*\(", p.read_text(), re.M)]
+    assert defs == ["loading.py"]
+    assert type(Scene.paper_case(1).loading) is Loading
+    assert SceneConfig.model_fields["loading"].annotation is Loading is WallsConfig.model_fields["loading"].annotation
+    old = Loading.model_validate({"kind": "twist", "max": 0.2, "n_steps": 4})
+    assert (old.mode, old.stop, old.steps) == ("twist", 0.2, 4) == (old.kind, old.max, old.n_steps)
+    assert np.allclose(old.path(1.0), [0.0, 0.05, 0.1, 0.15, 0.2])
+    assert np.allclose(Loading(mode="pullout", stop=0.4, steps=4).values(None), [0, 0.1, 0.2, 0.3, 0.4])
+    with pytest.raises(ValueError, match="for bilayer scenes"):
+        SceneConfig(loading={"mode": "slide"})
+    with pytest.raises(ValueError, match="relaxed state"):
+        WallsConfig(loading={"start": 0.1, "stop": 0.3})

@@ -32,9 +32,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from contactlaws.nanotube import PAPER_CASE_DATA, PAPER_CASES, ChiralityError, TubePair
 from contactlaws.parameters import ParameterError, PositiveFinite, describe_validation_error
 
-
-class SceneError(ValueError):
-    """An invalid scene description (the message names the field)."""
+from .errors import SceneError
+from .loading import Loading
 
 
 class _Model(BaseModel):
@@ -145,35 +144,7 @@ class LawConfig(_Model):
         return contactlaws.get_law(self.name, parameters=self.parameters, variants=variants, **options)
 
 
-class LoadingConfig(_Model):
-    mode: Literal["pullout", "twist", "slide"] = Field(default="pullout",
-                                                       description="tubes: pullout/twist; bilayer: slide")
-    start: float = Field(default=0.0, allow_inf_nan=False, description="first u [nm] or phi [rad]")
-    stop: float | None = Field(default=None, allow_inf_nan=False,
-                               description="last u [nm] or phi [rad]; default start + one period")
-    steps: int = Field(default=24, ge=1, le=100000, description="load steps after the start")
-
-    @property
-    def variable(self) -> str:
-        return {"pullout": "u", "twist": "phi", "slide": "s"}[self.mode]
-
-    @property
-    def output(self) -> str:
-        return {"pullout": "pullout_force", "twist": "twisting_moment", "slide": "sliding_traction"}[self.mode]
-
-    def values(self, pair: TubePair | None, period: float | None = None) -> np.ndarray:
-        """The loading path: ``steps + 1`` values of u [nm], phi [rad] or s [nm]."""
-        if self.stop is not None:
-            stop = self.stop
-        elif self.mode == "pullout":
-            stop = self.start + (pair.axial_period or 1.0)
-        elif self.mode == "twist":
-            stop = self.start + pair.torque_period
-        else:
-            stop = self.start + 2.0 * (period or 1.0)
-        if stop == self.start:
-            raise SceneError("loading.stop equals loading.start: the path is empty")
-        return np.linspace(self.start, stop, self.steps + 1)
+LoadingConfig = Loading          #: the one loading description (:mod:`cntstudies.loading`)
 
 
 class OutputsConfig(_Model):

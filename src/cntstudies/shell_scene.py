@@ -53,7 +53,6 @@ tangent per step (0: stable), see ``docs/fidelity.md`` "Scaling".
 from __future__ import annotations
 
 import json
-import math
 import time
 import tomllib
 from pathlib import Path
@@ -69,6 +68,7 @@ from shellfe.geometry import Cylinder
 from shellfe.materials import get_material
 from shellfe.solve import NewtonOptions, PathResult, solve_path
 from shellfe.space import ShellSpace
+from .loading import Loading, check_tube_path
 from shellfe.tube import (NanotubeProblem, central_nodes, periodic_constraints, pullout_constraints, surface_fields,  # noqa: F401
                           tube_measures, twist_constraints)
 
@@ -110,27 +110,7 @@ def _check_centre_row(n_axial: int, degree: int) -> None:
 PERIODIC_MIN_LENGTH = 2.0
 
 
-class LoadingConfig(_Strict):
-    kind: Literal["pullout", "twist"] = "pullout"
-    max: float | None = Field(None, description="u_max [nm] or phi_max [rad]; default one axial period / "
-                                                 "one torque period of the pair")
-    n_steps: int = Field(24, ge=1, le=10000)
-    values: tuple[float, ...] | None = Field(None, description="explicit load values (u [nm] or phi [rad]) walked "
-                                             "in order from the relaxed state, instead of max / n_steps")
-
-    @field_validator("values")
-    @classmethod
-    def _values(cls, v):
-        if v is not None and (len(v) == 0 or not all(math.isfinite(x) for x in v)):
-            raise ValueError(f"loading.values needs at least one finite load value (got {v})")
-        return v
-
-    def path(self, default_max: float) -> np.ndarray:
-        """The load values: ``values`` if given, else ``n_steps + 1`` uniform values from 0 to ``max``."""
-        if self.values is not None:
-            return np.asarray(self.values, float)
-        smax = self.max if self.max is not None else default_max
-        return smax * np.arange(self.n_steps + 1) / self.n_steps
+LoadingConfig = Loading          #: the one loading description (:mod:`cntstudies.loading`)
 
 
 class NewtonConfig(_Strict):
@@ -194,6 +174,7 @@ class SceneConfig(_Strict):
         from contactlaws.nanotube import TubePair
 
         TubePair.from_indices(self.inner, self.outer).require_aligned()   # as every other fidelity
+        check_tube_path(self.loading)
         if not self.periodic:
             _check_centre_row(self.mesh.n_axial, self.mesh.degree)
             return self

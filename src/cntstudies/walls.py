@@ -29,6 +29,7 @@ from shellfe.materials import get_material
 from shellfe.solve import NewtonOptions, solve_path
 from shellfe.walls import WallsModel, WallSystem, pair_fields
 
+from .loading import check_tube_path
 from .shell_scene import PERIODIC_MIN_LENGTH, LoadingConfig, NewtonConfig, add_solver_and_fields
 
 
@@ -92,6 +93,7 @@ class WallsConfig(_Strict):
     def _geometry(self) -> "WallsConfig":
         from contactlaws.nanotube import Nanotube
 
+        check_tube_path(self.loading)
         r = [Nanotube(*w).radius for w in self.walls]
         if any(b <= a for a, b in zip(r, r[1:])):
             raise ValueError(f"walls must be listed from the inside out with growing radii (got radii "
