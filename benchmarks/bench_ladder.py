@@ -159,40 +159,6 @@ def _reset_peak_rss() -> bool:
         return False
 
 
-class _AtomisticCapture:
-    """Keeps the full dataset of the LAMMPS runs inside ``fidelity.run`` (reaction, energy
-    derivative, CG iterations) for the noise-floor diagnostics; the ladder itself keeps only the
-    curve. Wraps the functions that ``run_atomistic`` imports at call time."""
-
-    def __init__(self):
-        self.last = None
-
-    def __enter__(self):
-        try:
-            from cntatomistic import tubes
-        except ImportError:
-            self.mod = None
-            return self
-        self.mod = tubes
-        self.saved = {n: getattr(tubes, n) for n in ("tube_statics", "rigid_tube_scan")}
-        for n, fn in self.saved.items():
-            setattr(tubes, n, self._wrap(fn))
-        return self
-
-    def _wrap(self, fn):
-        def inner(*a, **kw):
-            ds = fn(*a, **kw)
-            self.last = ds
-            return ds
-        return inner
-
-    def __exit__(self, *exc):
-        if self.mod is not None:
-            for n, fn in self.saved.items():
-                setattr(self.mod, n, fn)
-        return False
-
-
 def atomistic_diagnostics(ds, mode: str, scale: float) -> dict[str, Any]:
     """Noise-floor estimates of a LAMMPS curve (already scaled to the paper length by ``scale``)."""
     out: dict[str, Any] = {}
@@ -241,7 +207,7 @@ def run_model(scene, label: str, fidelity_name: str, changes: dict[str, Any], ca
     rss_ok = _reset_peak_rss()
     t0 = time.perf_counter()
     try:
-        with _AtomisticCapture() as cap, warnings.catch_warnings():
+        with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             ds = fidelity.run(sc, fidelity_name)
     except fidelity.FidelityUnavailable as exc:
@@ -261,8 +227,8 @@ def run_model(scene, label: str, fidelity_name: str, changes: dict[str, Any], ca
                warnings=json.loads(ds.attrs.get("warnings", "[]")))
     if "interaction_energy" in ds:
         rec["energy"] = (np.asarray(ds.interaction_energy.values, float) * scale).tolist()
-    if fidelity_name == "atomistic" and cap.last is not None:
-        rec["diagnostics"] = atomistic_diagnostics(cap.last, mode, scale)
+    if fidelity_name == "atomistic":             # the runner keeps the reference's diagnostics in its result
+        rec["diagnostics"] = atomistic_diagnostics(ds, mode, scale)
     return rec
 
 

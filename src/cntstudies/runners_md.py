@@ -9,6 +9,10 @@ from .scene import Scene
 from .runners_base import FidelityUnavailable, curve_dataset
 
 
+#: attributes of the LAMMPS runs that the atomistic result keeps (atoms, box, relaxation, tolerance, method)
+DIAGNOSTIC_ATTRS = ("atoms", "cells", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method")
+
+
 def run_atomistic(scene: Scene) -> xr.Dataset:
     """LAMMPS molecular statics (``atomistic.relax``) or a rigid atomistic scan, extra ``[md]``."""
     try:
@@ -42,9 +46,15 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     res = curve_dataset(scene, ds[var].values, ds[out].values, "atomistic", None, simp, size=atoms,
                         size_kind="atoms", energy=ds["interaction_energy"].values if "interaction_energy" in ds else None,
                         potential=scene.atomistic.potential, relax=int(scene.atomistic.relax), **timing)
-    for name in ("wall_time", "min_iterations"):            # per-step cost of the reference, kept
-        if name in ds:
+    # the reference's own diagnostics, kept in the result (no caller has to reach into the engine for them):
+    # per-step cost, the reaction at the held atoms, the load from the energy's derivative, the other output
+    other = "twisting_moment" if scene.loading.mode == "pullout" else "pullout_force"
+    for name in ("wall_time", "min_iterations", "reaction", "load_from_energy", other):
+        if name in ds and name not in res:
             res[name] = ds[name]
+    for key in DIAGNOSTIC_ATTRS:
+        if key in ds.attrs and key not in res.attrs:
+            res.attrs[key] = ds.attrs[key]
     return res
 
 

@@ -2,6 +2,8 @@
 import math
 from pathlib import Path
 
+import json
+
 import numpy as np
 import pytest
 
@@ -140,3 +142,20 @@ def test_missing_extra_gives_install_hint(monkeypatch):
     finally:
         adapter._import.cache_clear()
 
+
+
+def test_the_atomistic_fidelity_keeps_the_references_diagnostics():
+    """The atomistic runner returns the reference's own diagnostics with the curve (reaction, CG iterations,
+    the other load, atoms, relaxation time), so no caller has to reach into the LAMMPS layer for them."""
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
+
+    pair_period = 3 * 0.142                                     # zigzag axial period at a_cc = 0.142 nm (about)
+    sc = Scene.from_dict({"name": "small", "tubes": {"inner": [10, 0], "outer": [19, 0], "length": 3 * pair_period},
+                          "loading": {"steps": 2, "stop": 0.04}, "atomistic": {"options": {"ftol": 1e-4}}})
+    ds = fidelity.run(sc, "atomistic")
+    for name in ("pullout_force", "reaction", "min_iterations", "twisting_moment"):
+        assert name in ds and ds[name].sizes["u"] == 3, name
+    assert np.allclose(ds.reaction.values, ds.pullout_force.values, atol=0.05 * np.abs(ds.pullout_force).max() + 1e-6)
+    assert ds.attrs["atoms"] == 3 * 4 * (10 + 19) and json.loads(ds.attrs["cells"]) == [3, 3]   # inner, outer
+    assert float(ds.attrs["wall_time_relax_s"]) > 0
