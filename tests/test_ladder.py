@@ -211,3 +211,37 @@ def test_flat_bilayer_atomistic_scan_along_zigzag():
     ds = ladder.compare(sc, ["analytical", "atomistic"], reference="atomistic")
     # the continuum law fits the LJ MD corrugation to a few percent (Sec. 4.3)
     assert float(ds.error_rel.sel(fidelity="analytical")) < 0.1
+
+
+def test_fidelities_declare_what_they_model_and_run_refuses_the_rest(monkeypatch):
+    """Each fidelity declares its scenes, modes, fields and modules; a scene outside the declaration is refused
+    with the reason before the runner starts; a registered third-party fidelity joins the ladder."""
+    from cntstudies import fidelities
+    from cntstudies.fidelities import Capabilities, register_fidelity
+
+    caps = fidelity.capabilities()
+    assert list(caps) == list(fidelity.order())[:len(caps)]
+    assert caps["fe"]["scenes"] == ["tubes"] and "slide" not in caps["fe-both"]["modes"] and caps["fe"]["fields"]
+    flat = _flat("zigzag", loading={"mode": "slide", "steps": 4})
+    with pytest.raises(fidelity.FidelityUnavailable, match="'fe' models tubes scenes, not bilayer"):
+        fidelity.run(flat, "fe")
+    monkeypatch.setattr(fidelities, "RUNNERS", dict(fidelities.RUNNERS))
+    monkeypatch.setattr(fidelities, "CAPABILITIES", dict(fidelities.CAPABILITIES))
+    monkeypatch.setattr(fidelity, "RUNNERS", fidelities.RUNNERS)
+    monkeypatch.setattr(fidelity, "CAPABILITIES", fidelities.CAPABILITIES)
+    import cntstudies.ladder as ladder_mod
+    monkeypatch.setattr(ladder_mod, "RUNNERS", fidelities.RUNNERS)
+    register_fidelity("rigid-twice", "cntstudies.fidelity:run_rigid",
+                      Capabilities(("tubes",), ("pullout",), False, (), "quadrature points", "the rigid runner again"))
+    assert fidelity.order()[-1] == "rigid-twice" and fidelity.ORDER[-1] == "rigid-twice"
+    with pytest.raises(ValueError, match="already registered"):
+        register_fidelity("rigid", "cntstudies.fidelity:run_rigid", Capabilities(("tubes",), ("pullout",), False))
+    with pytest.raises(ValueError, match="module:function"):
+        register_fidelity("x", "no-colon", Capabilities(("tubes",), ("pullout",), False))
+    sc = Scene.paper_case(1, loading={"steps": 6})
+    ds = ladder.compare(sc, ["rigid", "rigid-twice"], reference="rigid")
+    assert float(ds.error_max.sel(fidelity="rigid-twice")) == 0.0
+    twist = Scene.paper_case(1, mode="twist", loading={"steps": 4})
+    with pytest.raises(fidelity.FidelityUnavailable, match="walks pullout paths, not twist"):
+        fidelity.run(twist, "rigid-twice")
+    assert json.loads(fidelity.run(sc, "rigid").attrs["capabilities"])["size_kind"] == "quadrature points"

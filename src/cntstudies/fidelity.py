@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextvars
 import importlib
+import importlib.util
 import json
 import math
 import threading
@@ -46,18 +47,8 @@ from .runners_base import FidelityUnavailable, FidelityWarning, curve_dataset  #
 from .runners_md import _run_flat_atomistic, run_atomistic  # noqa: F401
 from .runners_rigid import _rigid_model, _rigid_simplifications, _run_flat, _uphi, run_analytical, run_rigid  # noqa: F401
 from .scene import Scene
+from .fidelities import CAPABILITIES, RUNNERS, Capabilities, capabilities, order, register_fidelity  # noqa: F401
 from .shell_configs import NEWTON_RTOL_PER_TOLERANCE, _check_fe_scene, fe_both_config, fe_config, newton_for  # noqa: F401
-
-#: The fidelities in order of increasing cost, and where their runners live.
-RUNNERS: dict[str, str] = {
-    "analytical": "cntstudies.fidelity:run_analytical",
-    "rigid": "cntstudies.fidelity:run_rigid",
-    "fe": "cntstudies.fidelity:run_fe",
-    "fe-both": "cntstudies.fidelity:run_fe_both",
-    "atomistic": "cntstudies.fidelity:run_atomistic",
-}
-ORDER = tuple(RUNNERS)
-
 
 #: whether the engines show a progress bar over their load steps (set by compare/auto with progress=True)
 ENGINE_PROGRESS: contextvars.ContextVar[bool] = contextvars.ContextVar("engine_progress", default=False)
@@ -65,7 +56,7 @@ ENGINE_PROGRESS: contextvars.ContextVar[bool] = contextvars.ContextVar("engine_p
 
 def _runner(fidelity: str) -> Callable[..., xr.Dataset]:
     if fidelity not in RUNNERS:
-        raise ValueError(f"unknown fidelity {fidelity!r}; known: {', '.join(ORDER)}")
+        raise ValueError(f"unknown fidelity {fidelity!r}; known: {', '.join(order())}")
     module, _, name = RUNNERS[fidelity].partition(":")
     try:
         mod = importlib.import_module(module)
@@ -345,6 +336,10 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: boo
         trace_memory = fidelity in ("analytical", "rigid")
         untraced = "not measured (tracemalloc would slow this fidelity down; isolate=True gives the peak RSS)"
     fn = _runner(fidelity)
+    declared = CAPABILITIES.get(fidelity)
+    why = declared.unsupported(scene) if declared is not None else None
+    if why is not None:
+        raise FidelityUnavailable(f"fidelity {fidelity!r} {why}")
     # warm up: plugin discovery and first-use imports (xarray loads pandas on its first
     # Dataset) are not part of a model's cost
     scene.law_instance()
@@ -378,6 +373,8 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: boo
         warnings.warn(f"{fidelity}: {m}", FidelityWarning, stacklevel=2)
     ds.attrs.update(wall_time_s=wall, peak_memory_mib=peak / 2**20, memory_method=method,
                     warnings=json.dumps(messages))
+    if declared is not None:
+        ds.attrs["capabilities"] = json.dumps(declared.to_dict())
     return ds
 
 
@@ -402,6 +399,8 @@ def _run_isolated(scene: Scene, fidelity: str) -> xr.Dataset:
 
 def __getattr__(name: str):
     """:func:`compare` and :func:`auto` moved to :mod:`cntstudies.ladder` (old path kept for one release)."""
+    if name == "ORDER":                    # the fidelities in order of cost, registered ones included
+        return order()
     from contactlaws import _moved
 
     return _moved.moved_name(__name__, name)

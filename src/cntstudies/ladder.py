@@ -14,7 +14,8 @@ import xarray as xr
 from contactlaws import archive
 
 from .scene import Scene
-from .fidelity import ENGINE_PROGRESS, ORDER, RUNNERS, _amplitude, run
+from .fidelities import RUNNERS, order
+from .fidelity import ENGINE_PROGRESS, _amplitude, run
 from .runners_base import FidelityUnavailable
 
 
@@ -39,7 +40,7 @@ def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[
         raise ValueError("fidelities must name at least one fidelity")
     for label, (f, _) in specs.items():
         if f not in RUNNERS:
-            raise ValueError(f"unknown fidelity {f!r} (for {label!r}); known: {', '.join(ORDER)}")
+            raise ValueError(f"unknown fidelity {f!r} (for {label!r}); known: {', '.join(order())}")
     iterator: Iterable[str] = fids
     token = ENGINE_PROGRESS.set(bool(progress))          # engines show their load steps too
     if progress:
@@ -74,7 +75,7 @@ def _compare_runs(scene, specs, fids, iterator, isolate, reference):
             status[f], attrs[f] = f"failed: {type(exc).__name__}: {exc}", {}
     ok = [f for f in fids if status[f] == "ok"]
     if reference is None:
-        reference = max(ok, key=lambda f: ORDER.index(specs[f][0])) if ok else fids[-1]
+        reference = max(ok, key=lambda f: order().index(specs[f][0])) if ok else fids[-1]
     if reference not in fids:
         raise ValueError(f"reference {reference!r} is not among the fidelities {fids}")
     ref = curves[reference]
