@@ -311,9 +311,9 @@ def cmd_figure(args: argparse.Namespace) -> int:
             fe_scene = scene.with_changes(fe=fe, loading={"steps": 12},
                                           outputs={"fields": True, "field_steps": [args.step]})
             res = fidelity.run(fe_scene, fid)
-            name = f"{args.field}_step{args.step}"
-            fig = plots.surface_map(res, name)
-            fig.axes[0].set_title(f"Case {case} {fid}, {name} (u = {float(res.u[args.step]):.4f} nm)")
+            fig = plots.surface_map(res.sel(field_step=args.step), args.field)
+            fig.axes[0].set_title(f"Case {case} {fid}, {args.field} at step {args.step} "
+                                  f"(u = {float(res.u[args.step]):.4f} nm)")
         else:
             model = RigidTubes.paper_case(case, scene.law_instance(), relaxed=True)
             fig = plots.surface_map(surface_fields(model, u=args.u), args.field, radius=model.slave_radius)

@@ -117,10 +117,17 @@ def _run_fe_fixed(scene: Scene) -> xr.Dataset:
                         slave_radius_relaxed=float(ds.attrs.get("slave_radius_relaxed", math.nan)),
                         force_resolution=_force_resolution(ds, scale),
                         **{k: ds.attrs[k] for k in ("wall_time_path_s", "evaluations") if k in ds.attrs})
-    for name in ds.data_vars:
-        if name.startswith(("pressure_step", "t1_step", "t2_step", "g_n_step")):
-            res[name] = ds[name]
-    return res
+    return _with_fields(res, ds)
+
+
+def _with_fields(res: xr.Dataset, ds: xr.Dataset) -> xr.Dataset:
+    """The engine's contact fields (dims ``field_step, theta1, theta2``) and their coordinates, into ``res``."""
+    names = [n for n in ds.data_vars if "field_step" in ds[n].dims]
+    if not names:
+        return res
+    grid = {"field_step", "theta1", "theta2"}
+    coords = {c: ds[c] for c in ds.coords if ds[c].dims and set(ds[c].dims) <= grid}
+    return res.assign_coords(coords).assign({n: ds[n] for n in names})
 
 
 def _force_resolution(ds: xr.Dataset, scale: float) -> float:
@@ -177,10 +184,7 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
                          r_outer_relaxed=float(radii[1]), force_resolution=_force_resolution(ds, scale),
                          **{k: ds.attrs[k] for k in ("wall_time_relax_s", "wall_time_path_s", "evaluations")
                             if k in ds.attrs})
-    for name in ds.data_vars:
-        if name.startswith(("pressure_step", "t1_step", "t2_step", "g_n_step")):
-            res[name] = ds[name]
-    return res
+    return _with_fields(res, ds)
 
 
 #: coarsest element size of the automatic mesh ladder [nm] and its B-spline degree; level k halves the

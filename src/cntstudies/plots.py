@@ -170,7 +170,7 @@ def pareto(results: Any, cost: str = "wall_time", error: str = "error_max"):
 def surface_map(field: Any, name: str = "pressure", radius: float | None = None):
     """A field over the unrolled tube: dims ``(z, theta)`` (rigid fields of
     :func:`contactlaws.rigid.surface_fields`) or ``(theta1, theta2)`` (shell FE
-    fields, e.g. ``pressure_step3``): axial [nm] and angle [rad]."""
+    fields at one step, e.g. ``ds.sel(field_step=3)``): axial [nm] and angle [rad]."""
     plt = _plt()
     da = field[name]
     ax_dim, ang_dim = da.dims

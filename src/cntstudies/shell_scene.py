@@ -318,9 +318,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
     t_path = time.perf_counter()
     res: PathResult = solve_path(prob, loads, q0=q_relax, options=opt, s0=0.0)
     t_path = time.perf_counter() - t_path
-    n_ok = len(res.states)
-    force, react, e_c, e_s, iters, rfin, t_asm, t_sol, nneg, nshift, nfac = ([] for _ in range(11))
-    hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
+    force, react, e_c, e_s = [], [], [], []
     fields = []
     for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
         term.master = prob.master_at(s)
@@ -341,19 +339,10 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
             react.append(-sign * float(R[sp_.dofs(mid, 2)] @ r_cp))
         e_c.append(gf["energy"])
         e_s.append(E_tot - gf["energy"])
-        iters.append(info.iterations)
-        nneg.append(info.negative_pivots)
-        nshift.append(len(info.shifts))
-        nfac.append(info.factorizations)
-        rfin.append(info.residuals[-1])
-        t_asm.append(info.time_assembly)
-        t_sol.append(info.time_solve)
-        hist[k, :len(info.residuals)] = info.residuals
         if k in cfg.fields_at:
             fields.append((k, surface_fields(model, term, q, cfg.field_grid)))
     coord = "u" if kind == "pullout" else "phi"
-    vals = values[:n_ok]
-    ds = xr.Dataset(coords={coord: vals, "iteration": np.arange(opt.max_iter + 1)})
+    ds = res.to_dataset(coord, values, opt.max_iter, force_units="nN")             # the solver's diagnostics
     main = "pullout_force" if kind == "pullout" else "twisting_moment"
     unit = "nN" if kind == "pullout" else "nN nm"
     ds[main] = (coord, np.asarray(force))
@@ -365,20 +354,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
     ds["interaction_energy"] = (coord, np.asarray(e_c))
     ds["strain_energy"] = (coord, np.asarray(e_s))
     ds["strain_energy"].attrs.update(units="nN nm", long_name="shell strain energy of the slave")
-    ds["newton_iterations"] = (coord, np.asarray(iters, int))
-    ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
-    ds["kept_tangent_corrections"] = (coord, np.asarray([st.reused for st in res.steps[:n_ok]], int))
-    ds["kept_tangent_corrections"].attrs.update(units="1", long_name="corrections of the step made with a tangent "
-                                                "kept from an earlier state (0: fresh tangents only)")
-    ds["negative_pivots"] = (coord, np.asarray(nneg, int))
-    ds["negative_pivots"].attrs.update(units="1", long_name="negative eigenvalues of the last reduced tangent "
-                                       "factorized in the step (0: stable; -1: unknown or no iteration)")
-    ds["tangent_shifts"] = (coord, np.asarray(nshift, int))
-    ds["tangent_shifts"].attrs.update(units="1", long_name="Newton iterations with a shifted (indefinite) tangent")
-    ds["factorizations"] = (coord, np.asarray(nfac, int))
-    ds["factorizations"].attrs.update(units="1", long_name="sparse LU factorizations in the step (shift search "
-                                      "included)")
-    ds = add_solver_and_fields(ds, coord, rfin, hist[:n_ok] if n_ok else hist[:0], t_asm, t_sol, fields, values)
+    ds = add_fields(ds, fields, values, coord)
     if fields:
         ds["theta1"].attrs.update(units="nm", long_name="axial reference coordinate of the slave")
         ds["theta2"].attrs.update(units="rad", long_name="polar angle of the slave reference point about +e1")
@@ -400,28 +376,31 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
 
 
 
-def add_solver_and_fields(ds, coord: str, rfin, hist, t_asm, t_sol, fields, values, where: str = ""):
-    """The per-step solver diagnostics [nN, s] and the contact fields ``pressure/t1/t2/g_n_step<k>``
-    (dims theta1, theta2) of a path dataset; shared by :func:`run_scene` and :func:`cntstudies.walls.run_walls`."""
+FIELD_NAMES = ("pressure", "t1", "t2", "g_n")
+
+
+def add_fields(ds, fields, values, coord: str, where: str = ""):
+    """The contact fields ``pressure``, ``t1``, ``t2`` [nN/nm^2] and ``g_n`` [nm] of the steps in ``fields``
+    (pairs of step index and field grids) as variables on ``(field_step, theta1, theta2)``, with the step index
+    ``field_step`` and its load value ``<coord>_field`` as coordinates; shared by :func:`run_scene` and
+    :func:`cntstudies.walls.run_walls`."""
     from contactlaws import archive
 
-    ds["final_residual"] = (coord, np.asarray(rfin))
-    ds["final_residual"].attrs.update(units="nN", long_name="norm of the free-dof residual at convergence")
-    ds["residual_history"] = ((coord, "iteration"), hist)
-    ds["residual_history"].attrs.update(units="nN", long_name="free-dof residual norm per Newton iteration")
-    ds["time_assembly"] = (coord, np.asarray(t_asm))
-    ds["time_assembly"].attrs.update(units="s", long_name="wall time in assembly per step")
-    ds["time_solve"] = (coord, np.asarray(t_sol))
-    ds["time_solve"].attrs.update(units="s", long_name="wall time in the sparse solve per step")
-    ds["iteration"].attrs.update(units="1", long_name="Newton iteration")
-    for k, f in fields:
-        for name in ("pressure", "t1", "t2", "g_n"):
-            ds[f"{name}_step{k}"] = (("theta1", "theta2"), f[name])
-            units, long_name = archive.STANDARD_VARIABLES[name]
-            ds[f"{name}_step{k}"].attrs.update(units=units,
-                                               long_name=f"{long_name}{where} at step {k} ({coord} = {values[k]:.6g})")
-        ds = ds.assign_coords(theta1=f["theta1"], theta2=f["theta2"])
+    if not fields:
+        return ds
+    steps = np.asarray([k for k, _ in fields], int)
+    ds = ds.assign_coords(field_step=("field_step", steps), theta1=fields[0][1]["theta1"],
+                          theta2=fields[0][1]["theta2"])
+    ds = ds.assign_coords({f"{coord}_field": ("field_step", np.asarray(values, float)[steps])})
+    ds["field_step"].attrs.update(units="1", long_name="load step of the stored contact fields (0 = relaxed)")
+    ds[f"{coord}_field"].attrs.update(units=ds[coord].attrs.get("units", "nm" if coord == "u" else "rad"),
+                                      long_name=f"{coord} at the field steps")
+    for name in FIELD_NAMES:
+        ds[name] = (("field_step", "theta1", "theta2"), np.stack([f[name] for _, f in fields]))
+        units, long_name = archive.STANDARD_VARIABLES[name]
+        ds[name].attrs.update(units=units, long_name=f"{long_name}{where}")
     return ds
+
 
 def _failure(info) -> str:
     return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,

@@ -30,7 +30,7 @@ from shellfe.solve import NewtonOptions, solve_path
 from shellfe.walls import WallsModel, WallSystem, pair_fields
 
 from .loading import check_tube_path
-from .shell_scene import PERIODIC_MIN_LENGTH, LoadingConfig, NewtonConfig, add_solver_and_fields
+from .shell_scene import PERIODIC_MIN_LENGTH, LoadingConfig, NewtonConfig, add_fields
 
 
 class _Strict(BaseModel):
@@ -234,27 +234,21 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     coord = "u" if kind == "pullout" else "phi"
     main = "pullout_force" if kind == "pullout" else "twisting_moment"
     comp = 0 if kind == "pullout" else 1
-    out, e_c, e_s, iters, rfin, t_asm, t_sol = ([] for _ in range(7))
+    out, e_c, e_s = [], [], []
     radius = np.full((max(n_ok, 1), len(system.models)), np.nan)
     fields = []
-    hist = np.full((max(n_ok, 1), opt.max_iter + 1), np.nan)
     for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
         E, _, _, d = system.evaluate(q, s, 1, details=True)
         out.append(float(d["frame_forces"][0, comp]))
         e_c.append(d["interaction_energy"])
         e_s.append(E - d["interaction_energy"])
-        iters.append(info.iterations)
-        rfin.append(info.residuals[-1])
-        t_asm.append(info.time_assembly)
-        t_sol.append(info.time_solve)
-        hist[k, :len(info.residuals)] = info.residuals
         for w, model in enumerate(system.models):
             x = model.positions(q[system.sl(w)])
             radius[k, w] = float(np.average(np.linalg.norm(x[:, 1:], axis=1), weights=model.w))
         if k in cfg.fields_at:
             fields.append((k, pair_fields(system, q, s)))
-    ds = xr.Dataset(coords={coord: values[:n_ok], "iteration": np.arange(opt.max_iter + 1),
-                            "wall": np.arange(len(system.models))})
+    ds = res.to_dataset(coord, values, opt.max_iter, force_units="nN")             # the solver's diagnostics
+    ds = ds.assign_coords(wall=np.arange(len(system.models)))
     ds[main] = (coord, np.asarray(out))
     ds["interaction_energy"] = (coord, np.asarray(e_c))
     ds["strain_energy"] = (coord, np.asarray(e_s))
@@ -264,13 +258,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     ds["wall"].attrs.update(units="1", long_name="wall index from the inside out")
     ds["wall_chirality"] = ("wall", [f"({n},{m})" for n, m in cfg.walls])
     ds["wall_chirality"].attrs.update(units="1", long_name="chirality (n, m) of each wall")
-    ds["newton_iterations"] = (coord, np.asarray(iters, int))
-    ds["newton_iterations"].attrs.update(units="1", long_name="Newton iterations of the (last sub-)step")
-    ds["kept_tangent_corrections"] = (coord, np.asarray([st.reused for st in res.steps[:n_ok]], int))
-    ds["kept_tangent_corrections"].attrs.update(units="1", long_name="corrections of the step made with a tangent "
-                                                "kept from an earlier state (0: fresh tangents only)")
-    ds = add_solver_and_fields(ds, coord, rfin, hist[:n_ok], t_asm, t_sol, fields, values,
-                               where=" on the integrated wall of pair 0")
+    ds = add_fields(ds, fields, values, coord, where=" on the integrated wall of pair 0")
     if fields:
         ds["theta1"].attrs.update(units="nm", long_name="axial reference coordinate (quadrature grid)")
         ds["theta2"].attrs.update(units="rad", long_name="polar reference angle about +e1 (quadrature grid)")

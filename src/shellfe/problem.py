@@ -2,12 +2,24 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Protocol
 
 import numpy as np
+import scipy.sparse as sp
 
 from .assemble import ShellModel
 from .constraints import Constraints
+
+
+class StaticProblem(Protocol):
+    """What :func:`shellfe.solve.solve_path` walks: ties ``q = P z + g(s)`` and the energy with its derivatives
+    at load parameter ``s`` (``reference_force(s)``, where defined, sets the convergence scale)."""
+
+    n_dofs: int
+
+    def constraints(self, s: float) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]: ...
+
+    def evaluate(self, q: np.ndarray, s: float, order: int) -> tuple[float, np.ndarray | None, sp.csr_matrix | None]: ...
 
 
 @dataclass

@@ -53,20 +53,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Protocol
+from typing import Callable
 
 import numpy as np
-import scipy.sparse as sp
 
+from .problem import StaticProblem  # noqa: F401  (the protocol the solver walks)
 from .linalg import KeptTangent, ReducedTangent, reduce_tangent  # noqa: F401  (reduce_tangent: this module's API)
-
-
-class StaticProblem(Protocol):
-    n_dofs: int
-
-    def constraints(self, s: float) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]: ...
-
-    def evaluate(self, q: np.ndarray, s: float, order: int) -> tuple[float, np.ndarray | None, sp.csr_matrix | None]: ...
 
 
 @dataclass
@@ -105,6 +97,12 @@ class PathResult:
         if not self.states:
             raise RuntimeError("no converged state")
         return self.states[-1]
+
+    def to_dataset(self, coord: str, values, max_iter: int, force_units: str = "1", coord_attrs=None):
+        """The converged steps as a labeled dataset (:func:`shellfe.results.path_dataset`)."""
+        from .results import path_dataset
+
+        return path_dataset(self, coord, values, max_iter, force_units, coord_attrs)
 
 
 @dataclass

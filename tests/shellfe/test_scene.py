@@ -54,7 +54,7 @@ def test_case1_pullout_coarse(tmp_path):
     assert np.allclose(P, ds["pullout_force_reaction"].values, atol=1e-5 * abs(P).max())
     assert 1.5 < -P[1] < 2.5
     assert -6e-4 < ds.attrs["slave_axial_strain"] < -1e-4             # Sec. 6.2: -3.9e-4 (inner)
-    assert "pressure_step2" in ds
+    assert "pressure" in ds and 2 in ds.field_step.values
     out = archive.write(ds, tmp_path / "r.nc")
     back = archive.read(out)
     assert back["pullout_force"].attrs["units"] == "nN"
@@ -110,8 +110,8 @@ def test_case1_surface_fields_follow_paper_pattern():
     cfg = SceneConfig(mesh=MeshConfig(degree=2, n_axial=5, n_circ=48), loading=LoadingConfig(n_steps=8),
                       progress=False, fields_at=(0, 2), field_grid=(5, 64))
     ds = run_scene(cfg)
-    p0, p2 = ds["pressure_step0"].values, ds["pressure_step2"].values
+    p0, p2 = ds["pressure"].sel(field_step=0).values, ds["pressure"].sel(field_step=2).values
     assert np.ptp(p2) < 0.05 * np.ptp(p0)
     assert p0.mean() < 0                                              # attraction (Table cnt_geo_after_relax)
     mid = ds["theta1"].size // 2
-    assert np.abs(ds["t1_step0"].values[mid]).max() < 1e-3 * np.abs(ds["t2_step0"].values).max()
+    assert np.abs(ds["t1"].sel(field_step=0).values[mid]).max() < 1e-3 * np.abs(ds["t2"].sel(field_step=0).values).max()

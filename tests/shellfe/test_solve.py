@@ -127,3 +127,20 @@ def test_a_trial_state_off_the_master_wall_shortens_the_step_instead_of_stopping
 
     res = solve_path(_OffTheEnd(), [4.0], options=NewtonOptions(max_iter=6, predictor=False))
     assert res.converged and res.q[0] == pytest.approx(np.arcsinh(4.0), rel=1e-10)
+
+
+def test_a_solved_path_as_a_labeled_dataset():
+    """PathResult.to_dataset: one entry per converged step along the load coordinate, the Newton diagnostics
+    equal to the StepInfo records, residual histories padded with NaN along ``iteration``, units attached."""
+    prob, _ = cantilever(2.0, (8, 1))
+    loads = np.linspace(0.25, 1.0, 4)
+    res = solve_path(prob, loads, options=NewtonOptions(max_iter=12))
+    ds = res.to_dataset("s", loads, 12, force_units="N", coord_attrs={"units": "1"})
+    assert ds.sizes == {"s": 4, "iteration": 13} and np.allclose(ds["s"], loads)
+    assert ds.newton_iterations.values.tolist() == [st.iterations for st in res.steps]
+    assert ds.final_residual.values.tolist() == [st.residuals[-1] for st in res.steps]
+    first = res.steps[0].residuals
+    assert np.allclose(ds.residual_history.values[0, :len(first)], first)
+    assert np.isnan(ds.residual_history.values[0, len(first):]).all()
+    assert ds.final_residual.attrs["units"] == "N" and ds.time_solve.attrs["units"] == "s"
+    assert ds["s"].attrs["units"] == "1" and (ds.negative_pivots.values == 0).all()

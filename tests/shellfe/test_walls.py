@@ -225,14 +225,14 @@ def test_fields_on_the_integrated_wall_carry_the_pullout_force():
     system = WallSystem(cfg)
     sp_ = system.models[0].space
     ng = sp_.n_gauss
-    assert ds["t1_step1"].shape == (COARSE["n_axial"] * ng, COARSE["n_circ"] * ng)
-    assert ds["t1_step1"].attrs["units"] == "nN/nm^2"
+    assert ds["t1"].sel(field_step=1).shape == (COARSE["n_axial"] * ng, COARSE["n_circ"] * ng)
+    assert ds["t1"].sel(field_step=1).attrs["units"] == "nN/nm^2"
     w = system.models[0].w.reshape(sp_.basis2.n_elements, sp_.basis1.n_elements, ng, ng).transpose(1, 2, 0, 3)
-    w = w.reshape(ds["t1_step1"].shape)
+    w = w.reshape(ds["t1"].sel(field_step=1).shape)
     P = float(ds.pullout_force.values[1])
     assert abs(P) > 0.1
-    assert -float((w * ds["t1_step1"].values).sum()) == pytest.approx(P, rel=1e-4)
-    assert np.all(ds["g_n_step1"].values > 0.3) and np.all(np.diff(ds["theta1"].values) > 0)
+    assert -float((w * ds["t1"].sel(field_step=1).values).sum()) == pytest.approx(P, rel=1e-4)
+    assert np.all(ds["g_n"].sel(field_step=1).values > 0.3) and np.all(np.diff(ds["theta1"].values) > 0)
 
 
 @pytest.mark.parametrize("stiff_wall", [0, 1])
