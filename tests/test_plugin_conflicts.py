@@ -92,3 +92,41 @@ def test_a_misspelled_or_unmarked_hook_is_reported():
     assert "did you mean 'contactlaws_laws'?" in msgs["typo"]
     assert "not marked @contactlaws.hookimpl" in msgs["plain"]
     assert np.isfinite(contactlaws.get_law("mgs2024", "LJ").energy(np.array([[0.34, 0.0, 0.0]]))).all()
+
+
+def test_materials_are_plugins_like_laws():
+    """Shell materials come through the same plugin manager and hook style as laws: the paper's plugin registers
+    graphene's constants (Table coil_param) on the engine's generic sheet; a second plugin with the same material
+    name, a hook that raises and a misspelled hook are reported by name and break nothing."""
+    from contactlaws import MaterialSpec
+    from shellfe.materials import SheetMaterial, get_material
+
+    reg = contactlaws.registry()
+    assert reg.materials["graphene"].plugin == "paper"
+    g = get_material("graphene", "REBO+LJ")
+    assert type(g) is SheetMaterial and (g.lam, g.mu, g.c_b) == (48.27, 131.42, 0.354)
+
+    @hookimpl
+    def contactlaws_materials():
+        return [MaterialSpec("graphene", "shellfe.materials:SheetMaterial", {"x": {"lam": 1.0, "mu": 1.0, "c_b": 1.0}})]
+
+    @hookimpl
+    def contactlaws_materials_broken():
+        return []
+
+    def raising():
+        raise RuntimeError("no constants today")
+
+    copycat = types.SimpleNamespace(contactlaws_materials=contactlaws_materials)
+    typo = types.SimpleNamespace(contactlaws_material=hookimpl(lambda: []))
+    broken = types.SimpleNamespace(contactlaws_materials=hookimpl(raising))
+    import contactlaws_paper.plugin as real_paper
+
+    eps = [_EP("paper", "contactlaws-paper", lambda: real_paper), _EP("copycat", "someone-else", lambda: copycat),
+           _EP("typo", "someone-else", lambda: typo), _EP("broken", "someone-else", lambda: broken)]
+    reg = Registry(entry_points=eps)
+    assert reg.materials["graphene"].plugin == "paper"
+    problems = {p.plugin: str(p) for p in reg.problems}
+    assert "already registered by plugin 'paper'" in problems["copycat"]
+    assert "no constants today" in problems["broken"]
+    assert "did you mean 'contactlaws_materials'" in problems["typo"]

@@ -17,7 +17,7 @@ from .interface import (CONSERVATIVE_GAP_MIN, FIELDS, ConservativeRangeWarning, 
                         LawEvaluation, LawOutputError, OrderError, reduce_periodic)
 from .parameters import (Finite, HexagonalLatticeParameters, LawParameters, ParameterError, ParameterSetSpec, PositiveFinite,
                          load_parameter_file, quantity)
-from .registry import (LawInterfaceError, LawSpec, PluginProblem, Registry, RegistryError,
+from .registry import (LawInterfaceError, LawSpec, MaterialSpec, PluginProblem, Registry, RegistryError,
                        VariantSpec)
 
 from ._version import package_version as _package_version
@@ -27,7 +27,7 @@ __version__ = _package_version()  #: the installed graphene-contact distribution
 __all__ = [
     "__version__", "available_laws", "available_parameter_sets", "available_variants", "get_law", "registry",
     "reset_registry", "register_parameter_set", "plugin_problems", "describe",
-    "ContactLaw", "LawEvaluation", "LawParameters", "HexagonalLatticeParameters", "LawSpec", "VariantSpec", "ParameterSetSpec",
+    "ContactLaw", "LawEvaluation", "LawParameters", "HexagonalLatticeParameters", "LawSpec", "VariantSpec", "MaterialSpec", "ParameterSetSpec",
     "Registry", "RegistryError", "LawInterfaceError", "ParameterError", "GapError", "OrderError", "LawOutputError",
     "ConservativeRangeWarning", "PluginProblem", "FIELDS", "CONSERVATIVE_GAP_MIN", "ENTRY_POINT_GROUP",
     "hookimpl", "quantity", "forms", "PositiveFinite", "Finite", "reduce_periodic", "load_parameter_file",

@@ -34,3 +34,9 @@ def contactlaws_parameter_sets() -> list:
 @hookspec
 def contactlaws_variants() -> list:
     """Return a list of :class:`contactlaws.VariantSpec`: wrappers that modify any law."""
+
+
+@hookspec
+def contactlaws_materials() -> list:
+    """Return a list of :class:`contactlaws.MaterialSpec`: shell materials (a model class and named parameter
+    sets) for the engines, e.g. a sheet's membrane and bending constants."""

@@ -67,6 +67,18 @@ class VariantSpec:
     override: bool = field(default=False, compare=False)   #: replace a variant of the same name (opt-in)
 
 
+@dataclass(frozen=True)
+class MaterialSpec:
+    """A shell material as registered by a plugin: ``model`` (a class, or ``"module:Class"`` imported on first
+    use, so that a law plugin need not import an engine) and named ``parameter_sets`` (field -> value)."""
+
+    name: str
+    model: Any
+    parameter_sets: dict[str, dict[str, float]] = field(default_factory=dict)
+    description: str = ""
+    plugin: str = field(default="", compare=False)
+
+
 #: distributions of this project's own plugins: they register first, so their names cannot be taken
 BUILTIN_DISTRIBUTIONS = ("contactlaws-paper", "contactlaws-multishell")
 
@@ -106,6 +118,7 @@ class Registry:
         self.laws: dict[str, LawSpec] = {}
         self.parameter_sets: dict[tuple[str, str], ParameterSetSpec] = {}
         self.variants: dict[str, VariantSpec] = {}
+        self.materials: dict[str, MaterialSpec] = {}
         self.plugins: dict[str, PluginInfo] = {}
         self.problems: list[PluginProblem] = []
         if entry_points is None:
@@ -131,7 +144,7 @@ class Registry:
                       if (info := self._register_plugin(name, module, dist)) is not None]
         # laws of all plugins first, then variants and parameter sets, so that a plugin may add
         # sets for another plugin's law whatever order the distributions are discovered in
-        for hook in ("contactlaws_laws", "contactlaws_variants", "contactlaws_parameter_sets"):
+        for hook in ("contactlaws_laws", "contactlaws_variants", "contactlaws_parameter_sets", "contactlaws_materials"):
             for name, module, info in registered:
                 self._collect(name, module, info, hooks=(hook,))
 
@@ -200,6 +213,21 @@ class Registry:
         if "contactlaws_parameter_sets" in hooks:
             for spec in self._call(plugin, module, "contactlaws_parameter_sets"):
                 self.add_parameter_set(spec, plugin=plugin, info=info)
+        if "contactlaws_materials" in hooks:
+            for spec in self._call(plugin, module, "contactlaws_materials"):
+                self.add_material(spec, plugin=plugin)
+
+    def add_material(self, spec: MaterialSpec, *, plugin: str = "user") -> None:
+        """Register a shell material; a second one of the same name is reported (never replaced silently)."""
+        if not isinstance(spec, MaterialSpec) or not isinstance(spec.name, str) or not spec.name:
+            self.problems.append(PluginProblem(plugin, "material", f"expected a MaterialSpec with a name, got "
+                                               f"{spec!r}"))
+            return
+        if spec.name in self.materials:
+            self.problems.append(PluginProblem(plugin, f"material {spec.name!r}", "already registered by plugin "
+                                               f"{self.materials[spec.name].plugin!r}; this one is ignored"))
+            return
+        self.materials[spec.name] = _with_plugin(spec, plugin)
 
     def add_law(self, spec: LawSpec, *, plugin: str = "user", info: PluginInfo | None = None,
                 strict: bool = False) -> None:

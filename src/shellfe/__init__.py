@@ -19,7 +19,7 @@ from .bspline import BSplineBasis1D
 from .constraints import Constraints
 from .contact import CylinderContact
 from .geometry import Cylinder, Plane, Sphere
-from .materials import Graphene, IsotropicKL, available_materials, get_material
+from .materials import IsotropicKL, SheetMaterial, available_materials, get_material
 from .problem import ShellProblem, body_load, point_load
 from .solve import NewtonOptions, PathResult, StepInfo, solve_path
 from .space import ShellSpace
@@ -28,5 +28,5 @@ from contactlaws._version import package_version as _package_version
 __version__ = _package_version()  #: the installed graphene-contact distribution's version
 
 __all__ = ["__version__", "BSplineBasis1D", "Plane", "Cylinder", "Sphere", "ShellSpace", "ShellModel", "GravityLoad",
-           "Graphene", "IsotropicKL", "get_material", "available_materials", "Constraints", "ShellProblem",
+           "SheetMaterial", "IsotropicKL", "get_material", "available_materials", "Constraints", "ShellProblem",
            "point_load", "body_load", "NewtonOptions", "PathResult", "StepInfo", "solve_path", "CylinderContact"]

@@ -5,8 +5,8 @@ linear in the curvature change for bending) with the isotropic tensor
 ``C^{abcd} = l G^{ab} G^{cd} + m (G^{ac} G^{bd} + G^{ad} G^{bc})`` built from the
 contravariant reference metric ``G^{ab}``:
 
-* :class:`Graphene`: membrane Lame constants ``lam, mu`` [N/m = nN/nm] (paper
-  Appendix B, Table coil_param), bending stiffness ``c_b`` [nN nm] with bending
+* :class:`SheetMaterial`: a two-dimensional sheet with membrane Lame constants
+  ``lam, mu`` [N/m = nN/nm] and bending stiffness ``c_b`` [nN nm] with bending
   energy ``c_b/2 [nu_b (tr K)^2 + (1 - nu_b) K:K]`` (``nu_b = 0`` by default,
   so a cylinder of curvature change ``k`` stores ``c_b k^2 / 2``, the
   definition by which the paper fits ``c_b``).
@@ -14,19 +14,23 @@ contravariant reference metric ``G^{ab}``:
   thickness ``t`` (membrane ``E t/(1-nu^2)``, bending ``E t^3/(12(1-nu^2))``)
   for the shell obstacle course.
 
-Materials are pluggable: a distribution registers a hook implementation of
-:func:`shellfe_materials` (returning :class:`MaterialSpec`) under the
-entry-point group ``shellfe.materials``.
+Materials are plugins of the same kind as laws: a distribution's ``contactlaws.plugins`` entry point
+implements the ``contactlaws_materials`` hook and returns :class:`contactlaws.MaterialSpec` objects (a model
+class, or ``"module:Class"``, and named parameter sets); the paper's graphene constants (Appendix B, Table
+coil_param) come that way from the paper's plugin. The engine itself knows only the generic models. The
+older entry-point group ``shellfe.materials`` is still read, with a DeprecationWarning, for one release.
 """
 from __future__ import annotations
 
 import importlib.metadata as md
-from dataclasses import dataclass, field
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 import pluggy
 from pydantic import BaseModel, ConfigDict, Field
+
+from contactlaws.registry import MaterialSpec
 
 PROJECT = "shellfe"
 ENTRY_POINT_GROUP = "shellfe.materials"
@@ -62,8 +66,8 @@ class ShellMaterial(BaseModel):
         return isotropic_voigt(Ginv, *self.membrane_lame()), isotropic_voigt(Ginv, *self.bending_lame())
 
 
-class Graphene(ShellMaterial):
-    """Graphene membrane/bending model (Lame constants in N/m = nN/nm, c_b in nN nm)."""
+class SheetMaterial(ShellMaterial):
+    """A two-dimensional sheet: membrane Lame constants [N/m = nN/nm], bending stiffness c_b [nN nm]."""
 
     lam: float = Field(gt=0, lt=1e6, description="Lame constant lambda [N/m]")
     mu: float = Field(gt=0, lt=1e6, description="Lame constant mu [N/m]")
@@ -104,51 +108,71 @@ class IsotropicKL(ShellMaterial):
         return l * f, m * f
 
 
-@dataclass(frozen=True)
-class MaterialSpec:
-    """A registered material model with named parameter sets."""
-
-    name: str
-    model: type[ShellMaterial]
-    parameter_sets: dict[str, dict[str, float]] = field(default_factory=dict)
-    description: str = ""
-
-
 class _Hooks:
     @hookspec
     def shellfe_materials(self) -> list:
-        """Return a list of :class:`MaterialSpec`."""
+        """Deprecated: return a list of material specs (use the ``contactlaws_materials`` hook)."""
 
 
-class _Builtin:
-    @hookimpl
-    def shellfe_materials(self) -> list:
-        return [
-            MaterialSpec("graphene", Graphene, {
-                "REBO+LJ": {"lam": 48.27, "mu": 131.42, "c_b": 0.354},
-                "DFT": {"lam": 69.01, "mu": 143.05, "c_b": 0.242},
-            }, "graphene membrane + bending, paper Appendix B Table coil_param"),
-            MaterialSpec("isotropic_kl", IsotropicKL, {}, "isotropic KL shell (E, nu, thickness)"),
-        ]
-
+#: the engine's own, generic models (no parameter sets: give the fields)
+BUILTIN = (MaterialSpec("sheet", "shellfe.materials:SheetMaterial", {}, "2D sheet: Lame constants and bending"),
+           MaterialSpec("isotropic_kl", "shellfe.materials:IsotropicKL", {}, "isotropic KL shell (E, nu, thickness)"))
 
 _SPECS: dict[str, MaterialSpec] | None = None
+
+
+def _model(spec: MaterialSpec) -> type[ShellMaterial]:
+    """The material class of a spec (``"module:Class"`` imported here)."""
+    model = spec.model
+    if isinstance(model, str):
+        import importlib
+
+        module, _, name = model.partition(":")
+        model = getattr(importlib.import_module(module), name)
+    if not (isinstance(model, type) and issubclass(model, ShellMaterial)):
+        raise TypeError(f"material {spec.name!r}: model {spec.model!r} is not a shellfe.materials.ShellMaterial")
+    return model
+
+
+def _legacy_specs() -> list:
+    """Materials from the deprecated ``shellfe.materials`` entry-point group (failures warned, not raised)."""
+    import warnings
+
+    eps = list(md.entry_points(group=ENTRY_POINT_GROUP))
+    if not eps:
+        return []
+    pm = pluggy.PluginManager(PROJECT)
+    pm.add_hookspecs(_Hooks)
+    for ep in eps:
+        warnings.warn(f"material plugin {ep.name!r} uses the entry-point group {ENTRY_POINT_GROUP!r}; register it "
+                      "with the contactlaws_materials hook in 'contactlaws.plugins' (the old group goes in the next "
+                      "release)", DeprecationWarning, stacklevel=3)
+        try:
+            pm.register(ep.load(), name=ep.name)
+        except Exception as exc:                                    # noqa: BLE001  (isolated and named)
+            warnings.warn(f"material plugin {ep.name!r} could not be loaded: {type(exc).__name__}: {exc}",
+                          RuntimeWarning, stacklevel=3)
+    out = []
+    for impl in pm.hook.shellfe_materials.get_hookimpls():
+        try:
+            out += [replace(s, plugin=impl.plugin_name) for s in impl.function()]
+        except Exception as exc:                                    # noqa: BLE001
+            warnings.warn(f"material plugin {impl.plugin_name!r} failed: {type(exc).__name__}: {exc}",
+                          RuntimeWarning, stacklevel=3)
+    return out
 
 
 def _specs() -> dict[str, MaterialSpec]:
     global _SPECS
     if _SPECS is None:
-        pm = pluggy.PluginManager(PROJECT)
-        pm.add_hookspecs(_Hooks)
-        pm.register(_Builtin(), name="builtin")
-        for ep in md.entry_points(group=ENTRY_POINT_GROUP):
-            pm.register(ep.load(), name=ep.name)
-        specs: dict[str, MaterialSpec] = {}
-        for lst in pm.hook.shellfe_materials():
-            for s in lst:
-                if s.name in specs:
-                    raise ValueError(f"material {s.name!r} registered twice")
-                specs[s.name] = s
+        import contactlaws
+
+        specs: dict[str, MaterialSpec] = {s.name: replace(s, plugin="shellfe") for s in BUILTIN}
+        for s in [*contactlaws.registry().materials.values(), *_legacy_specs()]:
+            if s.name in specs:
+                raise ValueError(f"material {s.name!r} registered twice (plugins {specs[s.name].plugin!r} and "
+                                 f"{s.plugin!r})")
+            specs[s.name] = s
         _SPECS = specs
     return _SPECS
 
@@ -172,4 +196,15 @@ def get_material(name: str, parameters: str | dict[str, Any] | None = None, **ov
     else:
         values = dict(parameters or {})
     values.update(overrides)
-    return spec.model(**values)
+    return _model(spec)(**values)
+
+
+def __getattr__(name: str):
+    """``Graphene``: the generic :class:`SheetMaterial` (the old name, kept for one release with a warning)."""
+    if name == "Graphene":
+        import warnings
+
+        warnings.warn("shellfe.materials.Graphene is now shellfe.materials.SheetMaterial (the graphene constants "
+                      "are the paper plugin's 'graphene' material)", DeprecationWarning, stacklevel=2)
+        return SheetMaterial
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -59,7 +59,7 @@ def test_material_plugin_entry_point(monkeypatch):
     class Plugin:
         @materials.hookimpl
         def shellfe_materials(self):
-            return [materials.MaterialSpec("stiff_graphene", materials.Graphene,
+            return [materials.MaterialSpec("stiff_graphene", materials.SheetMaterial,
                                            {"x10": {"lam": 482.7, "mu": 1314.2, "c_b": 3.54}})]
 
     class EP:

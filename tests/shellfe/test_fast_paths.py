@@ -206,7 +206,7 @@ def test_auto_mesh_records_its_choice_and_an_explicit_mesh_is_honoured():
 @pytest.mark.skipif(not compiled.enabled(), reason="numba not installed")
 def test_compiled_shell_kernel_equals_the_numpy_reference():
     from shellfe.kernel import reference_measures, shell_energy
-    from shellfe.materials import Graphene
+    from shellfe.materials import SheetMaterial as Graphene
 
     rng = np.random.default_rng(5)
     Y = rng.normal(size=(200, 18))

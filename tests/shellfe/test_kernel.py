@@ -6,7 +6,8 @@ from shellfe.assemble import ShellModel
 from shellfe.bspline import BSplineBasis1D
 from shellfe.geometry import Cylinder, Plane, Sphere
 from shellfe.kernel import reference_measures, shell_energy
-from shellfe.materials import Graphene, IsotropicKL, get_material
+from shellfe.materials import IsotropicKL, get_material
+from shellfe.materials import SheetMaterial as Graphene
 from shellfe.space import ShellSpace
 
 rng = np.random.default_rng(0)
