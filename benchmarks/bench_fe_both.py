@@ -50,7 +50,8 @@ def main() -> None:
             P = ds["pullout_force"].values
             amp[label] = float(P.max() - P.min())
             t = time.perf_counter() - t0
-            print(f"  {label:<16} {amp[label]:>11.5f} {ds.attrs['size']:>6} {t:>9.1f}  {ds.attrs.get('newton_iterations')}")
+            iters = ds["newton_iterations"].values.tolist() if "newton_iterations" in ds else ""
+            print(f"  {label:<16} {amp[label]:>11.5f} {ds.attrs['size']:>6} {t:>9.1f}  {iters}")
             if args.json:
                 with open(args.json, "a") as fh:
                     fh.write(json.dumps({"case": case, "mesh": args.mesh, "model": label, "amplitude": amp[label],

@@ -32,7 +32,7 @@ def test_high_curvature_converges_with_the_rigid_period():
     assert np.all(np.isfinite(P)) and np.abs(P).max() > 0.1
     assert abs(P[3]) < 1e-8 * np.abs(P).max()          # u = l_a / 2: a zero of the l_a/2-periodic force
     np.testing.assert_allclose(P[1], P[4], rtol=1e-6)  # and the period l_a / 2
-    assert max(json.loads(ds.attrs["newton_iterations"])) <= 6
+    assert int(ds.newton_iterations.max()) <= 6
 
 
 def test_many_small_and_a_few_large_load_steps_agree():

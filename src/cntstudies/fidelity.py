@@ -112,12 +112,19 @@ def _run_fe_fixed(scene: Scene) -> xr.Dataset:
     res = curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe", scene.law_instance(), simp,
                         size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
                         energy=scale * ds["interaction_energy"].values,
-                        newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
                         slave_axial_strain=float(ds.attrs.get("slave_axial_strain", math.nan)),
                         slave_radius_relaxed=float(ds.attrs.get("slave_radius_relaxed", math.nan)),
                         force_resolution=_force_resolution(ds, scale),
                         **{k: ds.attrs[k] for k in ("wall_time_path_s", "evaluations") if k in ds.attrs})
-    return _with_fields(res, ds)
+    return _with_fields(_with_newton(res, ds, var), ds)
+
+
+def _with_newton(res: xr.Dataset, ds: xr.Dataset, var: str) -> xr.Dataset:
+    """The engine's Newton iterations per load step, a variable along the curve's coordinate."""
+    if "newton_iterations" in ds:
+        res["newton_iterations"] = (var, ds["newton_iterations"].values.astype(int))
+        res["newton_iterations"].attrs.update(ds["newton_iterations"].attrs)
+    return res
 
 
 def _with_fields(res: xr.Dataset, ds: xr.Dataset) -> xr.Dataset:
@@ -179,12 +186,11 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
     res = curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe-both", scene.law_instance(), simp,
                          size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
                          energy=scale * ds["interaction_energy"].values,
-                         newton_iterations=json.dumps(ds["newton_iterations"].values.tolist()),
-                         integration=cfg.integration, r_inner_relaxed=float(radii[0]),
+                          integration=cfg.integration, r_inner_relaxed=float(radii[0]),
                          r_outer_relaxed=float(radii[1]), force_resolution=_force_resolution(ds, scale),
                          **{k: ds.attrs[k] for k in ("wall_time_relax_s", "wall_time_path_s", "evaluations")
                             if k in ds.attrs})
-    return _with_fields(res, ds)
+    return _with_fields(_with_newton(res, ds, var), ds)
 
 
 #: coarsest element size of the automatic mesh ladder [nm] and its B-spline degree; level k halves the
