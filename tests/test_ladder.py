@@ -245,3 +245,15 @@ def test_fidelities_declare_what_they_model_and_run_refuses_the_rest(monkeypatch
     with pytest.raises(fidelity.FidelityUnavailable, match="walks pullout paths, not twist"):
         fidelity.run(twist, "rigid-twice")
     assert json.loads(fidelity.run(sc, "rigid").attrs["capabilities"])["size_kind"] == "quadrature points"
+
+
+def test_shell_fidelities_take_a_law_given_by_its_parameters():
+    """A scene whose law parameters are a mapping (a fit not registered as a set) runs through the shell
+    fidelities like a named set: the same curve as the set it copies."""
+    import contactlaws
+
+    values = contactlaws.get_law("mgs2024", "LJ").parameters.model_dump()
+    named = Scene.paper_case(1, fe={"n_axial": 4, "n_circ": 12, "degree": 2}, loading={"steps": 3})
+    mapped = named.with_changes(law={"name": "mgs2024", "parameters": values})
+    a, b = fidelity.run(named, "fe"), fidelity.run(mapped, "fe")
+    assert np.allclose(a.pullout_force.values, b.pullout_force.values, rtol=1e-12, atol=1e-12)

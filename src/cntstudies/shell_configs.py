@@ -12,7 +12,7 @@ from .runners_base import FidelityUnavailable
 
 
 def _check_fe_scene(scene: Scene, fidelity: str) -> None:
-    """What every shell FE fidelity needs of a scene (tubes, the engine, a path from rest, a named set)."""
+    """What every shell FE fidelity needs of a scene (tubes, the engine, a path from rest)."""
     if scene.kind != "tubes":
         raise FidelityUnavailable("the shell FE models tube pairs; flat bilayer scenes are rigid or atomistic")
     try:
@@ -21,8 +21,6 @@ def _check_fe_scene(scene: Scene, fidelity: str) -> None:
         raise FidelityUnavailable(f"fidelity {fidelity!r} needs the shell engine (shellfe): {exc}") from None
     if scene.loading.start != 0.0:
         raise FidelityUnavailable("the shell FE load path starts at the relaxed state: loading.start must be 0")
-    if not isinstance(scene.law.parameters, str):
-        raise FidelityUnavailable("the shell FE scene takes a registered parameter set name (law.parameters)")
 
 
 #: Newton's relative residual tolerance of the shell fidelities as a fraction of ``fe.tolerance``: 0.01 x 0.5 %

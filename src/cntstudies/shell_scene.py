@@ -140,7 +140,8 @@ class SceneConfig(_Strict):
                                         "or the chirality radius")
     reference_gap: float | None = Field(None, gt=0, lt=10, description="G_n of Eq. (e:g2) [nm]; default R_o - R_i")
     law: str = "mgs2024"
-    law_parameters: str = "LJ"
+    law_parameters: str | dict[str, float] = Field("LJ", description="a registered parameter set of the law, or "
+                                                   "its parameters as a mapping (field -> value)")
     variants: tuple[str, ...] = ("curvature",)
     material: str = "graphene"
     material_parameters: str = "REBO+LJ"

@@ -59,7 +59,8 @@ class WallsConfig(_Strict):
     lengths: tuple[float, ...] | None = Field(None, description="finite walls: one length per wall [nm]")
     integration: Literal["inner", "outer", "both"] = "both"
     law: str = "mgs2024"
-    law_parameters: str = "LJ"
+    law_parameters: str | dict[str, float] = Field("LJ", description="a registered parameter set of the law, or "
+                                                   "its parameters as a mapping (field -> value)")
     variants: tuple[str, ...] = ("curvature",)
     material: str = "graphene"
     material_parameters: str = "REBO+LJ"
