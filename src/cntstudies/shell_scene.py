@@ -52,7 +52,6 @@ tangent per step (0: stable), see ``docs/fidelity.md`` "Scaling".
 """
 from __future__ import annotations
 
-import json
 import time
 import tomllib
 from pathlib import Path
@@ -66,6 +65,7 @@ from shellfe.bspline import BSplineBasis1D
 from shellfe.contact import CylinderContact
 from shellfe.geometry import Cylinder
 from shellfe.materials import get_material
+from shellfe.results import failure_record
 from shellfe.solve import NewtonOptions, PathResult, solve_path
 from shellfe.space import ShellSpace
 from .loading import Loading, check_tube_path
@@ -308,7 +308,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
                    "periodic": int(periodic), "cell_length": float(geo["length"])}
     if not relax.converged:
         ds = xr.Dataset(attrs=archive.provenance(fidelity="fe", law=law, converged=0,
-                                                 failure=_failure(relax.failure), **attrs_extra))
+                                                 failure=failure_record(relax.failure), **attrs_extra))
         return ds
     q_relax = relax.q
     relaxed = tube_measures(model, q_relax, periodic)
@@ -363,7 +363,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
     relax_info = relax.steps[0]
     ds.attrs.update(archive.provenance(
         fidelity="fe", law=law, converged=int(res.converged),
-        failure=_failure(res.failure) if res.failure else "",
+        failure=failure_record(res.failure),
         slave_tube=cfg.slave, slave_radius_relaxed=relaxed["radius"], slave_radius_min=relaxed["radius_min"],
         slave_radius_max=relaxed["radius_max"], slave_axial_strain=relaxed["axial_strain"],
         **({"slave_axial_strain_note": "periodic cell of fixed length: mean axial strain is 0"} if periodic else {}),
@@ -401,9 +401,3 @@ def add_fields(ds, fields, values, coord: str, where: str = ""):
         units, long_name = archive.STANDARD_VARIABLES[name]
         ds[name].attrs.update(units=units, long_name=f"{long_name}{where}")
     return ds
-
-
-def _failure(info) -> str:
-    return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,
-                       "step_lengths": info.step_lengths, "shifts": info.shifts,
-                       "negative_pivots": info.negative_pivots})

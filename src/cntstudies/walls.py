@@ -15,7 +15,6 @@ infinitely long walls by a cell of a whole number of common axial periods; finit
 """
 from __future__ import annotations
 
-import json
 import math
 import time
 import tomllib
@@ -26,6 +25,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from shellfe.materials import get_material
+from shellfe.results import failure_record
 from shellfe.solve import NewtonOptions, solve_path
 from shellfe.walls import WallsModel, WallSystem, pair_fields
 
@@ -226,7 +226,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
              "material": {"name": cfg.material, "set": cfg.material_parameters, **system.materials[0].model_dump()}}
     if not relax.converged:
         return xr.Dataset(attrs=archive.provenance(fidelity="fe-both", law=system.law, converged=0,
-                                                   failure=_failure(relax.failure), **attrs))
+                                                   failure=failure_record(relax.failure), **attrs))
     values = cfg.loading.path(geo["load_max"])
     t_path = time.perf_counter()
     res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
@@ -267,14 +267,9 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     r_relaxed = radius[0] if n_ok else np.full(len(system.models), np.nan)
     ds.attrs.update(archive.provenance(
         fidelity="fe-both", law=system.law, converged=int(res.converged),
-        failure=_failure(res.failure) if res.failure else "",
+        failure=failure_record(res.failure),
         relaxed_radii=[float(r) for r in r_relaxed],
         relaxation_iterations=relax.steps[0].iterations, relaxation_residuals=relax.steps[0].residuals,
         wall_time=time.perf_counter() - t0, wall_time_relax_s=t_relax, wall_time_path_s=t_path,
         evaluations=int(sum(st.evaluations for st in res.steps)), **attrs))
     return ds
-
-
-def _failure(info) -> str:
-    return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,
-                       "step_lengths": info.step_lengths})

@@ -3,6 +3,7 @@ an :class:`xarray.Dataset` (:meth:`PathResult.to_dataset`); callers add their ow
 load coordinate."""
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
@@ -46,3 +47,14 @@ def path_dataset(res: Any, coord: str, values: np.ndarray, max_iter: int, force_
     add("time_solve", np.asarray([st.time_solve for st in steps], float), "s",
         "wall time in the sparse solve per step")
     return ds
+
+
+def failure_record(info: Any) -> str:
+    """The record of a step that did not converge (JSON): load value, message, residual history, step lengths,
+    tangent shifts, negative pivots, factorizations and evaluations; "" for None."""
+    if info is None:
+        return ""
+    return json.dumps({"s": info.s, "message": info.message, "residuals": info.residuals,
+                       "step_lengths": info.step_lengths, "shifts": info.shifts,
+                       "negative_pivots": info.negative_pivots, "factorizations": info.factorizations,
+                       "evaluations": info.evaluations})
