@@ -132,3 +132,52 @@ def test_one_loading_class_for_every_scene_and_engine():
         SceneConfig(loading={"mode": "slide"})
     with pytest.raises(ValueError, match="relaxed state"):
         WallsConfig(loading={"start": 0.1, "stop": 0.3})
+
+
+def _module_graph() -> dict[str, set[str]]:
+    """Module -> modules of src/ it imports at run time (anywhere in it; imports under TYPE_CHECKING excluded)."""
+    def name_of(p: Path) -> str:
+        parts = list(p.relative_to(SRC).with_suffix("").parts)
+        return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+    mods = {name_of(p): p for p in SRC.rglob("*.py")}
+    graph = {}
+    for m, p in mods.items():
+        tree = ast.parse(p.read_text())
+        pkg = m if p.name == "__init__.py" else m.rsplit(".", 1)[0]
+        typing_only = {id(n) for node in ast.walk(tree) if isinstance(node, ast.If)
+                       and getattr(node.test, "id", "") == "TYPE_CHECKING" for n in ast.walk(node)}
+        deps = set()
+        for node in ast.walk(tree):
+            if id(node) in typing_only:
+                continue
+            if isinstance(node, ast.ImportFrom):
+                base = pkg.split(".")[:len(pkg.split(".")) - (node.level - 1)] if node.level else []
+                target = ".".join(base + ([node.module] if node.module else []))
+                cands = [target] + [f"{target}.{a.name}" for a in node.names]
+            elif isinstance(node, ast.Import):
+                cands = [a.name for a in node.names]
+            else:
+                continue
+            deps |= {c for c in cands if c in mods and c != m}
+        graph[m] = deps
+    return graph
+
+
+def test_no_import_cycle_between_modules():
+    """Imports between modules run one way too (a package's __init__ re-exporting its submodules aside)."""
+    graph = _module_graph()
+    cycles = []
+
+    def visit(start, node, path):
+        for n in graph[node]:
+            if n.startswith(node + "."):                       # package -> its own submodule
+                continue
+            if n == start:
+                cycles.append(" -> ".join(path + [n]))
+            elif n not in path and len(path) < 8:
+                visit(start, n, path + [n])
+
+    for m in graph:
+        visit(m, m, [m])
+    assert not cycles, "import cycles:\n" + "\n".join(sorted(set(cycles))[:10])

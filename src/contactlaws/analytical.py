@@ -23,11 +23,12 @@ its tractions Eq. (e:t2), the gaps of Eqs. (e:gz2), (e:ga1), (e:hatg) and the in
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .rigid import RigidTubes
+if TYPE_CHECKING:                      # annotations only: rigid.scan imports this module
+    from .rigid import RigidTubes
 
 
 class ClosedFormUnavailable(TypeError):
