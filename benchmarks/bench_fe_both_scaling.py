@@ -143,11 +143,16 @@ def main() -> None:
         t = time.perf_counter() - t0
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         print(f"\nfive walls, {L:g} nm: {system.n_dofs} dofs, setup {t_setup:.1f} s, relaxation {t_relax:.1f} s "
-              f"({info0.iterations} iterations, converged {info0.converged}); one pull-out load step (l_a/24): "
-              f"{t:.1f} s, {info.iterations} iterations, {info.evaluations} evaluations, converged {info.converged}; "
+              f"({info0.iterations} iterations, {info0.factorizations} factorizations, {len(info0.shifts)} shifted, "
+              f"converged {info0.converged}); one pull-out load step (l_a/24): {t:.1f} s, {info.iterations} "
+              f"iterations, {info.evaluations} evaluations, {info.factorizations} factorizations "
+              f"({len(info.shifts)} shifted, last negative pivots {info.negative_pivots}), converged {info.converged}; "
               f"max RSS {rss:.0f} MiB", flush=True)
         out["five_walls"] = {"length_nm": L, "dofs": int(system.n_dofs), "step_s": t, "relax_s": t_relax,
                              "breathing_start_s": t_breathe, "relax_iterations": info0.iterations,
+                             "relax_factorizations": info0.factorizations, "relax_shifted": len(info0.shifts),
+                             "step_factorizations": info.factorizations, "step_shifted": len(info.shifts),
+                             "step_negative_pivots": info.negative_pivots,
                              "setup_s": t_setup, "iterations": info.iterations, "evaluations": info.evaluations,
                              "converged": bool(info.converged), "rss_mib": rss}
     if args.json:
