@@ -53,9 +53,7 @@ def _factor_dense(A: np.ndarray):
 
 
 #: sparse tangents of at least this many rows are factorized by MKL PARDISO where the optional ``pypardiso``
-#: is installed (extra ``[pardiso]``): single-threaded 2.6x (five walls, 30 nm, 8596 rows) and 1.8x (100 nm,
-#: 26866 rows) faster than SuperLU with a quarter of its memory, and it factorizes the 1 um five-wall
-#: tangent, which SuperLU (32-bit work arrays) cannot
+#: is installed (extra ``[pardiso]``), unless their banded envelope is narrow (:data:`PARDISO_ENVELOPE`)
 PARDISO_MIN_DOFS = 2000
 
 #: a reverse Cuthill-McKee ordering is used when its envelope holds at most this many times the entries
@@ -64,23 +62,36 @@ PARDISO_MIN_DOFS = 2000
 #: where minimum degree is as fast or faster)
 RCM_FILL = 5.0
 
+#: a narrow band (envelope at most this many times the entries, and at most :data:`SUPERLU_MAX_ENVELOPE`
+#: entries) stays with banded SuperLU even where PARDISO is installed: two walls (1.3x) factorize as fast or
+#: faster that way; five coupled walls (3.4-3.5x) factorize 1.5-2.6x faster with PARDISO, at a quarter of
+#: the memory, and at a micrometre only PARDISO does (SuperLU's 32-bit work arrays run out)
+PARDISO_ENVELOPE = 2.0
+SUPERLU_MAX_ENVELOPE = 1.5e8
 
-def _band_ordering(A: sp.csc_matrix) -> np.ndarray | None:
-    """A reverse Cuthill-McKee permutation of the symmetric ``A`` where its envelope is small (see
-    :data:`RCM_FILL`), else None (minimum degree). A long tube is a one-dimensional chain of cross-sections:
-    its banded ordering fills only inside the band, which minimum degree does not find."""
+
+def _rcm_envelope(A: sp.csc_matrix) -> tuple[np.ndarray | None, int]:
+    """A reverse Cuthill-McKee permutation of the symmetric ``A`` and the number of entries in the envelope of
+    the permuted matrix (what a banded factorization fills at most); (None, 0) for an empty matrix."""
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 
     n = A.shape[0]
     if n < 2 or A.nnz == 0:
-        return None
+        return None, 0
     perm = reverse_cuthill_mckee(sp.csr_matrix(A), symmetric_mode=True)
     B = sp.csr_matrix(A)[perm][:, perm]
     B.sort_indices()
     rows = np.flatnonzero(np.diff(B.indptr) > 0)
     first = B.indices[B.indptr[rows]]
-    envelope = n + 2 * int(np.maximum(rows - first, 0).sum())
-    return perm if envelope <= RCM_FILL * A.nnz else None
+    return perm, n + 2 * int(np.maximum(rows - first, 0).sum())
+
+
+def _band_ordering(A: sp.csc_matrix) -> np.ndarray | None:
+    """A reverse Cuthill-McKee permutation of the symmetric ``A`` where its envelope is small (see
+    :data:`RCM_FILL`), else None (minimum degree). A long tube is a one-dimensional chain of cross-sections:
+    its banded ordering fills only inside the band, which minimum degree does not find."""
+    perm, envelope = _rcm_envelope(A)
+    return perm if perm is not None and envelope <= RCM_FILL * A.nnz else None
 
 
 class _PardisoFactors:
@@ -139,8 +150,8 @@ def _upper_csr(A: sp.csc_matrix) -> sp.csr_matrix:
 def _factor_sparse(A) -> tuple:
     """(solve, negative eigenvalues or -1) of a symmetric sparse ``A``.
 
-    MKL PARDISO where installed (:func:`_pardiso_factor`, from :data:`PARDISO_MIN_DOFS` rows); otherwise
-    SuperLU with diagonal pivoting on a symmetric ordering: a banded (reverse Cuthill-McKee) one where
+    MKL PARDISO where installed (:func:`_pardiso_factor`, from :data:`PARDISO_MIN_DOFS` rows, unless the band
+    is narrow: :data:`PARDISO_ENVELOPE`); otherwise SuperLU with diagonal pivoting on a symmetric ordering: a banded (reverse Cuthill-McKee) one where
     it fills little (long tubes, :func:`_band_ordering`), else minimum degree on A^T + A (about 10x faster
     than COLAMD for shell tangents). For symmetric A this is ``L D L^T`` (``perm_r == perm_c``), whose
     negative pivots count the negative eigenvalues (law of inertia). If that factorization fails or is
@@ -148,13 +159,16 @@ def _factor_sparse(A) -> tuple:
     (symmetric mode first, then COLAMD) is used and the inertia is unknown (-1)."""
     A = sp.csc_matrix(A)
     probe = np.cos(np.arange(A.shape[0], dtype=float))
-    fast = _pardiso_factor(A) if A.shape[0] >= PARDISO_MIN_DOFS else None
+    perm, envelope = _rcm_envelope(A)
+    narrow = envelope <= PARDISO_ENVELOPE * A.nnz and envelope <= SUPERLU_MAX_ENVELOPE
+    fast = _pardiso_factor(A) if A.shape[0] >= PARDISO_MIN_DOFS and not narrow else None
     if fast is not None:
         x = fast[0](probe)
         if np.all(np.isfinite(x)) and float(np.linalg.norm(A @ x - probe)) <= 1e-8 * float(np.linalg.norm(probe)):
             return fast
+    if perm is not None and envelope > RCM_FILL * A.nnz:
+        perm = None                                    # a wide envelope: minimum degree fills less
     try:
-        perm = _band_ordering(A)
         Ap = A if perm is None else sp.csc_matrix(sp.csr_matrix(A)[perm][:, perm])
         lu = spla.splu(Ap, permc_spec="MMD_AT_PLUS_A" if perm is None else "NATURAL", diag_pivot_thresh=0.0,
                        options=dict(SymmetricMode=True))

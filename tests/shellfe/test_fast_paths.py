@@ -554,8 +554,7 @@ def test_band_ordering_for_long_chains_and_minimum_degree_otherwise(shape, bande
     from shellfe.linalg import _band_ordering, _factor_sparse
 
     monkeypatch.setattr(solve_mod, "PARDISO_MIN_DOFS", 1 if solver == "pardiso" else 10 ** 12)
-    if solver == "pardiso":
-        monkeypatch.setattr(solve_mod, "_band_ordering", lambda A: pytest.fail("PARDISO path fell back"))
+    monkeypatch.setattr(solve_mod, "PARDISO_ENVELOPE", 0.0)          # every band counts as wide here
     A = _chain_laplacian(*shape)
     assert (_band_ordering(A) is not None) == banded              # the original, imported before the patch
     b = np.cos(np.arange(A.shape[0]))
@@ -563,6 +562,7 @@ def test_band_ordering_for_long_chains_and_minimum_degree_otherwise(shape, bande
         M = sp.csc_matrix(A - shift * sp.identity(A.shape[0]))
         solve, n_neg = _factor_sparse(M)
         x = solve(b)
+        assert isinstance(getattr(solve, "__self__", None), solve_mod._PardisoFactors) == (solver == "pardiso")
         assert np.linalg.norm(M @ x - b) <= 1e-10 * np.linalg.norm(b)
         X = solve(np.stack([b, 2 * b], 1))                 # several right-hand sides (the Woodbury split)
         assert np.allclose(X[:, 1], 2 * x)
@@ -580,6 +580,7 @@ def test_pardiso_factors_are_released_with_their_solve(monkeypatch):
     from shellfe import linalg
 
     monkeypatch.setattr(linalg, "PARDISO_MIN_DOFS", 1)
+    monkeypatch.setattr(linalg, "PARDISO_ENVELOPE", 0.0)
     solve, n_neg = linalg._factor_sparse(_chain_laplacian(200, 6))
     factors = solve.__self__
     assert isinstance(factors, linalg._PardisoFactors) and n_neg == 0
@@ -590,3 +591,22 @@ def test_pardiso_factors_are_released_with_their_solve(monkeypatch):
     del solve, factors
     gc.collect()
     assert ref() is None and released == [True]
+
+
+
+@pytest.mark.skipif(not _has_pardiso(), reason="pypardiso (extra [pardiso]) not installed")
+def test_a_narrow_band_stays_with_superlu_and_a_wide_one_goes_to_pardiso(monkeypatch):
+    """Where PARDISO is installed, a large tangent with a narrow banded envelope (a chain one cross-section wide,
+    like two walls) is factorized by banded SuperLU and a wide one (a square grid, like five coupled walls at a
+    micrometre) by PARDISO; both give the same solution."""
+    from shellfe import linalg
+
+    monkeypatch.setattr(linalg, "PARDISO_MIN_DOFS", 100)
+    narrow, wide = _chain_laplacian(600, 4), _chain_laplacian(40, 40)
+    s_narrow, _ = linalg._factor_sparse(narrow)
+    s_wide, _ = linalg._factor_sparse(wide)
+    assert not isinstance(getattr(s_narrow, "__self__", None), linalg._PardisoFactors)
+    assert isinstance(getattr(s_wide, "__self__", None), linalg._PardisoFactors)
+    for A, solve in ((narrow, s_narrow), (wide, s_wide)):
+        b = np.sin(np.arange(A.shape[0]))
+        assert np.linalg.norm(A @ solve(b) - b) <= 1e-10 * np.linalg.norm(b)
