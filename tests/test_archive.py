@@ -32,7 +32,10 @@ def test_round_trip_identical(tmp_path):
     path = archive.write(ds, tmp_path / "sub" / "run.nc")
     assert path.exists() and path.parent.name == "sub"
     back = archive.read(path)
-    xr.testing.assert_identical(back, ds)
+    expected, _ = archive.cf_conventions(ds)          # what a CF-1.8 file holds: ds plus global attributes
+    expected.attrs["history"] = back.attrs["history"]
+    xr.testing.assert_identical(back, expected)
+    assert back.attrs["Conventions"] == "CF-1.8" and "doi:10.1103/PhysRevB.109.035435" in back.attrs["references"]
     for name in ("energy", "traction", "g_n"):
         assert back[name].attrs["units"] == archive.STANDARD_VARIABLES[name][0]
     assert back["traction"].attrs["units"] == "nN/nm^2"

@@ -123,7 +123,8 @@ def test_scan_dataset_round_trip(tmp_path):
     path = archive.write(ds, tmp_path / "case1.nc")
     back = archive.read(path)
     np.testing.assert_array_equal(back["pullout_force"].values, ds["pullout_force"].values)
-    assert back.attrs == ds.attrs
+    assert {k: v for k, v in back.attrs.items() if k not in archive.CF_GLOBAL_ATTRIBUTES} == ds.attrs
+    assert back.attrs["Conventions"] == "CF-1.8"
     assert archive.attrs_json(back, "parameters")["p02"] == 4.404e6
 
 

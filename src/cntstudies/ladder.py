@@ -94,7 +94,7 @@ def _compare_runs(scene, specs, fids, iterator, isolate, reference):
             "wall_time": (("fidelity",), np.array([attrs[f].get("wall_time_s", math.nan) for f in fids]),
                           {"units": "s", "long_name": "wall-clock time of the run"}),
             "peak_memory": (("fidelity",), np.array([attrs[f].get("peak_memory_mib", math.nan) for f in fids]),
-                            {"units": "MiB", "long_name": "peak memory of the run"}),
+                            {"units": "1048576 byte", "long_name": "peak memory of the run [MiB]"}),
             "size": (("fidelity",), np.array([attrs[f].get("size", -1) for f in fids]),
                      {"units": "1", "long_name": "model size (see size_kind)"}),
             "size_kind": (("fidelity",), np.array([attrs[f].get("size_kind", "") for f in fids], dtype=object).astype(str),

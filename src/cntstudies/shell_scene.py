@@ -302,7 +302,7 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
                         reuse_tangent=cfg.newton.reuse_tangent,
                         progress=cfg.progress if progress is None else progress)
     relax = solve_path(prob, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
-    attrs_extra = {"scene": cfg.model_dump(mode="json"), "geometry": geo,
+    attrs_extra = {"scene": cfg.model_dump(mode="json"), "resolved_geometry": geo,
                    "material": {"name": cfg.material, "set": cfg.material_parameters, **material.model_dump()},
                    "n_dofs": model.n_dofs, "mesh": cfg.mesh.model_dump(),
                    "periodic": int(periodic), "cell_length": float(geo["length"])}

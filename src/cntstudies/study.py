@@ -197,7 +197,8 @@ def combine(out: str | Path, scenes: Iterable[Scene] | None = None,
             fidelities: Iterable[str] | None = None) -> xr.Dataset:
     """All results of a study as one dataset over ``(scene, fidelity)``.
 
-    Curves of different length are summarized by ``amplitude`` [nN or nN nm],
+    Curves of different length are summarized by ``amplitude`` (max - min: [nN] for pull-out, [nN nm] for
+    twisting; a study with both has ``pullout_amplitude`` and ``twisting_amplitude`` instead),
     ``wall_time`` [s], ``peak_memory`` [MiB], ``size`` and ``status``
     ("ok", "failed: ...", or "missing").
     """
@@ -215,6 +216,7 @@ def combine(out: str | Path, scenes: Iterable[Scene] | None = None,
     fids = list(fidelities) if fidelities is not None else sorted({k[1] for k in found})
     shape = (len(scene_names), len(fids))
     amp, wall, mem, size = (np.full(shape, math.nan) for _ in range(4))
+    kinds = np.full(shape, "", dtype=object)
     status = np.full(shape, "missing", dtype=object)
     for i, s in enumerate(scene_names):
         for j, f in enumerate(fids):
@@ -226,6 +228,7 @@ def combine(out: str | Path, scenes: Iterable[Scene] | None = None,
                 var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
                 y = ds[var].values
                 amp[i, j] = float(np.nanmax(y) - np.nanmin(y))
+                kinds[i, j] = var
                 wall[i, j] = float(ds.attrs.get("wall_time_s", math.nan))
                 mem[i, j] = float(ds.attrs.get("peak_memory_mib", math.nan))
                 size[i, j] = float(ds.attrs.get("size", math.nan))
@@ -233,12 +236,21 @@ def combine(out: str | Path, scenes: Iterable[Scene] | None = None,
             else:
                 status[i, j] = "failed: " + json.loads(p.read_text())["error"].splitlines()[0]
     ds = xr.Dataset(
-        {"amplitude": (("scene", "fidelity"), amp, {"units": "nN or nN nm", "long_name": "max - min of the curve"}),
-         "wall_time": (("scene", "fidelity"), wall, {"units": "s", "long_name": "wall-clock time"}),
-         "peak_memory": (("scene", "fidelity"), mem, {"units": "MiB", "long_name": "peak memory"}),
+        {"wall_time": (("scene", "fidelity"), wall, {"units": "s", "long_name": "wall-clock time"}),
+         "peak_memory": (("scene", "fidelity"), mem, {"units": "1048576 byte", "long_name": "peak memory [MiB]"}),
          "size": (("scene", "fidelity"), size, {"units": "1", "long_name": "model size"}),
          "status": (("scene", "fidelity"), status.astype(str), {"units": "1", "long_name": "ok, failed or missing"})},
         coords={"scene": ("scene", np.array(scene_names).astype(str), {"units": "1", "long_name": "scene name"}),
                 "fidelity": ("fidelity", np.array(fids).astype(str), {"units": "1", "long_name": "model fidelity"})})
+    units = {"pullout_force": "nN", "twisting_moment": "nN nm"}
+    present = sorted({k for k in kinds.ravel() if k})
+    if len(present) <= 1:
+        ds["amplitude"] = (("scene", "fidelity"), amp)
+        ds["amplitude"].attrs.update(units=units[present[0]] if present else "nN", long_name="max - min of the curve")
+    else:                                   # one unit per variable: each mode its own amplitude
+        for k in present:
+            name = "pullout_amplitude" if k == "pullout_force" else "twisting_amplitude"
+            ds[name] = (("scene", "fidelity"), np.where(kinds == k, amp, math.nan))
+            ds[name].attrs.update(units=units[k], long_name=f"max - min of the {k.replace('_', ' ')} curve")
     ds.attrs.update(archive.provenance("study", None, directory=str(out)))
     return ds

@@ -220,7 +220,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     relax = solve_path(system, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
     t_relax = time.perf_counter() - t_relax
     geo = cfg.resolved()
-    attrs = {"scene": cfg.model_dump(mode="json"), "geometry": geo, "n_dofs": system.n_dofs,
+    attrs = {"scene": cfg.model_dump(mode="json"), "resolved_geometry": geo, "n_dofs": system.n_dofs,
              "n_walls": len(system.models), "integration": cfg.integration, "periodic": int(cfg.periodic),
              "mesh": cfg.mesh.model_dump(),
              "material": {"name": cfg.material, "set": cfg.material_parameters, **system.materials[0].model_dump()}}

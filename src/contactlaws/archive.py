@@ -207,6 +207,46 @@ def check_target(path: str | os.PathLike[str]) -> Path:
     return path
 
 
+#: the CF conventions version the archives follow, its global attributes, and the paper every archive cites
+CONVENTIONS = "CF-1.8"
+CF_GLOBAL_ATTRIBUTES = ("Conventions", "title", "source", "history", "references")
+REFERENCES = ("Mokhalingam, Gupta & Sauer, A continuum contact model for friction between graphene sheets that "
+              "accounts for surface anisotropy and curvature, Phys. Rev. B 109, 035435 (2024), "
+              "doi:10.1103/PhysRevB.109.035435")
+
+
+def cf_conventions(ds: xr.Dataset) -> tuple[xr.Dataset, dict[str, dict[str, Any]]]:
+    """A shallow copy of ``ds`` with the CF-1.8 global attributes (``Conventions``, ``title``, ``source``,
+    ``history`` with the producing command line, ``references``) and the encoding that writes it by CF's rules:
+    text as fixed-length character arrays without ``units``, no fill value on coordinates. The
+    schema's own attributes stay as they are."""
+    import shlex
+    import sys
+
+    out = ds.copy(deep=False)
+    out.attrs = dict(ds.attrs)
+    fidelity = out.attrs.get("fidelity", "")
+    subject = out.attrs.get("scene") if isinstance(out.attrs.get("scene"), str) and len(
+        str(out.attrs.get("scene"))) < 80 else out.attrs.get("tube_pair", "")
+    out.attrs.setdefault("Conventions", CONVENTIONS)
+    out.attrs.setdefault("title", f"graphene-contact {fidelity} result" + (f": {subject}" if subject else ""))
+    out.attrs.setdefault("source", f"{out.attrs.get('producer', 'graphene-contact ' + package_version())}"
+                                   + (f", fidelity {fidelity}" if fidelity else ""))
+    out.attrs.setdefault("references", REFERENCES)
+    command = shlex.join([os.path.basename(sys.argv[0] or "python"), *sys.argv[1:]])
+    line = f"{_now()} written by {command}"
+    out.attrs["history"] = f"{out.attrs['history']}\n{line}" if out.attrs.get("history") else line
+    encoding: dict[str, dict[str, Any]] = {}
+    for name in list(out.variables):
+        var = out[name]
+        if var.dtype.kind in "OUS":
+            var.attrs = {k: v for k, v in var.attrs.items() if k != "units"}      # text has no unit
+            encoding[str(name)] = {"dtype": "S1"}                                 # fixed-length characters
+        elif name in out.coords:
+            encoding[str(name)] = {"_FillValue": None}
+    return out, encoding
+
+
 def write(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
     """Validate and write ``ds`` to netCDF4 atomically.
 
@@ -229,9 +269,10 @@ def write(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
         pid = old.name[len(path.name) + 2:-len(".tmp")]
         if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
             old.unlink(missing_ok=True)
+    ds, encoding = cf_conventions(ds)
     tmp = path.parent / f".{path.name}.{os.getpid()}.tmp"
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
@@ -249,6 +290,12 @@ def read(path: str | os.PathLike[str], *, check: bool = True) -> xr.Dataset:
     reads any netCDF file."""
     with xr.open_dataset(path, engine="netcdf4") as ds:
         out = ds.load()
+    for name in list(out.variables):                   # text read back from character arrays: str, not object
+        v = out[name]
+        if v.dtype == object and v.size and all(isinstance(x, str) for x in v.values.ravel()):
+            out[name] = v.astype(str) if name not in out.coords else v
+            if name in out.coords:
+                out = out.assign_coords({name: (v.dims, v.values.astype(str), v.attrs)})
     if check:
         schema = out.attrs.get("schema")
         if schema != SCHEMA:
