@@ -24,7 +24,7 @@ EV_PER_A2_TO_NN_PER_NM = EV_TO_NN_NM / 1.0e-2
 EV_PER_A_TO_NN = EV_TO_NN_NM / 1.0e-1
 
 INSTALL_HINT = ('install the atomistic extra: pip install -e ".[md]" '
-                '(or pip install "lammps==2025.7.22" mpich)')
+                '(or pip install "lammps==2025.7.22.4.0" mpich)')
 
 
 class LammpsUnavailable(ImportError):
