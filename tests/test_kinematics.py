@@ -44,8 +44,8 @@ def test_traction_and_stiffness_are_energy_derivatives(side, Rm, Rs, chir, law):
     cs = master.contact(law, x, X, 2, **fields)
     grad, jac = _fd(master, law, x, X, **fields)
     assert np.abs(cs.traction - grad).max() <= 1e-7 * np.abs(cs.traction).max()
-    assert np.abs(cs.stiffness - jac).max() <= 1e-7 * np.abs(cs.stiffness).max()
-    np.testing.assert_allclose(cs.stiffness, cs.stiffness.swapaxes(-1, -2), atol=1e-12 * np.abs(cs.stiffness).max())
+    assert np.abs(cs.tangent - jac).max() <= 1e-7 * np.abs(cs.tangent).max()
+    np.testing.assert_allclose(cs.tangent, cs.tangent.swapaxes(-1, -2), atol=1e-12 * np.abs(cs.tangent).max())
 
 
 def test_bases_and_decomposition():
@@ -102,7 +102,7 @@ def test_printed_appendix_c_misses_the_t2_terms():
     x, X = _slave_points(1.3479, noise=0.002)
     _, jac = _fd(master, LAW, x, X)
     printed, n, a2 = _printed_appendix_c(master, LAW, x, X)
-    ours = master.contact(LAW, x, X, 2).stiffness
+    ours = master.contact(LAW, x, X, 2).tangent
     ref = np.einsum("...i,...ij,...j->...", n, jac, a2)
     scale = np.abs(ref).max()
     err_ours = np.abs(np.einsum("...i,...ij,...j->...", n, ours, a2) - ref).max() / scale
@@ -161,3 +161,17 @@ def test_point_on_axis_is_an_error():
     m = RigidCylinder(1.0, "inside", chirality=(5, 0))
     with pytest.raises(ValueError, match="axis"):
         m.project(np.array([[1.0, 0, 0]]), np.array([[1.0, 0, 0]]))
+
+
+def test_the_contact_tangent_has_one_name():
+    """``ContactState.tangent`` (dt_s/dx_s) as the law's ``tangent`` (dt/dg); the old ``stiffness`` warns."""
+    import warnings
+
+    master = RigidCylinder(radius=1.4, side="outside", chirality=(35, 0), reference_gap=0.35)
+    X = np.array([[0.1, 1.05, 0.0]])
+    cs = master.contact(cl.get_law("mgs2024", "LJ"), X, X, 2)
+    assert cs.tangent.shape == (1, 3, 3)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        assert cs.stiffness is cs.tangent
+    assert any(issubclass(x.category, DeprecationWarning) for x in w)

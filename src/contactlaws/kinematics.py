@@ -60,7 +60,7 @@ class ContactState:
     ``gap`` (g_n, g_a, g_z) [nm]; ``g_cov`` (g^1, g^2) [nm]; ``normal``, ``a1``,
     ``a2`` (..., 3); ``energy`` Psi [nN/nm]; ``traction`` t_s [nN/nm^2];
     ``pressure`` p and ``t_cov`` (t^1, t^2) [nN/nm^2] (Eqs. (e:ts), (e:p), (e:t));
-    ``stiffness`` dt_s/dx_s [nN/nm^3] (order 2 only, else None).
+    ``tangent`` dt_s/dx_s [nN/nm^3] (order 2 only, else None; the same name as the law's ``dt/dg``).
     """
 
     gap: np.ndarray
@@ -73,7 +73,16 @@ class ContactState:
     traction: np.ndarray | None = None
     pressure: np.ndarray | None = None
     t_cov: np.ndarray | None = None
-    stiffness: np.ndarray | None = None
+    tangent: np.ndarray | None = None
+
+    @property
+    def stiffness(self) -> np.ndarray | None:
+        """The old name of :attr:`tangent` (kept for one release, with a warning)."""
+        import warnings
+
+        warnings.warn("ContactState.stiffness is now ContactState.tangent (one name with the law's tangent)",
+                      DeprecationWarning, stacklevel=2)
+        return self.tangent
 
 
 def _scalar_or_array(v: Any) -> Any:
@@ -228,7 +237,7 @@ class RigidCylinder:
     def contact(self, law: ContactLaw, x: Any, X: Any, order: int = 2, **fields: Any) -> ContactState:
         """Energy, traction ``t_s`` (Eq. (e:ts)) and ``dt_s/dx_s`` at slave points.
 
-        ``order`` 0: energy only; 1: + traction; 2: + stiffness. ``fields`` are
+        ``order`` 0: energy only; 1: + traction; 2: + tangent. ``fields`` are
         passed to the law (e.g. those of :meth:`slave_fields`).
         """
         k = self.project(x, X)
@@ -257,5 +266,5 @@ class RigidCylinder:
         stiff += (p * s / r)[..., None, None] * a2[..., :, None] * a2[..., None, :]
         w = (tQ[..., 1] * s * R / (r * r))[..., None, None]
         stiff -= w * (a2[..., :, None] * n[..., None, :] + n[..., :, None] * a2[..., None, :])
-        out["stiffness"] = stiff
+        out["tangent"] = stiff
         return ContactState(**out)

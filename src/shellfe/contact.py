@@ -46,7 +46,7 @@ class CylinderContact:
     def evaluate(self, x: np.ndarray, X: np.ndarray, idx: np.ndarray, order: int):
         cs = self.master.contact(self.law, x, X, order=order, **self._fields(idx))
         g = None if order < 1 else -cs.traction
-        H = None if order < 2 else -cs.stiffness
+        H = None if order < 2 else -cs.tangent
         return cs.energy, g, H
 
     def state(self, x: np.ndarray, order: int = 1, idx: np.ndarray | None = None):
