@@ -172,3 +172,14 @@ def test_the_packages_report_their_version_and_ship_type_hints():
     assert contactlaws.__version__ == shellfe.__version__ == archive.package_version() != "0+unknown"
     for pkg in (contactlaws, shellfe):
         assert (Path(pkg.__file__).parent / "py.typed").is_file()
+
+
+def test_log_level_shows_the_newton_steps(capsys):
+    """``--log INFO``: one line per converged Newton load step from the engine on stderr; quiet by default."""
+    assert main(["--log", "INFO", "compare", "case1", "-f", "fe", "--set", "fe.n_axial=4", "--set", "fe.n_circ=12",
+                 "--set", "loading.steps=2", "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "shellfe.solve: load step 2 to" in err and "iterations" in err
+    assert main(["compare", "case1", "-f", "fe", "--set", "fe.n_axial=4", "--set", "fe.n_circ=12",
+                 "--set", "loading.steps=2", "--quiet"]) == 0                 # the default level: quiet
+    assert "shellfe.solve" not in capsys.readouterr().err

@@ -18,6 +18,7 @@ plus finite differences of Pi as a check.
 """
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Sequence
@@ -30,6 +31,8 @@ from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM, lammps_version, shipped_potent
 from .potentials import InterlayerPotential, interlayer_potential
 from .runner import LammpsSession
 from .structures import A_CC, coaxial_tubes
+
+log = logging.getLogger("cntatomistic")   #: INFO per LAMMPS relaxation and load step (quiet by default)
 
 PAPER_CASES = {1: ((26, 0), (35, 0), 24), 2: ((15, 15), (20, 20), 42), 3: ((21, 9), (28, 12), 3)}
 
@@ -245,6 +248,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         setup = list(S.log)
         S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
         t_relax = time.perf_counter() - t0
+        log.info("LAMMPS relaxation of %d atoms: %.1f s", S.lmp.get_natoms(), t_relax)
         r0 = S.positions()
         gn_relaxed = float(np.hypot(r0[~ids_inner, 1], r0[~ids_inner, 2]).mean()
                            - np.hypot(r0[ids_inner, 1], r0[ids_inner, 2]).mean()) / 10.0
@@ -260,6 +264,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             step0 = float(S.lmp.get_thermo("step"))
             S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
             iters[i] = float(S.lmp.get_thermo("step")) - step0
+            log.info("LAMMPS %s step %d/%d to %.6g: %d CG iterations, %.1f s", mode, i + 1, len(steps_), v, iters[i],
+                     time.perf_counter() - ts)
             S.lmp.command("unfix hold")          # forces on the held / loaded atoms unmodified
             S.lmp.command("run 0 post no")
             energy[i] = float(S.lmp.extract_compute("eint", 0, 0))  # global scalar

@@ -328,6 +328,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = argparse.ArgumentParser(prog="contactlaws", description="Interlayer contact laws for graphene and nanotubes.")
     p.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
+    p.add_argument("--log", default="WARNING", choices=("DEBUG", "INFO", "WARNING", "ERROR"),
+                   help="log level of the engines (INFO: one line per Newton load step and LAMMPS step, on stderr)")
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("list", help="list laws, parameter sets, variants and plugins")
@@ -415,6 +417,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    from .logconfig import configure_logging
+
+    configure_logging(args.log)
     if getattr(args, "variant_default", None) and args.variant is None:
         args.variant = list(args.variant_default)
     try:

@@ -51,6 +51,7 @@ fails is reported in ``PathResult.failure`` with its residual history, and
 """
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -60,6 +61,8 @@ import numpy as np
 from .problem import StaticProblem  # noqa: F401  (the protocol the solver walks)
 from .linalg import KeptTangent, ReducedTangent, reduce_tangent  # noqa: F401  (reduce_tangent: this module's API)
 
+
+log = logging.getLogger("shellfe.solve")   #: INFO per converged load step, WARNING per failed one (quiet by default)
 
 @dataclass
 class StepInfo:
@@ -425,6 +428,8 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
             cuts += 1
             if cuts > opt.max_cuts or abs(ds) / 2 < opt.min_increment * max(1.0, abs(s_target - s_from)) or ds == 0:
                 res.failure = info
+                log.warning("load step to %.6g did not converge: %s (residuals %s)", s_target, info.message,
+                            [f"{r:.3g}" for r in info.residuals])
                 if bar is not None:
                     bar.close()
                 return res
@@ -433,6 +438,8 @@ def solve_path(problem: StaticProblem, loads, q0: np.ndarray | None = None,
         res.states.append(q.copy())
         res.loads.append(s_target)
         s_last = s_target
+        log.info("load step %d to %.6g: %d iterations, %d evaluations, residual %.3g, %d negative pivots",
+                 len(res.steps), s_target, info.iterations, info.evaluations, info.residuals[-1], info.negative_pivots)
         if callback is not None:
             callback(s_target, q, info)
         if bar is not None:
