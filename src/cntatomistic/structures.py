@@ -49,6 +49,37 @@ class Structure:
     def n_atoms(self) -> int:
         return int(self.positions.shape[0])
 
+    def to_ase(self):
+        """The structure as an :class:`ase.Atoms` (optional extra ``[ase]``): carbon atoms at the positions in
+        Angstrom with the box's lower corner at the origin, the box as an orthorhombic cell, ``pbc`` from
+        ``periodic``; the molecule (layer or wall) ids as ``tags`` and the LAMMPS types as the array
+        ``lammps_type``."""
+        try:
+            from ase import Atoms
+        except ImportError as exc:
+            raise ImportError("Structure.to_ase needs ASE: pip install 'graphene-contact[ase]'") from exc
+        lo = self.box[:, 0]
+        atoms = Atoms("C" * self.n_atoms, positions=(self.positions - lo) * 10.0,
+                      cell=np.diag((self.box[:, 1] - lo) * 10.0), pbc=self.periodic)
+        atoms.set_tags(np.asarray(self.molecules, int))
+        atoms.new_array("lammps_type", np.asarray(self.types, int))
+        return atoms
+
+    @classmethod
+    def from_ase(cls, atoms, info: dict | None = None) -> "Structure":
+        """A structure from an :class:`ase.Atoms` with an orthorhombic cell (positions in Angstrom to nm); types
+        from the array ``lammps_type`` (else 1), molecules from the tags (else 1)."""
+        cell = np.asarray(atoms.cell[:], float)
+        if np.abs(cell - np.diag(np.diag(cell))).max() > 1e-9 * max(1.0, np.abs(cell).max()):
+            raise ValueError("Structure.from_ase needs an orthorhombic cell (a diagonal cell matrix)")
+        n = len(atoms)
+        types = atoms.arrays["lammps_type"] if "lammps_type" in atoms.arrays else np.ones(n, int)
+        tags = atoms.get_tags()
+        molecules = tags if np.any(tags) else np.ones(n, int)
+        box = np.stack([np.zeros(3), np.diag(cell) / 10.0], axis=1)
+        return cls(np.asarray(atoms.positions, float) / 10.0, np.asarray(types, int), np.asarray(molecules, int), box,
+                   tuple(bool(p) for p in atoms.pbc), dict(info or {}))
+
     def boundary(self) -> str:
         """LAMMPS ``boundary`` argument (non-periodic axes shrink-wrapped, so no atom is lost)."""
         return " ".join("p" if p else "s" for p in self.periodic)

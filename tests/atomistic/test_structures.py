@@ -104,3 +104,37 @@ def test_builder_geometry_agrees_with_contactlaws_nanotube(chir):
     assert geo.period == pytest.approx(ref.axial_period, rel=1e-12)
     assert geo.atoms_per_cell == ref.atoms_per_cell
     assert geo.chiral_angle == pytest.approx(ref.chiral_angle, rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.parametrize("n, m", [(6, 0), (5, 5), (6, 2)])
+def test_the_tube_builder_agrees_with_ase(n, m):
+    """CNT(n, m) from this builder and from ``ase.build.nanotube``: the same atom count, radius and axial period."""
+    ase_build = pytest.importorskip("ase.build")
+    from cntatomistic.structures import A_CC, nanotube
+
+    xyz, geo = nanotube(n, m, 2)
+    ref = ase_build.nanotube(n, m, length=2, bond=10 * A_CC)
+    assert len(ref) == len(xyz)
+    c = ref.cell[:].diagonal()
+    r_ase = np.hypot(ref.positions[:, 0] - c[0] / 2 if c[0] else ref.positions[:, 0],
+                     ref.positions[:, 1] - c[1] / 2 if c[1] else ref.positions[:, 1]) / 10.0
+    assert np.allclose(r_ase, geo.radius, rtol=1e-6)
+    assert np.hypot(xyz[:, 1], xyz[:, 2]) == pytest.approx(geo.radius, rel=1e-12)
+    assert c[2] / 10.0 == pytest.approx(2 * geo.period, rel=1e-9)
+
+
+def test_structures_round_trip_through_ase():
+    pytest.importorskip("ase")
+    from cntatomistic.structures import Structure, coaxial_tubes
+
+    s = coaxial_tubes([(10, 0), (19, 0)], 2, periodic=True)
+    atoms = s.to_ase()
+    assert len(atoms) == s.n_atoms and list(atoms.pbc) == [True, False, False]
+    assert set(atoms.get_tags()) == {1, 2} and atoms.arrays["lammps_type"].max() == 2
+    back = Structure.from_ase(atoms)
+    assert np.allclose(back.positions + s.box[:, 0], s.positions, atol=1e-12)
+    assert np.allclose(back.box[:, 1] - back.box[:, 0], s.box[:, 1] - s.box[:, 0])
+    assert np.array_equal(back.molecules, s.molecules) and np.array_equal(back.types, s.types)
+    atoms.set_cell([[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(ValueError, match="orthorhombic"):
+        Structure.from_ase(atoms)
