@@ -13,10 +13,10 @@ Importing this package does not import LAMMPS; the functions that run it raise
 """
 from .adapter import LammpsUnavailable, lammps_available, new_lammps
 from .potentials import InterlayerPotential, interlayer_potential
-from .structures import A_CC, Structure, TubeGeometry, coaxial_tubes, flat_bilayer, graphene_sheet, nanotube
+from .structures import A_CC, Structure, coaxial_tubes, flat_bilayer, graphene_sheet, nanotube
 
 __all__ = ["LammpsUnavailable", "lammps_available", "new_lammps", "InterlayerPotential", "interlayer_potential",
-           "A_CC", "Structure", "TubeGeometry", "coaxial_tubes", "flat_bilayer", "graphene_sheet", "nanotube",
+           "A_CC", "Structure", "coaxial_tubes", "flat_bilayer", "graphene_sheet", "nanotube",
            "flat_scan", "rigid_tube_scan", "tube_statics"]
 
 

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from contactlaws.nanotube import Nanotube
+
 #: C-C bond length of the paper (Table potential_param) [nm]
 A_CC = 0.1397
 #: mass of carbon [g/mol]
@@ -154,51 +156,6 @@ def flat_bilayer(g_n: float, g_a: float = 0.0, g_z: float = 0.0, na: int = 6, nz
     return Structure(pos, np.repeat([1, 2], n), np.repeat([1, 2], n), box, (True, True, False), info)
 
 
-@dataclass(frozen=True)
-class TubeGeometry:
-    """Geometry of an ideal CNT(n, m): lengths in nm, angle in rad."""
-
-    n: int
-    m: int
-    a_cc: float = A_CC
-
-    def __post_init__(self) -> None:
-        if not (isinstance(self.n, (int, np.integer)) and isinstance(self.m, (int, np.integer))):
-            raise ValueError(f"chirality (n, m) must be integers, got ({self.n!r}, {self.m!r})")
-        if self.n < 0 or self.m < 0 or self.n + self.m == 0 or self.n < self.m:
-            raise ValueError(f"chirality (n, m) needs n >= m >= 0 and n > 0, got ({self.n}, {self.m})")
-        _check_positive("a_cc", self.a_cc)
-
-    @property
-    def d_R(self) -> int:
-        return math.gcd(2 * self.n + self.m, 2 * self.m + self.n)
-
-    @property
-    def circumference(self) -> float:
-        """``L_c = |C_h| = sqrt(3) a_cc sqrt(n^2+nm+m^2)`` [nm]."""
-        return math.sqrt(3.0) * self.a_cc * math.sqrt(self.n**2 + self.n * self.m + self.m**2)
-
-    @property
-    def radius(self) -> float:
-        """``R = L_c / (2 pi)`` [nm]."""
-        return self.circumference / (2.0 * math.pi)
-
-    @property
-    def period(self) -> float:
-        """Axial period ``T = sqrt(3) L_c / d_R`` [nm]."""
-        return math.sqrt(3.0) * self.circumference / self.d_R
-
-    @property
-    def atoms_per_cell(self) -> int:
-        """``4 (n^2+nm+m^2) / d_R``."""
-        return 4 * (self.n**2 + self.n * self.m + self.m**2) // self.d_R
-
-    @property
-    def chiral_angle(self) -> float:
-        """Angle between ``C_h`` and ``a1`` (0 zigzag, pi/6 armchair) [rad]."""
-        return math.atan2(math.sqrt(3.0) * self.m, 2 * self.n + self.m)
-
-
 def _lattice_vectors(a_cc: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     a = math.sqrt(3.0) * a_cc
     a1 = a * np.array([math.sqrt(3.0) / 2.0, 0.5])
@@ -206,10 +163,11 @@ def _lattice_vectors(a_cc: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return a1, a2, np.array([a_cc, 0.0])
 
 
-def nanotube(n: int, m: int, cells: int, a_cc: float = A_CC) -> tuple[np.ndarray, TubeGeometry]:
+def nanotube(n: int, m: int, cells: int, a_cc: float = A_CC) -> tuple[np.ndarray, Nanotube]:
     """Atoms [nm] (cells * atoms_per_cell, 3) of an ideal CNT(n, m), ``cells`` axial periods
-    long, axis +e1 from x = 0 to ``cells * T``, centred on y = z = 0."""
-    geo = TubeGeometry(n, m, a_cc)
+    long, axis +e1 from x = 0 to ``cells * T``, centred on y = z = 0; and its geometry
+    (:class:`contactlaws.nanotube.Nanotube`, the one nanotube class of the toolkit)."""
+    geo = Nanotube(n, m, a_cc)
     _check_count("cells", cells)
     a1, a2, b = _lattice_vectors(a_cc)
     d = geo.d_R
@@ -232,7 +190,7 @@ def nanotube(n: int, m: int, cells: int, a_cc: float = A_CC) -> tuple[np.ndarray
         raise RuntimeError(f"CNT({n},{m}) builder found {s.size} atoms, expected {expected}")
     theta = 2.0 * math.pi * s
     R = geo.radius
-    xyz = np.stack([t * geo.period, R * np.cos(theta), R * np.sin(theta)], axis=-1)
+    xyz = np.stack([t * geo.axial_period, R * np.cos(theta), R * np.sin(theta)], axis=-1)
     order = np.lexsort((theta, xyz[:, 0]))
     return xyz[order], geo
 
@@ -252,7 +210,7 @@ def coaxial_tubes(chiralities: list[tuple[int, int]], cells: list[int] | int, a_
     if len(cells_list) != len(chiralities):
         raise ValueError(f"cells has {len(cells_list)} entries for {len(chiralities)} walls")
     walls = [nanotube(n, m, c, a_cc) for (n, m), c in zip(chiralities, cells_list)]
-    lengths = [c * g.period for (_, g), c in zip(walls, cells_list)]
+    lengths = [c * g.axial_period for (_, g), c in zip(walls, cells_list)]
     if max(lengths) - min(lengths) > tol:
         raise ValueError(f"walls have different lengths {lengths} nm; choose cells so that they match")
     radii = [g.radius for _, g in walls]
@@ -265,6 +223,18 @@ def coaxial_tubes(chiralities: list[tuple[int, int]], cells: list[int] | int, a_
     xbox = [0.0, L] if periodic else [-vacuum, L + vacuum]
     box = np.array([xbox, [-rmax, rmax], [-rmax, rmax]])
     info = dict(kind="coaxial_tubes", chiralities=[list(c) for c in chiralities], cells=cells_list,
-                radii=radii, length=L, periods=[g.period for _, g in walls],
+                radii=radii, length=L, periods=[g.axial_period for _, g in walls],
                 atoms_per_wall=[len(x) for x, _ in walls], a_cc=a_cc, periodic_axis=periodic)
     return Structure(pos, ids.copy(), ids.copy(), box, (periodic, False, False), info)
+
+
+def __getattr__(name: str):
+    """``TubeGeometry``: now :class:`contactlaws.nanotube.Nanotube` (``period`` is its ``axial_period``); the old
+    name is kept for one release, with a warning."""
+    if name == "TubeGeometry":
+        import warnings
+
+        warnings.warn("cntatomistic.structures.TubeGeometry is contactlaws.nanotube.Nanotube now (its period is "
+                      "axial_period)", DeprecationWarning, stacklevel=2)
+        return Nanotube
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

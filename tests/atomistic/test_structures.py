@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from cntatomistic.structures import A_CC, TubeGeometry, coaxial_tubes, flat_bilayer, nanotube
+from cntatomistic.structures import A_CC, coaxial_tubes, flat_bilayer, nanotube
+from contactlaws.nanotube import Nanotube as TubeGeometry
 
 PAPER_TUBES = [  # Table cnt_geo: (n, m), unit cells, R [nm], L [nm]
     ((26, 0), 24, 1.0013, 10.0584), ((35, 0), 24, 1.3479, 10.0584),
@@ -26,10 +27,10 @@ def _periodic_neighbours(x, period, k=4):
 def test_tube_geometry_matches_table_cnt_geo(chir, cells, R, L):
     x, geo = nanotube(*chir, cells)
     assert geo.radius == pytest.approx(R, abs=6e-5)
-    assert cells * geo.period == pytest.approx(L, abs=6e-5)
+    assert cells * geo.axial_period == pytest.approx(L, abs=6e-5)
     assert x.shape == (cells * geo.atoms_per_cell, 3)
     assert np.allclose(np.hypot(x[:, 1], x[:, 2]), geo.radius)
-    d = _periodic_neighbours(x, cells * geo.period)
+    d = _periodic_neighbours(x, cells * geo.axial_period)
     # every atom has exactly three neighbours at (nearly) a_cc: chord of the rolled bond
     assert np.all(d[:, 1:4] < A_CC * 1.0001) and np.all(d[:, 1:4] > A_CC * 0.99)
     assert np.all(d[:, 0] == 0.0)
@@ -37,9 +38,9 @@ def test_tube_geometry_matches_table_cnt_geo(chir, cells, R, L):
 
 def test_tube_periods_of_the_paper():
     # Sec. s:go: l1 = 3 a_cc, l2 = sqrt(3) a_cc, l3 = 3 sqrt(79) a_cc
-    assert TubeGeometry(26, 0).period == pytest.approx(3 * A_CC)
-    assert TubeGeometry(15, 15).period == pytest.approx(math.sqrt(3) * A_CC)
-    assert TubeGeometry(21, 9).period == pytest.approx(3 * math.sqrt(79) * A_CC)
+    assert TubeGeometry(26, 0).axial_period == pytest.approx(3 * A_CC)
+    assert TubeGeometry(15, 15).axial_period == pytest.approx(math.sqrt(3) * A_CC)
+    assert TubeGeometry(21, 9).axial_period == pytest.approx(3 * math.sqrt(79) * A_CC)
     assert TubeGeometry(10, 0).chiral_angle == 0.0
     assert TubeGeometry(10, 10).chiral_angle == pytest.approx(math.pi / 6)
 
@@ -53,7 +54,7 @@ def test_coaxial_tubes_types_and_errors():
         coaxial_tubes([(26, 0), (20, 20)], 2)
     with pytest.raises(ValueError, match="innermost first"):
         coaxial_tubes([(35, 0), (26, 0)], 2)
-    with pytest.raises(ValueError, match="n >= m"):
+    with pytest.raises(ValueError, match="0 <= m <= n"):
         nanotube(3, 5, 1)
     with pytest.raises(ValueError, match="cells"):
         nanotube(5, 5, 0)
@@ -101,7 +102,7 @@ def test_builder_geometry_agrees_with_contactlaws_nanotube(chir):
     ref = nanotube_mod.Nanotube(*chir)
     geo = TubeGeometry(*chir)
     assert geo.radius == pytest.approx(ref.radius, rel=1e-12)
-    assert geo.period == pytest.approx(ref.axial_period, rel=1e-12)
+    assert geo.axial_period == pytest.approx(ref.axial_period, rel=1e-12)
     assert geo.atoms_per_cell == ref.atoms_per_cell
     assert geo.chiral_angle == pytest.approx(ref.chiral_angle, rel=1e-12, abs=1e-15)
 
@@ -120,7 +121,7 @@ def test_the_tube_builder_agrees_with_ase(n, m):
                      ref.positions[:, 1] - c[1] / 2 if c[1] else ref.positions[:, 1]) / 10.0
     assert np.allclose(r_ase, geo.radius, rtol=1e-6)
     assert np.hypot(xyz[:, 1], xyz[:, 2]) == pytest.approx(geo.radius, rel=1e-12)
-    assert c[2] / 10.0 == pytest.approx(2 * geo.period, rel=1e-9)
+    assert c[2] / 10.0 == pytest.approx(2 * geo.axial_period, rel=1e-9)
 
 
 def test_structures_round_trip_through_ase():
