@@ -49,3 +49,26 @@ def test_pareto_leaves_out_the_reference_and_plots_cost_against_error():
     (line,) = fig.axes[0].get_lines()
     np.testing.assert_allclose(line.get_xdata(), [float(ds.wall_time.sel(fidelity="analytical"))])
     np.testing.assert_allclose(line.get_ydata(), [float(ds.error_max.sel(fidelity="analytical"))])
+
+
+def test_surface_map_colours_one_sign_fields_by_their_own_range_and_says_when_flat():
+    import xarray as xr
+
+    z, th = np.linspace(0, 1, 5), np.linspace(0, 6, 7)
+    one_sign = xr.Dataset({"pressure": (("z", "theta"), 0.5 + np.outer(z, np.cos(th)) ** 2)}, coords={"z": z, "theta": th})
+    fig = plots.surface_map(one_sign)
+    mesh = fig.axes[0].collections[0]
+    assert mesh.get_cmap().name == "viridis" and mesh.norm.vmin == pytest.approx(0.5)
+    both = one_sign.assign(pressure=one_sign.pressure - 0.9)
+    mesh = plots.surface_map(both).axes[0].collections[0]
+    assert mesh.get_cmap().name == "RdBu_r" and mesh.norm.vmin == -mesh.norm.vmax
+    flat = one_sign.assign(pressure=0.0 * one_sign.pressure + 1e-16)
+    assert "round-off" in plots.surface_map(flat).axes[0].get_title()
+
+
+def test_a_curve_zero_to_round_off_is_drawn_and_stated_as_zero():
+    ds = ladder.compare(Scene.paper_case(2, loading={"steps": 4}), ["analytical", "rigid"])   # Case 2: no force
+    ax = plots.fidelity_curves(ds).axes[0]
+    assert any("zero at every fidelity" in t.get_text() for t in ax.texts)
+    assert all(np.all(line.get_ydata() == 0) for line in ax.lines)
+    assert "[nN]" in ax.get_ylabel()

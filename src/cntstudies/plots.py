@@ -128,20 +128,37 @@ def pressure_curves(law: Any, g_n: np.ndarray | None = None):
     return fig
 
 
+#: a curve or field whose largest magnitude is below this [its units] is zero to round-off and drawn as zero
+ROUND_OFF = 1e-10
+
+
+def _label(da: Any, fallback: str) -> str:
+    """An axis label from the variable's long name and units."""
+    name = da.attrs.get("long_name", fallback)
+    units = da.attrs.get("units", "")
+    return f"{name} [{units}]" if units else name
+
+
 def fidelity_curves(comparison: Any):
-    """The output of :func:`cntstudies.ladder.compare` for every fidelity."""
+    """The output of :func:`cntstudies.ladder.compare` for every fidelity; a curve that is zero to round-off
+    (every fidelity below :data:`ROUND_OFF`) is drawn as zero and said to be."""
     plt = _plt()
     out = "pullout_force" if "pullout_force" in comparison else "twisting_moment"
     var = comparison[out].dims[-1]
     fig, ax = plt.subplots(figsize=(6, 4))
-    for f in comparison.fidelity.values:
-        y = comparison[out].sel(fidelity=f)
-        if np.all(np.isnan(y)):
-            continue
-        ax.plot(comparison[var], y, marker=".", label=str(f))
-    ax.set(xlabel=f"{var} [{comparison[var].attrs.get('units', '')}]",
-           ylabel=f"{out} [{comparison[out].attrs.get('units', '')}]", title=comparison.attrs.get("scene", ""))
-    ax.legend()
+    ys = {str(f): np.asarray(comparison[out].sel(fidelity=f).values, float) for f in comparison.fidelity.values}
+    ys = {f: y for f, y in ys.items() if not np.all(np.isnan(y))}
+    peak = max((float(np.nanmax(np.abs(y))) for y in ys.values()), default=0.0)
+    zero = peak < ROUND_OFF
+    for f, y in ys.items():
+        ax.plot(comparison[var], np.zeros_like(y) if zero else y, marker=".", label=f)
+    if zero:
+        ax.set_ylim(-1, 1)
+        ax.text(0.5, 0.6, f"zero at every fidelity (largest |value| {peak:.1e}, round-off)", transform=ax.transAxes,
+                ha="center", fontsize=9)
+    ax.set(xlabel=_label(comparison[var], var), ylabel=_label(comparison[out], out),
+           title=comparison.attrs.get("scene", ""))
+    ax.legend(fontsize=8, loc="best", framealpha=0.8)
     return fig
 
 
@@ -170,16 +187,28 @@ def pareto(results: Any, cost: str = "wall_time", error: str = "error_max"):
 def surface_map(field: Any, name: str = "pressure", radius: float | None = None):
     """A field over the unrolled tube: dims ``(z, theta)`` (rigid fields of
     :func:`contactlaws.rigid.surface_fields`) or ``(theta1, theta2)`` (shell FE
-    fields at one step, e.g. ``ds.sel(field_step=3)``): axial [nm] and angle [rad]."""
+    fields at one step, e.g. ``ds.sel(field_step=3)``): axial [nm] and angle [rad].
+
+    A field of both signs gets a diverging map centred on zero; a field of one sign a sequential map over its
+    own range (a symmetric norm would draw it in one flat colour); a field constant to round-off is drawn
+    flat and the title says so."""
     plt = _plt()
     da = field[name]
     ax_dim, ang_dim = da.dims
     z, th = da[ax_dim].values, da[ang_dim].values
     x = th * radius if radius is not None else th
+    v = np.asarray(da.values, float)
+    lo, hi = float(np.nanmin(v)), float(np.nanmax(v))
+    scale = max(abs(lo), abs(hi))
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    vmax = float(np.nanmax(np.abs(da.values))) or 1.0
-    mesh = ax.pcolormesh(z, x, da.values.T, shading="auto", cmap="RdBu_r",
-                         vmin=-vmax if da.min() < 0 else None, vmax=vmax if da.min() < 0 else None)
-    fig.colorbar(mesh, ax=ax, label=f"{name} [{da.attrs.get('units', '')}]")
-    ax.set(xlabel="z [nm]", ylabel="s [nm]" if radius is not None else r"$\theta$ [rad]")
+    note = ""
+    if hi - lo <= ROUND_OFF * max(scale, 1.0):
+        mesh = ax.pcolormesh(z, x, v.T, shading="auto", cmap="viridis", vmin=lo - 1.0, vmax=hi + 1.0)
+        note = f" (constant {0.0 if scale < ROUND_OFF else lo:.4g} to round-off)"
+    elif lo < -ROUND_OFF * scale and hi > ROUND_OFF * scale:
+        mesh = ax.pcolormesh(z, x, v.T, shading="auto", cmap="RdBu_r", vmin=-scale, vmax=scale)
+    else:
+        mesh = ax.pcolormesh(z, x, v.T, shading="auto", cmap="viridis", vmin=lo, vmax=hi)
+    fig.colorbar(mesh, ax=ax, label=_label(da, name))
+    ax.set(xlabel="z [nm]", ylabel="s [nm]" if radius is not None else r"$\theta$ [rad]", title=f"{name}{note}")
     return fig
