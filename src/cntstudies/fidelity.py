@@ -2,15 +2,15 @@
 
 Fidelities (cheapest first):
 
-==============  ==========================================================  ============
-name            model                                                       size
-==============  ==========================================================  ============
-``analytical``  closed form for rigid tubes (:mod:`contactlaws.analytical`)   Fourier terms
-``rigid``       quadrature over the rigid slave (:mod:`contactlaws.rigid`)    quadrature points
-``fe``          shell FE slave, rigid master (:mod:`shellfe`)                 degrees of freedom
-``fe-both``     every wall a shell FE, no rigid master (:mod:`shellfe.walls`) degrees of freedom
-``atomistic``   LAMMPS molecular statics (:mod:`cntatomistic`)        atoms
-==============  ==========================================================  ============
+==============  =============================================================  ==================
+name            model                                                          size
+==============  =============================================================  ==================
+``analytical``  closed form for rigid tubes (:mod:`contactlaws.analytical`)    Fourier terms
+``rigid``       quadrature over the rigid slave (:mod:`contactlaws.rigid`)     quadrature points
+``fe``          shell FE slave, rigid master (:mod:`shellfe`)                  degrees of freedom
+``fe-both``     every wall a shell FE, no rigid master (:mod:`shellfe.walls`)  degrees of freedom
+``atomistic``   LAMMPS molecular statics (:mod:`cntatomistic`)                 atoms
+==============  =============================================================  ==================
 
 Every runner returns a curve in the archive schema (``pullout_force(u)`` or
 ``twisting_moment(phi)``) with the attributes ``fidelity``, ``simplifications``

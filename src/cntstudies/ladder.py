@@ -29,7 +29,7 @@ def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[
     {"name": "multishell", "parameters": "LJ-scan-K3"}}), "MD rigid":
     ("atomistic", {"atomistic": {"relax": False}})}``.
     ``reference`` (default: the most expensive fidelity that succeeded) gives
-    ``error_max`` [nN or nN nm] = max |output - reference| over the path and
+    ``error_max`` [nN or nN nm] = ``max |output - reference|`` over the path and
     ``error_rel`` = error_max / reference amplitude (NaN if that amplitude is
     zero). A fidelity that fails is kept with ``status`` = its error and NaN
     output: nothing is dropped silently.

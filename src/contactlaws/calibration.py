@@ -47,7 +47,7 @@ class StageResult:
     """One least-squares fit: fitted ``values`` of ``fields``, the fit range [nm] and the errors.
 
     ``errors`` is a Dataset on the fitted points with ``data``, ``model``,
-    ``abs_error`` = |data - model| and ``rel_error`` = abs_error / |model| (Fig. 5).
+    ``abs_error = |data - model|`` and ``rel_error = abs_error / |model|`` (Fig. 5).
     ``std`` are linearized standard errors of the fitted values (from the Jacobian).
     """
 

@@ -72,7 +72,7 @@ class ParameterSetSpec:
 
 
 def describe_validation_error(exc: ValidationError, with_input: bool = True) -> str:
-    """``field.path: message (got ...)`` for every error, joined by ``; ``."""
+    """``field.path: message (got ...)`` for every error, joined by semicolons."""
     lines = []
     for err in exc.errors():
         loc = ".".join(str(p) for p in err["loc"]) or "(root)"

@@ -10,42 +10,42 @@ variant combination. Plugin authors call it in their own tests::
     report = verify_law(get_law("mylaw"))
     assert report.passed, str(report)
 
-Checks (all vectorized; errors are maxima over the sampled points)
-------------------------------------------------------------------
-``traction_fd``    t == -grad Psi. ``tangent_fd``: C == grad t.
-    Central differences with one Richardson step (4th order,
-    ``D = (4 D(h/2) - D(h)) / 3``); steps ``h_n = 1e-4 max(g_n, 0.3 nm)/0.3``
-    along g_n and ``h_t = 1e-4 nm`` along g_a, g_z. The shortest length
-    scales of the paper law are g02 = 0.019 nm and l_z/(2 pi) = 0.039 nm, so
-    the truncation error is ~(h/L)^4 < 1e-9; rounding is ~eps |Psi| / h
-    ~ 1e-12 of the traction. Error per point = max-norm of (FD - analytic)
-    over max-norm of analytic (+1e-8 of the sample maximum, a floor for
-    points where the traction vanishes). Default tolerance ``rtol = 1e-6``:
-    a correct law sits ~1e-9, a relative slip of 1e-3 in any entry that is
-    at least 1 % of the largest one at near-equilibrium gaps gives >= 1e-5.
-``tangent_symmetry``  |C - C^T| / |C| <= 1e-12 (the tangent is a Hessian).
-``order_consistency`` energy identical at orders 0/1/2, traction at 1/2
-    (rtol 1e-13: same numbers, up to SIMD rounding).
-``batch_shapes``  gaps of shape (3,), (n, 3), (a, b, 3) give outputs of
-    shapes (), (3,), (3, 3) appended to the batch, equal to the flat batch.
-``float64``  all outputs are float64 arrays.
-``periodicity``  (if ``lattice_periods``) invariance under (l_a, 0), (0, l_z)
-    and, for ``symmetry == "hexagonal"``, (l_a/2, l_z/2); tolerance
-    ``sym_rtol = 1e-10``. With per-point stretches (``stretch_a``,
-    ``stretch_z``, Remark r:strain) the periods are lambda * l.
-``hexagonal_symmetry`` (if ``symmetry == "hexagonal"``) tangential inversion,
-    mirrors g_a -> -g_a and g_z -> -g_z, rotations by +-60 deg about AA in
-    the physical (g_a, g_z) plane, AB at (a_cc, 0) equivalent to BA at
-    (2 a_cc, 0), a_cc = l_a / 3 (with l_z = sqrt(3) a_cc); the energy is
-    invariant, the traction transforms as a vector (t_n unchanged, t_t -> R
-    t_t) and the tangent as ``Q C Q^T``, Q = diag(1, R).
-    Stretches, if required, are sampled isotropic here (lambda_a = lambda_z).
-``decay``  |Psi| and |t| at g_n = 100 nm below 1e-6 of their maxima for
-    g_n in [0.3, 0.4] nm.
-``finite_range``  finite energy, traction, tangent and no floating-point
-    warning (overflow, invalid) over g_n in ``gap_range`` (log grid, its
-    ends included) x tangential gaps up to +-``tangential_range``; the
-    ConservativeRangeWarning below ``conservative_gap_min`` is suppressed.
+Checks (all vectorized; errors are maxima over the sampled points)::
+
+    ``traction_fd``    t == -grad Psi. ``tangent_fd``: C == grad t.
+        Central differences with one Richardson step (4th order,
+        ``D = (4 D(h/2) - D(h)) / 3``); steps ``h_n = 1e-4 max(g_n, 0.3 nm)/0.3``
+        along g_n and ``h_t = 1e-4 nm`` along g_a, g_z. The shortest length
+        scales of the paper law are g02 = 0.019 nm and l_z/(2 pi) = 0.039 nm, so
+        the truncation error is ~(h/L)^4 < 1e-9; rounding is ~eps abs(Psi) / h
+        ~ 1e-12 of the traction. Error per point = max-norm of (FD - analytic)
+        over max-norm of analytic (+1e-8 of the sample maximum, a floor for
+        points where the traction vanishes). Default tolerance ``rtol = 1e-6``:
+        a correct law sits ~1e-9, a relative slip of 1e-3 in any entry that is
+        at least 1 % of the largest one at near-equilibrium gaps gives >= 1e-5.
+    ``tangent_symmetry``  ``|C - C^T| / |C| <= 1e-12`` (the tangent is a Hessian).
+    ``order_consistency`` energy identical at orders 0/1/2, traction at 1/2
+        (rtol 1e-13: same numbers, up to SIMD rounding).
+    ``batch_shapes``  gaps of shape (3,), (n, 3), (a, b, 3) give outputs of
+        shapes (), (3,), (3, 3) appended to the batch, equal to the flat batch.
+    ``float64``  all outputs are float64 arrays.
+    ``periodicity``  (if ``lattice_periods``) invariance under (l_a, 0), (0, l_z)
+        and, for ``symmetry == "hexagonal"``, (l_a/2, l_z/2); tolerance
+        ``sym_rtol = 1e-10``. With per-point stretches (``stretch_a``,
+        ``stretch_z``, Remark r:strain) the periods are lambda * l.
+    ``hexagonal_symmetry`` (if ``symmetry == "hexagonal"``) tangential inversion,
+        mirrors g_a -> -g_a and g_z -> -g_z, rotations by +-60 deg about AA in
+        the physical (g_a, g_z) plane, AB at (a_cc, 0) equivalent to BA at
+        (2 a_cc, 0), a_cc = l_a / 3 (with l_z = sqrt(3) a_cc); the energy is
+        invariant, the traction transforms as a vector (t_n unchanged, t_t -> R
+        t_t) and the tangent as ``Q C Q^T``, Q = diag(1, R).
+        Stretches, if required, are sampled isotropic here (lambda_a = lambda_z).
+    ``decay``  ``|Psi|`` and ``|t|`` at g_n = 100 nm below 1e-6 of their maxima for
+        g_n in [0.3, 0.4] nm.
+    ``finite_range``  finite energy, traction, tangent and no floating-point
+        warning (overflow, invalid) over g_n in ``gap_range`` (log grid, its
+        ends included) x tangential gaps up to +-``tangential_range``; the
+        ConservativeRangeWarning below ``conservative_gap_min`` is suppressed.
 
 Per-point fields in ``law.required_fields`` are sampled uniformly from the
 ranges in :data:`contactlaws.FIELDS`; normal gaps mostly in the conservative
