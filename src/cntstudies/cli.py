@@ -8,8 +8,7 @@
     contactlaws rigid PAIR --u 0:0.4191:25 ...       rigid-tube pull-out / twisting -> netCDF
     contactlaws paper [-o DIR]                       the paper's model-side results (main job)
 
-Errors are printed as one line (``contactlaws: error: ...``) with exit code 2.
-All columns state their units.
+Errors are printed as one line (``contactlaws: error: ...``) with exit code 2. All columns state their units.
 """
 from __future__ import annotations
 
@@ -302,7 +301,9 @@ def cmd_figure(args: argparse.Namespace) -> int:
         scene = Scene.paper_case(case, args.mode, law={"name": args.law, "parameters": args.parameters or "LJ"})
         if args.name == "compare":
             fids = [f.strip() for f in args.fidelity.split(",")]
-            fig = plots.fidelity_curves(ladder.compare(scene, fids))
+            rigid_only = not {"fe", "fe-both", "atomistic"} & set(fids)        # fine sampling: the peaks drawn
+            fig = plots.fidelity_curves(ladder.compare(scene.with_changes(loading={"steps": args.steps})
+                                                       if rigid_only else scene, fids))
         elif args.name == "femap":
             fid = args.fidelity if args.fidelity in ("fe", "fe-both") else "fe"
             fe = {"n_axial": 8, "n_circ": 64, "degree": 3}
@@ -405,6 +406,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--u", type=float, default=0.0, help="axial displacement [nm] for map")
     s.add_argument("--field", default="pressure", choices=("pressure", "t1", "t2"), help="field for map/femap")
     s.add_argument("--step", type=int, default=3, help="load step (of 12 over one period) for femap")
+    s.add_argument("--steps", type=int, default=96, help="load steps of a compare figure of the rigid models")
     s.add_argument("-o", "--output", default=None, help="image file (default: NAME.png)")
     s.set_defaults(func=cmd_figure)
 

@@ -89,8 +89,9 @@ def sliding_paths(law: Any, g_n: float = 0.3366, n: int = 241):
     for col, name in ((0, "$g_a$"), (1, "$g_z$")):
         axes[0, col].set(ylabel=r"$\Psi$ [N/m]")
         axes[1, col].set(xlabel=f"{name} [nm]", ylabel="sliding traction [GPa]")
-        axes[0, col].legend(fontsize=8)
+        axes[0, col].legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)
     fig.suptitle(f"{law.name}:{law.parameter_set} at $g_n$ = {g_n} nm")
+    fig.tight_layout()                         # labels of neighbouring panels apart; legends above, off the curves
     return fig
 
 
@@ -159,6 +160,7 @@ def fidelity_curves(comparison: Any):
     ax.set(xlabel=_label(comparison[var], var), ylabel=_label(comparison[out], out),
            title=comparison.attrs.get("scene", ""))
     ax.legend(fontsize=8, loc="best", framealpha=0.8)
+    fig.tight_layout()
     return fig
 
 
@@ -176,8 +178,9 @@ def pareto(results: Any, cost: str = "wall_time", error: str = "error_max"):
         y = np.array([float(r[error].sel(fidelity=f)) for f in keep])
         order = np.argsort(x)
         ax.loglog(x[order], y[order], "o", label=f"case {case}")
-        for f, xi, yi in zip(keep, x, y):
-            ax.annotate(str(f), (xi, yi), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        for k, (f, xi, yi) in enumerate(sorted(zip(keep, x, y), key=lambda t: t[1])):
+            dy = 4 if k % 2 == 0 else -10                # neighbours in cost alternate above and below
+            ax.annotate(str(f), (xi, yi), fontsize=7, xytext=(4, dy), textcoords="offset points")
     ax.set(xlabel=f"{cost} [{ds[cost].attrs.get('units', '')}]",
            ylabel=f"{error} [{ds[error].attrs.get('units', '')}]", title=f"error versus cost (reference: {ref})")
     ax.legend()
