@@ -67,6 +67,10 @@ RCM_FILL = 5.0
 #: faster that way; five coupled walls (3.4-3.5x) factorize 1.5-2.6x faster with PARDISO, at a quarter of
 #: the memory, and at a micrometre only PARDISO does (SuperLU's 32-bit work arrays run out)
 PARDISO_ENVELOPE = 2.0
+
+#: tangents of at least this many rows get their stabilizing shift estimated (ARPACK on the kept factorization)
+#: instead of searched tenfold, one factorization per try (60-90 s each for five walls at a micrometre)
+SHIFT_ESTIMATE_MIN_DOFS = 20000
 SUPERLU_MAX_ENVELOPE = 1.5e8
 
 
@@ -256,6 +260,11 @@ class ReducedTangent:
         self.U = np.hstack([B, W])
         self.Minv = np.block([[-Kdd, np.eye(k)], [np.eye(k), np.zeros((k, k))]])
 
+    @property
+    def size(self) -> int:
+        """Rows of the reduced tangent."""
+        return (self.A if self.split else self.Kr).shape[0]
+
     def diagonal(self) -> np.ndarray:
         M = self.A if self.split else self.Kr
         return np.diag(M).copy() if isinstance(M, np.ndarray) else M.diagonal()
@@ -272,6 +281,34 @@ class ReducedTangent:
         if mu == 0:
             self._plain = (solve, n_neg)
         return solve(b), n_neg
+
+    def shift_estimate(self, n_neg: int, safety: float = 1.5) -> float | None:
+        """The smallest shift ``mu`` with ``K_r + mu D`` positive definite, estimated from the eigenvalues of the
+        pencil ``(K_r, D)`` nearest zero (ARPACK shift-invert with the kept unshifted factorization: solves
+        only), times ``safety``; None for dense tangents, without a factorization, or when ARPACK fails. Saves
+        the tenfold shift search its factorizations on large indefinite tangents."""
+        M = self.A if self.split else self.Kr
+        if (isinstance(M, np.ndarray) or self._plain is None or n_neg <= 0 or M.shape[0] < SHIFT_ESTIMATE_MIN_DOFS
+                or M.shape[0] < 4 * (n_neg + 4)):
+            return None
+        d = np.abs(self.diagonal())
+        d[d == 0] = d.max() if d.max() > 0 else 1.0
+        solve = self._plain[0]
+        n = M.shape[0]
+        if self.split:
+            U, Minv = self.U, self.Minv
+            matvec = lambda x: M @ x + U @ np.linalg.solve(Minv, U.T @ x)          # noqa: E731
+        else:
+            matvec = lambda x: M @ x                                                 # noqa: E731
+        try:
+            lam = spla.eigsh(spla.LinearOperator((n, n), matvec=matvec, dtype=float), k=n_neg + 2,
+                             M=sp.diags(d, format="csr"), sigma=0.0,
+                             OPinv=spla.LinearOperator((n, n), matvec=solve, dtype=float), which="LM",
+                             tol=1e-4, maxiter=50 * (n_neg + 2), return_eigenvectors=False)
+        except (spla.ArpackNoConvergence, spla.ArpackError, RuntimeError, ValueError):
+            return None
+        lam_min = float(np.min(lam))
+        return safety * -lam_min if lam_min < 0 else None
 
     def _factorize(self, mu: float):
         M = self.A if self.split else self.Kr

@@ -138,10 +138,10 @@ class NewtonOptions:
             raise ValueError(f"reuse_contraction must lie in (0, 1) (got {self.reuse_contraction})")
 
 
-def _shifted_direction(Kred: "ReducedTangent", r: np.ndarray, mu: float, opt: "NewtonOptions", info: "StepInfo"):
-    """Descent direction from ``K_r + mu D`` with the smallest ``mu = shift_start * 10^k >= mu``
-    that is positive definite (known inertia 0) and gives ``dz . r < 0``; (dz, mu) or (None, mu)."""
-    mu = max(mu, opt.shift_start)
+def _shifted_direction(Kred: "ReducedTangent", r: np.ndarray, mu: float, opt: "NewtonOptions", info: "StepInfo", n_neg=0):
+    """Descent direction from ``K_r + mu D``, ``mu = shift_start * 10^k >= mu`` (or :meth:`ReducedTangent.shift_estimate`
+    for ``n_neg`` negative pivots), positive definite (inertia 0) with ``dz . r < 0``; (dz, mu) or (None, mu)."""
+    mu = max(mu, opt.shift_start, (Kred.shift_estimate(n_neg) if n_neg > 0 else None) or 0.0)
     while mu <= opt.shift_max * (1 + 1e-12):
         info.factorizations += 1
         try:
@@ -291,7 +291,7 @@ def newton_step(problem: StaticProblem, q0: np.ndarray, s: float, opt: NewtonOpt
         mu = 0.0
         t0 = time.perf_counter()
         if opt.stabilize and (n_neg > 0 or not float(dz @ r) < 0):
-            dz, mu = _shifted_direction(Kr, r, mu_last / 10, opt, info)
+            dz, mu = _shifted_direction(Kr, r, mu_last / 10, opt, info, n_neg)
         info.time_solve += time.perf_counter() - t0
         while True:
             if dz is None:

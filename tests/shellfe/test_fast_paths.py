@@ -610,3 +610,34 @@ def test_a_narrow_band_stays_with_superlu_and_a_wide_one_goes_to_pardiso(monkeyp
     for A, solve in ((narrow, s_narrow), (wide, s_wide)):
         b = np.sin(np.arange(A.shape[0]))
         assert np.linalg.norm(A @ solve(b) - b) <= 1e-10 * np.linalg.norm(b)
+
+
+@pytest.mark.parametrize("split", [False, True])
+def test_the_stabilizing_shift_is_estimated_from_the_kept_factorization(split, monkeypatch):
+    """On a large indefinite tangent the shift comes from the pencil's eigenvalues nearest zero (ARPACK on the
+    unshifted factorization): K_r + mu D is positive definite at the estimate and not at a fifth of it."""
+    from shellfe import linalg
+    from shellfe.linalg import ReducedTangent
+
+    monkeypatch.setattr(linalg, "SHIFT_ESTIMATE_MIN_DOFS", 100)
+    A = _chain_laplacian(60, 6)
+    n = A.shape[0]
+    K = sp.csr_matrix(A - 1.05 * sp.identity(n))          # a few negative eigenvalues near zero
+    P = sp.identity(n, format="csr")
+    if split:                                              # a dense tie row: the Woodbury path
+        rows = [np.ones(n)]
+        from shellfe.constraints import Constraints
+        from shellfe.walls import _tie_rows
+
+        c = Constraints(n)
+        _tie_rows(c, np.array(rows), np.arange(n))
+        P, g = c.build()
+    PT = P.T.tocsr()
+    red = ReducedTangent(PT, K, P)
+    assert red.split == split
+    _, n_neg = red.solve(np.ones(red.size))
+    assert n_neg > 0
+    mu = red.shift_estimate(n_neg)
+    assert mu is not None and mu > 0
+    assert red.solve(np.ones(red.size), mu)[1] == 0                # positive definite at the estimate
+    assert red.solve(np.ones(red.size), mu / 5)[1] > 0             # and the estimate is not far above the need
