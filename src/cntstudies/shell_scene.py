@@ -55,7 +55,7 @@ from __future__ import annotations
 import time
 import tomllib
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
@@ -125,6 +125,11 @@ class NewtonConfig(_Strict):
                                 "only; see shellfe.solve.KeptTangent); False: a fresh tangent every step")
 
 
+#: the law's parameters in a shell scene file: a registered set name, or the values as a mapping (field -> value)
+LawParameterSet = Annotated[str | dict[str, float], Field(description="a registered parameter set of the law, or "
+                                                          "its parameters as a mapping (field -> value)")]
+
+
 class SceneConfig(_Strict):
     name: str = ""
     inner: tuple[int, int] = (26, 0)
@@ -140,8 +145,7 @@ class SceneConfig(_Strict):
                                         "or the chirality radius")
     reference_gap: float | None = Field(None, gt=0, lt=10, description="G_n of Eq. (e:g2) [nm]; default R_o - R_i")
     law: str = "mgs2024"
-    law_parameters: str | dict[str, float] = Field("LJ", description="a registered parameter set of the law, or "
-                                                   "its parameters as a mapping (field -> value)")
+    law_parameters: LawParameterSet = "LJ"
     variants: tuple[str, ...] = ("curvature",)
     material: str = "graphene"
     material_parameters: str = "REBO+LJ"

@@ -30,7 +30,7 @@ from shellfe.solve import NewtonOptions, solve_path
 from shellfe.walls import WallsModel, WallSystem, pair_fields
 
 from .loading import check_tube_path
-from .shell_scene import PERIODIC_MIN_LENGTH, LoadingConfig, NewtonConfig, add_fields
+from .shell_scene import PERIODIC_MIN_LENGTH, LawParameterSet, LoadingConfig, NewtonConfig, add_fields
 
 
 class _Strict(BaseModel):
@@ -59,8 +59,7 @@ class WallsConfig(_Strict):
     lengths: tuple[float, ...] | None = Field(None, description="finite walls: one length per wall [nm]")
     integration: Literal["inner", "outer", "both"] = "both"
     law: str = "mgs2024"
-    law_parameters: str | dict[str, float] = Field("LJ", description="a registered parameter set of the law, or "
-                                                   "its parameters as a mapping (field -> value)")
+    law_parameters: LawParameterSet = "LJ"
     variants: tuple[str, ...] = ("curvature",)
     material: str = "graphene"
     material_parameters: str = "REBO+LJ"

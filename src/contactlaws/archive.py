@@ -293,9 +293,8 @@ def read(path: str | os.PathLike[str], *, check: bool = True) -> xr.Dataset:
     for name in list(out.variables):                   # text read back from character arrays: str, not object
         v = out[name]
         if v.dtype == object and v.size and all(isinstance(x, str) for x in v.values.ravel()):
-            out[name] = v.astype(str) if name not in out.coords else v
-            if name in out.coords:
-                out = out.assign_coords({name: (v.dims, v.values.astype(str), v.attrs)})
+            text = (v.dims, v.values.astype(str), v.attrs)
+            out = out.assign_coords({name: text}) if name in out.coords else out.assign({name: text})
     if check:
         schema = out.attrs.get("schema")
         if schema != SCHEMA:

@@ -90,11 +90,12 @@ def _rcm_envelope(A: sp.csc_matrix) -> tuple[np.ndarray | None, int]:
     return perm, n + 2 * int(np.maximum(rows - first, 0).sum())
 
 
-def _band_ordering(A: sp.csc_matrix) -> np.ndarray | None:
+def _band_ordering(A: sp.csc_matrix, rcm: tuple | None = None) -> np.ndarray | None:
     """A reverse Cuthill-McKee permutation of the symmetric ``A`` where its envelope is small (see
-    :data:`RCM_FILL`), else None (minimum degree). A long tube is a one-dimensional chain of cross-sections:
-    its banded ordering fills only inside the band, which minimum degree does not find."""
-    perm, envelope = _rcm_envelope(A)
+    :data:`RCM_FILL`), else None (minimum degree); ``rcm``: the ``_rcm_envelope(A)`` already computed.
+    A long tube is a one-dimensional chain of cross-sections: its banded ordering fills only inside the band,
+    which minimum degree does not find."""
+    perm, envelope = _rcm_envelope(A) if rcm is None else rcm
     return perm if perm is not None and envelope <= RCM_FILL * A.nnz else None
 
 
@@ -170,8 +171,7 @@ def _factor_sparse(A) -> tuple:
         x = fast[0](probe)
         if np.all(np.isfinite(x)) and float(np.linalg.norm(A @ x - probe)) <= 1e-8 * float(np.linalg.norm(probe)):
             return fast
-    if perm is not None and envelope > RCM_FILL * A.nnz:
-        perm = None                                    # a wide envelope: minimum degree fills less
+    perm = _band_ordering(A, (perm, envelope))         # None for a wide envelope: minimum degree fills less
     try:
         Ap = A if perm is None else sp.csc_matrix(sp.csr_matrix(A)[perm][:, perm])
         lu = spla.splu(Ap, permc_spec="MMD_AT_PLUS_A" if perm is None else "NATURAL", diag_pivot_thresh=0.0,

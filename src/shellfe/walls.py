@@ -128,6 +128,7 @@ class WallSystem:
         #: stream the sparse tangent's blocks into its CSR data (memory: the matrix, not every block);
         #: False assembles all blocks at once (the reference path, same matrix)
         self.stream_tangent = True
+        self._element_index = None
         self.scale = 1.0
 
     @property
@@ -224,8 +225,9 @@ class WallSystem:
                 key.append(out["coupling_key"])
         E = e_c
         if stream:                  # the tangent's structure first, then every block straight into the CSR data
-            index = [(m.edofs + o, m.edofs + o, None) for m, o in zip(self.models, self.offsets)]
-            sink = self._assembler.stream(index, coupling, pattern_key=tuple(key))
+            if self._element_index is None:      # the walls' own element dofs in the system: fixed per mesh
+                self._element_index = [(m.edofs + o, m.edofs + o, None) for m, o in zip(self.models, self.offsets)]
+            sink = self._assembler.stream(self._element_index, coupling, pattern_key=tuple(key))
             for k, model in enumerate(self.models):
                 Ek, fk, _ = model.evaluate(q[self.sl(k)], order, shell=shell, sink=sink, offset=self.offsets[k])
                 E += Ek
