@@ -63,8 +63,8 @@ PARDISO_MIN_DOFS = 2000
 RCM_FILL = 5.0
 
 #: a narrow band (envelope at most this many times the entries, and at most :data:`SUPERLU_MAX_ENVELOPE`
-#: entries) stays with banded SuperLU even where PARDISO is installed: two walls (1.3x) factorize as fast or
-#: faster that way; five coupled walls (3.4-3.5x) factorize 1.5-2.6x faster with PARDISO, at a quarter of
+#: entries) stays with banded SuperLU even where PARDISO is installed: two walls (1.3x) factorize about as
+#: fast that way (300 nm: 0.9 s against 1.0-1.4 s); five coupled walls (3.4-3.5x) factorize 1.5-2.6x faster with PARDISO, at a quarter of
 #: the memory, and at a micrometre only PARDISO does (SuperLU's 32-bit work arrays run out)
 PARDISO_ENVELOPE = 2.0
 
