@@ -55,6 +55,8 @@ from typing import Any
 
 import numpy as np
 
+from contactlaws import archive
+
 HERE = Path(__file__).resolve().parent
 DEFAULT_RESULTS = HERE / "results" / "ladder"
 # fraction of the period that is one period of the load (see the module docstring)
@@ -164,10 +166,12 @@ def atomistic_diagnostics(ds, mode: str, scale: float) -> dict[str, Any]:
     out: dict[str, Any] = {}
     load = MODE_OUTPUT[mode]
     y = np.asarray(ds[load].values, float) * scale
-    for key in ("atoms", "cells", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method"):
+    for key in ("atoms", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method"):
         if key in ds.attrs:
             v = ds.attrs[key]
             out[key] = v.item() if hasattr(v, "item") else v
+    if "cells" in ds:                            # per wall, inner first
+        out["cells"] = [int(c) for c in ds["cells"].values]
     if "reaction" in ds:
         out["max_abs_reaction_minus_load"] = float(np.max(np.abs(ds.reaction.values * scale - y)))
     if "load_from_energy" in ds:
@@ -223,8 +227,7 @@ def run_model(scene, label: str, fidelity_name: str, changes: dict[str, Any], ca
                tracemalloc_peak_mib=float(ds.attrs.get("peak_memory_mib", math.nan)),
                rss_peak_mib=(_vm("VmHWM") - base_rss) if rss_ok else math.nan,
                size=int(ds.attrs.get("size", -1)), size_kind=str(ds.attrs.get("size_kind", "")),
-               simplifications=json.loads(ds.attrs.get("simplifications", "[]")),
-               warnings=json.loads(ds.attrs.get("warnings", "[]")))
+               simplifications=archive.list_of(ds, "simplifications"), warnings=archive.list_of(ds, "warnings"))
     if "interaction_energy" in ds:
         rec["energy"] = (np.asarray(ds.interaction_energy.values, float) * scale).tolist()
     if fidelity_name == "atomistic":             # the runner keeps the reference's diagnostics in its result

@@ -179,3 +179,30 @@ def test_read_refuses_foreign_and_future_files(tmp_path):
     ds.attrs["schema_version"] = "1.7"                     # a later minor version: readable
     ds.to_netcdf(tmp_path / "minor.nc")
     assert archive.read(tmp_path / "minor.nc").attrs["schema_version"] == "1.7"
+
+
+def test_lists_are_variables_that_survive_the_file(tmp_path):
+    ds = _dataset()
+    ds = archive.with_list(ds, "notes", ["first", "second, with a comma"], dim="note", long_name="notes")
+    ds = archive.with_list(ds, "residuals", [1.0, 0.5, 1e-9], dim="iteration", units="nN", long_name="residuals")
+    ds = archive.with_list(ds, "empty", [], dim="nothing", long_name="an empty list")
+    ds.attrs["old_style"] = '["from", "json"]'                  # schema 1.0 archives kept lists as JSON text
+    back = archive.read(archive.write(ds, tmp_path / "lists.nc"))
+    assert archive.list_of(back, "notes") == ["first", "second, with a comma"]
+    assert archive.list_of(back, "residuals") == [1.0, 0.5, 1e-9] and back["residuals"].attrs["units"] == "nN"
+    assert archive.list_of(back, "empty") == [] and back.sizes["nothing"] == 0
+    assert archive.list_of(back, "old_style") == ["from", "json"] and archive.list_of(back, "absent") == []
+    assert "notes" not in back.attrs and back["notes"].dims == ("note",)
+
+
+def test_lists_by_label_are_padded_and_read_back_per_label(tmp_path):
+    ds = xr.Dataset(coords={"fidelity": ("fidelity", ["rigid", "fe"], {"units": "1", "long_name": "fidelity"})},
+                    attrs=archive.provenance("comparison"))
+    ds = archive.with_list(ds, "warnings", {"rigid": [], "fe": ["W: one", "W: two"]}, dim="warning", by="fidelity",
+                           long_name="warnings")
+    assert ds["warnings"].dims == ("fidelity", "warning") and ds["warnings"].shape == (2, 2)
+    back = archive.read(archive.write(ds, tmp_path / "by.nc"))
+    assert archive.list_of(back, "warnings", fidelity="rigid") == []
+    assert archive.list_of(back, "warnings", fidelity="fe") == ["W: one", "W: two"]
+    replaced = archive.with_list(back, "warnings", {"fe": ["only"]}, dim="warning", by="fidelity", long_name="w")
+    assert replaced.sizes["warning"] == 1 and archive.list_of(replaced, "warnings", fidelity="fe") == ["only"]

@@ -7,6 +7,8 @@ import math
 import warnings
 
 import numpy as np
+
+from contactlaws import archive
 import pytest
 import xarray as xr
 
@@ -36,10 +38,11 @@ def _fake_engine(amplitude, errors, resolution=0.0, probe_resolution=None, fidel
         calls.append((level, "probe" if opts else "full"))
         var, out = scene.loading.variable, scene.loading.output
         res = probe_resolution if (opts and probe_resolution is not None) else resolution
-        attrs = {"size": 100 * 4 ** level, "simplifications": json.dumps(["engine"])}
+        attrs = {"size": 100 * 4 ** level}
         if res is not None:
             attrs["force_resolution"] = res
-        return xr.Dataset({out: ((var,), y)}, coords={var: u}, attrs=attrs)
+        return archive.with_list(xr.Dataset({out: ((var,), y)}, coords={var: u}, attrs=attrs), "simplifications",
+                                 ["engine"], dim="simplification", long_name="simplifications")
     return run, calls
 
 
@@ -76,7 +79,7 @@ def test_the_first_level_that_meets_the_tolerance_is_chosen_with_the_first_order
             assert lv["amplitude"] == pytest.approx(amp0 + errors[lv["level"]], rel=1e-9)
         else:
             assert len(lv["load_values"]) == 2 and lv["difference"] > 0
-    assert json.loads(ds.attrs["simplifications"]) == ["engine", f"mesh chosen automatically: {sel['reason']}"]
+    assert archive.list_of(ds, "simplifications") == ["engine", f"mesh chosen automatically: {sel['reason']}"]
 
 
 def test_an_unmet_tolerance_stops_at_the_finest_level_and_warns(monkeypatch):

@@ -140,11 +140,11 @@ def test_both_command_lines_share_one_error_policy_and_report_their_version(tmp_
 def test_every_archive_records_the_run_warnings(tmp_path):
     out = tmp_path / "low.nc"
     assert main(["evaluate", "mgs2024", "--gn", "0.25:0.35:3", "-o", str(out)]) == 0
-    rec = json.loads(archive.read(out).attrs["run_warnings"])
+    rec = archive.list_of(archive.read(out), "run_warnings")
     assert any("is below 0.29 nm" in w and w.startswith("ConservativeRangeWarning") for w in rec), rec
     out2 = tmp_path / "ok.nc"
     assert main(["evaluate", "mgs2024", "--gn", "0.33:0.35:3", "-o", str(out2)]) == 0
-    assert "run_warnings" not in archive.read(out2).attrs                  # nothing to record
+    assert "run_warnings" not in archive.read(out2).variables             # nothing to record
 
 
 def test_a_comparison_keeps_each_fidelity_s_warnings_also_from_python():
@@ -159,7 +159,7 @@ def test_a_comparison_keeps_each_fidelity_s_warnings_also_from_python():
         w.simplefilter("ignore")
         ds = ladder.compare(sc, ["analytical", "rigid"])
     for f in ("analytical", "rigid"):
-        rec = json.loads(str(ds["warnings"].sel(fidelity=f).item()))
+        rec = archive.list_of(ds, "warnings", fidelity=f)
         assert any("ConservativeRangeWarning" in m and "below 0.29 nm" in m for m in rec), (f, rec)
 
 

@@ -68,7 +68,7 @@ def test_compare_records_cost_errors_and_failures(monkeypatch):
     assert (ds.wall_time.sel(fidelity=["analytical", "rigid"]) > 0).all()
     assert (ds.peak_memory.sel(fidelity=["analytical", "rigid"]) > 0).all()
     assert ds.size_kind.sel(fidelity="rigid").item() == "quadrature points"
-    simp = json.loads(ds.simplifications.sel(fidelity="rigid").item())
+    simp = archive.list_of(ds, "simplifications", fidelity="rigid")
     assert any("no field output" in s for s in simp)
     archive.validate(ds)
 
@@ -184,7 +184,7 @@ def test_flat_bilayer_scene_is_the_law_along_the_path():
     np.testing.assert_allclose(ds.sliding_traction.values, ev.traction[:, 1])
     np.testing.assert_allclose(ds.energy.values, ev.energy)
     assert s[-1] == pytest.approx(2 * 3 * 0.1397)                     # two armchair periods by default
-    assert any("no curvature correction" in x for x in json.loads(ds.attrs["simplifications"]))
+    assert any("no curvature correction" in x for x in archive.list_of(ds, "simplifications"))
     assert ds.attrs["variants"] == ""                                  # a flat scene takes the flat law
     oblique = fidelity.run(_flat(math.pi / 6), "rigid")
     assert np.all(np.isfinite(oblique.sliding_traction.values))

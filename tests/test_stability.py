@@ -4,10 +4,11 @@ Each scene either gives a finite, consistent result (both slave choices agree,
 closed form equals quadrature, the force is periodic) or stops with a clear
 message; none gives NaN silently.
 """
-import json
 import warnings
 
 import numpy as np
+
+from contactlaws import archive
 import pytest
 
 from cntstudies import fidelity
@@ -54,7 +55,7 @@ def test_rigid_fidelities_are_finite_and_consistent(name):
         r_in = fidelity.run(scene.with_changes(rigid={"slave": "inner"}), "rigid")
     for ds in (a, r, r_in):
         assert np.all(np.isfinite(ds[out].values))
-        assert json.loads(ds.attrs["warnings"]) == []
+        assert archive.list_of(ds, "warnings") == []
     # the interaction energy is non-zero in every scene: the consistency check is never zero against zero
     E = r["interaction_energy"].values
     assert np.abs(E).min() > 1e-3
@@ -75,7 +76,7 @@ def test_compressed_walls_warn_and_the_warning_is_recorded():
     scene = _scene([26, 0], [35, 0], tubes={"inner": [26, 0], "outer": [35, 0], "radii": [1.0013, 1.2813]})
     with pytest.warns(fidelity.FidelityWarning, match="below 0.29 nm"):
         ds = fidelity.run(scene, "rigid")
-    assert "not conservative" in json.loads(ds.attrs["warnings"])[0]
+    assert "not conservative" in archive.list_of(ds, "warnings")[0]
     assert np.all(np.isfinite(ds.pullout_force.values))
 
 

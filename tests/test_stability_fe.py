@@ -2,10 +2,11 @@
 
 Each run converges to a finite, consistent result or stops with a clear message.
 """
-import json
 import warnings
 
 import numpy as np
+
+from contactlaws import archive
 import pytest
 
 from cntstudies import fidelity
@@ -54,7 +55,7 @@ def test_compressed_walls_warn_or_refuse():
     radii = [1.07, 1.3479]          # master r_in 1.07 nm: initial gap 0.278 nm < 0.29 nm
     with pytest.warns(fidelity.FidelityWarning, match="below 0.29 nm"):
         ds = fidelity.run(_scene([26, 0], [35, 0], radii, loading={"steps": 2}), "fe")
-    assert "not conservative" in json.loads(ds.attrs["warnings"])[0]
+    assert "not conservative" in archive.list_of(ds, "warnings")[0]
     with pytest.raises(GapError, match="below 0.29 nm"):
         fidelity.run(_scene([26, 0], [35, 0], radii, loading={"steps": 2}, law={"below_limit": "error"}), "fe")
 

@@ -160,17 +160,36 @@ def _finish(mode, steps_, energy, Fx, Mx, react, s, pot, wall, setup, method, ca
     if react is not None:
         extra["reaction"] = (react, "nN" if mode == "pullout" else "nN nm",
                              "reaction on the loaded atoms (minus their potential force/moment)")
-    amp = 0.5 * float(load.max() - load.min())
+    amp = float(load.max() - load.min())
     mean = float(load.mean())
     attrs = archive.provenance(
         fidelity="atomistic", method=method, mode=mode, case=case if case is not None else "custom",
-        engine=f"LAMMPS {lammps_version()} (PyPI wheel), serial", units_lammps="metal",
-        chiralities=s.info["chiralities"], cells=s.info["cells"], radii_nm=s.info["radii"], length_nm=s.info["length"],
-        atoms=s.n_atoms, atoms_per_wall=s.info["atoms_per_wall"], box_nm=s.box.tolist(), boundary=s.boundary(),
+        engine=f"LAMMPS {lammps_version()} (PyPI wheel), serial", units_lammps="metal", length_nm=s.info["length"],
+        atoms=s.n_atoms, boundary=s.boundary(),
         a_cc_nm=s.info["a_cc"], amplitude=amp, mean_load=mean, amplitude_units="nN" if mode == "pullout" else "nN nm",
-        amplitude_definition="half peak-to-peak of the load over the steps; mean_load is its mean",
-        wall_time_s=wall, steps=int(steps_.size), lammps_commands=setup, **extra_attrs, **pot.attributes())
-    return _dataset(mode, steps_, pi, load, extra, attrs)
+        amplitude_definition="max - min of the load over the steps; mean_load is its mean",
+        wall_time_s=wall, steps=int(steps_.size), **extra_attrs, **pot.attributes())
+    ds = _dataset(mode, steps_, pi, load, extra, attrs)
+    return structure_variables(ds, s, setup)
+
+
+def structure_variables(ds: xr.Dataset, s, commands: Sequence[str]) -> xr.Dataset:
+    """``ds`` with the coaxial structure ``s`` per wall (chirality, axial cells, built radius [nm], atoms), its
+    box [nm] and the LAMMPS commands of the run as variables."""
+    walls = np.arange(len(s.info["chiralities"]))
+    ds = ds.assign_coords(wall=("wall", walls, {"units": "1", "long_name": "wall index from the inside out"}))
+    ds["wall_chirality"] = ("wall", [f"({n},{m})" for n, m in s.info["chiralities"]],
+                            {"units": "1", "long_name": "chirality (n, m) of each wall"})
+    ds["cells"] = ("wall", np.asarray(s.info["cells"], int), {"units": "1", "long_name": "axial unit cells of each wall"})
+    ds["built_radius"] = ("wall", np.asarray(s.info["radii"], float),
+                          {"units": "nm", "long_name": "radius of each wall as built (before relaxation)"})
+    ds["atoms_per_wall"] = ("wall", np.asarray(s.info["atoms_per_wall"], int),
+                            {"units": "1", "long_name": "atoms of each wall"})
+    ds["box"] = (("axis", "bound"), np.asarray(s.box, float), {"units": "nm", "long_name": "simulation box bounds"})
+    ds = ds.assign_coords(axis=("axis", ["x", "y", "z"], {"units": "1", "long_name": "Cartesian axis"}),
+                          bound=("bound", ["lo", "hi"], {"units": "1", "long_name": "lower or upper bound"}))
+    return archive.with_list(ds, "lammps_commands", list(commands), dim="lammps_command",
+                             long_name="LAMMPS commands that set up the run")
 
 
 def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
@@ -302,7 +321,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                      "minimization residual (use for tiny twisting moments)"})
     if steps_.size > 2:
         lfe = ds["load_from_energy"].values
-        ds.attrs["amplitude_from_energy"] = 0.5 * float(lfe.max() - lfe.min())
+        ds.attrs["amplitude_from_energy"] = float(lfe.max() - lfe.min())
     ds["min_iterations"] = (ds[("u" if mode == "pullout" else "phi")].dims, iters, {"units": "1", "long_name": "CG iterations"})
     import json
 

@@ -181,8 +181,7 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
         simp.append(cell_note)
     else:
         simp.append(f"finite inner tube inside an outer wall {geo['lengths'][1] - geo['lengths'][0]:.3f} nm longer")
-    radii = ds.attrs.get("relaxed_radii", "[NaN, NaN]")
-    radii = json.loads(radii) if isinstance(radii, str) else radii
+    radii = archive.list_of(ds, "relaxed_radii") or [np.nan, np.nan]
     res = curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe-both", scene.law_instance(), simp,
                          size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
                          energy=scale * ds["interaction_energy"].values,
@@ -326,9 +325,9 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
                                                "error_estimate": estimate, "relative_error_estimate": rel,
                                                "met": bool(ok), "reason": reason, "levels": trail}),
                     mesh_error_estimate=estimate, mesh_tolerance_met=int(ok))
-    simp = json.loads(ds.attrs["simplifications"]) + [f"mesh chosen automatically: {reason}"]
-    ds.attrs["simplifications"] = json.dumps(simp)
-    return ds
+    simp = archive.list_of(ds, "simplifications") + [f"mesh chosen automatically: {reason}"]
+    return archive.with_list(ds, "simplifications", simp, dim="simplification",
+                             long_name=ds["simplifications"].attrs.get("long_name", "simplifications applied"))
 
 
 # -- measurement ----------------------------------------------------------------------
@@ -381,8 +380,8 @@ def run(scene: Scene, fidelity: str, *, isolate: bool = False, trace_memory: boo
     messages = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
     for m in messages:  # recorded in the result and shown to the user: never silent
         warnings.warn(f"{fidelity}: {m}", FidelityWarning, stacklevel=2)
-    ds.attrs.update(wall_time_s=wall, peak_memory_mib=peak / 2**20, memory_method=method,
-                    warnings=json.dumps(messages))
+    ds.attrs.update(wall_time_s=wall, peak_memory_mib=peak / 2**20, memory_method=method)
+    ds = archive.with_list(ds, "warnings", messages, dim="warning", long_name="the warnings of the run")
     if declared is not None:
         ds.attrs["capabilities"] = json.dumps(declared.to_dict())
     return ds

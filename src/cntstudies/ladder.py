@@ -60,7 +60,7 @@ def compare(scene: Scene, fidelities: Iterable[str] | dict[str, tuple[str, dict[
 def _compare_runs(scene, specs, fids, iterator, isolate, reference):
     values = scene.path_values()
     var, out = scene.loading.variable, scene.loading.output
-    curves, status, attrs = {}, {}, {}
+    curves, status, attrs, lists = {}, {}, {}, {"simplifications": {}, "warnings": {}}
     for f in iterator:
         if hasattr(iterator, "set_postfix_str"):
             iterator.set_postfix_str(f)
@@ -70,6 +70,8 @@ def _compare_runs(scene, specs, fids, iterator, isolate, reference):
             curves[f] = np.interp(values, ds[var].values, ds[out].values) if ds.sizes[var] != values.size \
                 or not np.allclose(ds[var].values, values) else ds[out].values
             status[f], attrs[f] = "ok", ds.attrs
+            for name, by_fid in lists.items():
+                by_fid[f] = archive.list_of(ds, name)
         except (FidelityUnavailable, ValueError, RuntimeError, ArithmeticError) as exc:
             curves[f] = np.full(values.size, np.nan)
             status[f], attrs[f] = f"failed: {type(exc).__name__}: {exc}", {}
@@ -101,10 +103,6 @@ def _compare_runs(scene, specs, fids, iterator, isolate, reference):
                           {"units": "1", "long_name": "what size counts"}),
             "status": (("fidelity",), np.array([status[f] for f in fids]).astype(str),
                        {"units": "1", "long_name": "'ok' or the error of the run"}),
-            "simplifications": (("fidelity",), np.array([attrs[f].get("simplifications", "[]") for f in fids]).astype(str),
-                                {"units": "1", "long_name": "JSON list of simplifications applied"}),
-            "warnings": (("fidelity",), np.array([attrs[f].get("warnings", "[]") for f in fids]).astype(str),
-                         {"units": "1", "long_name": "JSON list of the warnings of the run"}),
         },
         coords={"fidelity": ("fidelity", np.array(fids).astype(str), {"units": "1", "long_name": "model fidelity"}),
                 var: values},
@@ -116,6 +114,10 @@ def _compare_runs(scene, specs, fids, iterator, isolate, reference):
         pass
     ds.attrs.update(archive.provenance("comparison", law, scene=scene.name, scene_json=scene.model_dump_json(),
                                        reference=reference, fidelities=",".join(fids)))
+    ds = archive.with_list(ds, "simplifications", lists["simplifications"], dim="simplification", by="fidelity",
+                           long_name="simplifications each fidelity applied (padded with empty text)")
+    ds = archive.with_list(ds, "warnings", lists["warnings"], dim="warning", by="fidelity",
+                           long_name="the warnings of each run (padded with empty text)")
     return archive.annotate(ds)
 
 

@@ -1,7 +1,6 @@
 """What every fidelity runner shares: its errors and the standard curve dataset (archive schema)."""
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from typing import Any
 
@@ -42,5 +41,7 @@ def curve_dataset(scene: Scene, values: np.ndarray, output: np.ndarray, fidelity
                         offset_nm=list(scene.bilayer.offset))
     ds.attrs.update(archive.provenance(
         fidelity, law, scene=scene.name, scene_json=scene.model_dump_json(), **geometry,
-        simplifications=json.dumps(list(simplifications)), size=int(size), size_kind=size_kind, **attrs))
+        size=int(size), size_kind=size_kind, **attrs))
+    ds = archive.with_list(ds, "simplifications", list(simplifications), dim="simplification",
+                           long_name="simplifications the fidelity applied to the scene")
     return archive.annotate(ds)

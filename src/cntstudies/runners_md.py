@@ -10,7 +10,11 @@ from .runners_base import FidelityUnavailable, curve_dataset
 
 
 #: attributes of the LAMMPS runs that the atomistic result keeps (atoms, box, relaxation, tolerance, method)
-DIAGNOSTIC_ATTRS = ("atoms", "cells", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method")
+DIAGNOSTIC_ATTRS = ("atoms", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method")
+#: variables of the LAMMPS runs that the atomistic result keeps: per step (cost, reaction at the held atoms, load
+#: from the energy's derivative) and per wall (chirality, cells, built radius, atoms)
+DIAGNOSTIC_VARIABLES = ("wall_time", "min_iterations", "reaction", "load_from_energy", "wall_chirality", "cells",
+                        "built_radius", "atoms_per_wall")
 
 
 def run_atomistic(scene: Scene) -> xr.Dataset:
@@ -46,10 +50,9 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     res = curve_dataset(scene, ds[var].values, ds[out].values, "atomistic", None, simp, size=atoms,
                         size_kind="atoms", energy=ds["interaction_energy"].values if "interaction_energy" in ds else None,
                         potential=scene.atomistic.potential, relax=int(scene.atomistic.relax), **timing)
-    # the reference's own diagnostics, kept in the result (no caller has to reach into the engine for them):
-    # per-step cost, the reaction at the held atoms, the load from the energy's derivative, the other output
+    # the reference's own diagnostics, kept in the result (no caller has to reach into the engine for them)
     other = "twisting_moment" if scene.loading.mode == "pullout" else "pullout_force"
-    for name in ("wall_time", "min_iterations", "reaction", "load_from_energy", other):
+    for name in (*DIAGNOSTIC_VARIABLES, other):
         if name in ds and name not in res:
             res[name] = ds[name]
     for key in DIAGNOSTIC_ATTRS:

@@ -113,7 +113,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             v = ds[main_var].values
             print(f"{args.output}: {len(v)} converged steps, {main_var} min {v.min():.6g} max {v.max():.6g} "
                   f"[{ds[main_var].attrs['units']}] per cell of {cfg.resolved()['lengths'][0]:.4f} nm, "
-                  f"{ds.attrs['n_walls']} walls, relaxed radii {ds.attrs['relaxed_radii']} nm")
+                  f"{ds.attrs['n_walls']} walls, relaxed radii "
+                  f"{', '.join(f'{r:.5f}' for r in ds['relaxed_radii'].values)} nm")
         if not int(ds.attrs.get("converged", 0)):
             print(f"shellfe: a step did not converge: {ds.attrs.get('failure')}", file=sys.stderr)
             return 1

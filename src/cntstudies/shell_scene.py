@@ -58,8 +58,10 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
+import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
+from contactlaws import archive
 from shellfe.assemble import ShellModel
 from shellfe.bspline import BSplineBasis1D
 from shellfe.contact import CylinderContact
@@ -288,7 +290,6 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
     residual history of the failed step).
     """
     import xarray as xr
-    from contactlaws import archive
 
     t_start = time.perf_counter()
     model, term, law, material, geo = build_scene(cfg, model_options)
@@ -371,13 +372,19 @@ def run_scene(cfg: SceneConfig, progress: bool | None = None, model_options: dic
         slave_tube=cfg.slave, slave_radius_relaxed=relaxed["radius"], slave_radius_min=relaxed["radius_min"],
         slave_radius_max=relaxed["radius_max"], slave_axial_strain=relaxed["axial_strain"],
         **({"slave_axial_strain_note": "periodic cell of fixed length: mean axial strain is 0"} if periodic else {}),
-        relaxation_iterations=relax_info.iterations, relaxation_residuals=relax_info.residuals,
+        relaxation_iterations=relax_info.iterations,
         relaxation_negative_pivots=relax_info.negative_pivots, relaxation_shifts=relax_info.shifts,
         relaxation_factorizations=relax_info.factorizations, relaxation_time_assembly=relax_info.time_assembly,
         relaxation_time_solve=relax_info.time_solve,
         wall_time=time.perf_counter() - t_start, wall_time_path_s=t_path,
         evaluations=int(sum(st.evaluations for st in res.steps)), **attrs_extra))
-    return ds
+    return relaxation_residuals(ds, relax_info.residuals)
+
+
+def relaxation_residuals(ds: xr.Dataset, residuals: list[float]) -> xr.Dataset:
+    """``ds`` with the relaxation's residual norm per Newton iteration [nN] as a variable."""
+    return archive.with_list(ds, "relaxation_residuals", [float(r) for r in residuals], dim="relaxation_iteration",
+                             units="nN", long_name="free-dof residual norm per Newton iteration of the relaxation")
 
 
 
@@ -389,7 +396,6 @@ def add_fields(ds, fields, values, coord: str, where: str = ""):
     (pairs of step index and field grids) as variables on ``(field_step, theta1, theta2)``, with the step index
     ``field_step`` and its load value ``<coord>_field`` as coordinates; shared by :func:`run_scene` and
     :func:`cntstudies.walls.run_walls`."""
-    from contactlaws import archive
 
     if not fields:
         return ds

@@ -30,7 +30,7 @@ from shellfe.solve import NewtonOptions, solve_path
 from shellfe.walls import WallsModel, WallSystem, pair_fields
 
 from .loading import check_tube_path
-from .shell_scene import PERIODIC_MIN_LENGTH, LawParameterSet, LoadingConfig, NewtonConfig, add_fields
+from .shell_scene import PERIODIC_MIN_LENGTH, LawParameterSet, LoadingConfig, NewtonConfig, add_fields, relaxation_residuals
 
 
 class _Strict(BaseModel):
@@ -267,8 +267,9 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     ds.attrs.update(archive.provenance(
         fidelity="fe-both", law=system.law, converged=int(res.converged),
         failure=failure_record(res.failure),
-        relaxed_radii=[float(r) for r in r_relaxed],
-        relaxation_iterations=relax.steps[0].iterations, relaxation_residuals=relax.steps[0].residuals,
+        relaxation_iterations=relax.steps[0].iterations,
         wall_time=time.perf_counter() - t0, wall_time_relax_s=t_relax, wall_time_path_s=t_path,
         evaluations=int(sum(st.evaluations for st in res.steps)), **attrs))
-    return ds
+    ds["relaxed_radii"] = ("wall", r_relaxed, {"units": "nm", "long_name": "area-weighted mean radius of each "
+                                               "wall in the relaxed state (before the load path)"})
+    return relaxation_residuals(ds, relax.steps[0].residuals)

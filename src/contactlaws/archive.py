@@ -10,8 +10,9 @@ compared by variable name:
   and, where a contact law was used, ``law``, ``parameter_set``,
   ``parameters`` (JSON of the values with units), ``variants``.
 
-netCDF attributes must be strings or numbers, so nested provenance is stored as
-JSON text (``attrs_json`` helps to read it back).
+Lists are variables on their own dimension (:func:`with_list`, read back by :func:`list_of`); only nested
+provenance (mappings such as the parameters or the scene) is stored as JSON text in attributes
+(``attrs_json`` reads it back).
 """
 from __future__ import annotations
 
@@ -31,7 +32,8 @@ import xarray as xr
 from ._version import package_version  # noqa: F401  (re-exported: archive.package_version)
 
 SCHEMA = "graphene-contact-results"
-SCHEMA_VERSION = "1.0"
+#: 1.1: lists (simplifications, warnings, run_warnings, radii, residuals, cells, ...) are variables, not JSON text
+SCHEMA_VERSION = "1.1"
 
 #: Standard variable names and their units, shared by all producers.
 STANDARD_VARIABLES: dict[str, tuple[str, str]] = {
@@ -108,6 +110,43 @@ def _json_default(obj: Any) -> Any:
 def attrs_json(ds: xr.Dataset, key: str) -> Any:
     """Read back an attribute that was stored as JSON text."""
     return json.loads(ds.attrs[key])
+
+
+def with_list(ds: xr.Dataset, name: str, values: Any, *, dim: str, long_name: str,
+              units: str = "1", by: str | None = None) -> xr.Dataset:
+    """``ds`` with a list stored as the variable ``name`` on its own dimension ``dim`` (not as JSON text).
+
+    Text lists become text variables (written as fixed-length characters); numbers become float
+    variables with ``units``. With ``by`` (a dimension of ``ds``), ``values`` maps each label of
+    ``by`` to its list and the variable is ``(by, dim)``, shorter lists padded with ``""`` or NaN."""
+    if by is None:
+        rows, labels = [list(values)], None
+    else:
+        labels = [str(x) for x in ds[by].values]
+        rows = [list(values.get(label, ())) for label in labels]
+    text = any(isinstance(x, str) for row in rows for x in row) or not any(rows)
+    width = max((len(row) for row in rows), default=0)
+    pad = "" if text else np.nan
+    table = np.array([row + [pad] * (width - len(row)) for row in rows],
+                     dtype=str if text else float).reshape(len(rows), width)
+    attrs = {"long_name": long_name, "units": units if not text else "1"}
+    data = (((by, dim), table) if by is not None else ((dim,), table[0]))
+    out = ds.drop_vars(name, errors="ignore")
+    out.attrs = {k: v for k, v in ds.attrs.items() if k != name}
+    return out.assign({name: (*data, attrs)})
+
+
+def list_of(ds: xr.Dataset, name: str, **sel: Any) -> list[Any]:
+    """The list ``name`` of a result: its variable (see :func:`with_list`; ``sel`` picks one row, e.g.
+    ``fidelity="rigid"``), without the padding; archives of schema 1.0 before lists were variables kept
+    it as JSON text in an attribute, which is read too. Missing: ``[]``."""
+    if name in ds.variables:
+        values = ds[name].sel(sel).values.ravel().tolist() if sel else ds[name].values.ravel().tolist()
+        return [v for v in values if not (v == "" or (isinstance(v, float) and np.isnan(v)))]
+    if name in ds.attrs:
+        value = ds.attrs[name]
+        return list(json.loads(value) if isinstance(value, str) else np.atleast_1d(value).tolist())
+    return []
 
 
 def annotate(ds: xr.Dataset, units: Mapping[str, str] | None = None,
@@ -263,8 +302,8 @@ def write(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
     if recorded:
         ds = ds.copy(deep=False)
         ds.attrs = dict(ds.attrs)
-        earlier = json.loads(ds.attrs.get("run_warnings", "[]"))
-        ds.attrs["run_warnings"] = json.dumps(list(dict.fromkeys(earlier + recorded)))
+        ds = with_list(ds, "run_warnings", list(dict.fromkeys(list_of(ds, "run_warnings") + recorded)),
+                       dim="run_warning", long_name="warnings shown during the command that wrote this file")
     for old in _temporaries(path):                     # left by a writer that was killed
         pid = old.name[len(path.name) + 2:-len(".tmp")]
         if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):

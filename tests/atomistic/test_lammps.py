@@ -2,7 +2,6 @@
 import math
 from pathlib import Path
 
-import json
 
 import numpy as np
 import pytest
@@ -157,5 +156,5 @@ def test_the_atomistic_fidelity_keeps_the_references_diagnostics():
     for name in ("pullout_force", "reaction", "min_iterations", "twisting_moment"):
         assert name in ds and ds[name].sizes["u"] == 3, name
     assert np.allclose(ds.reaction.values, ds.pullout_force.values, atol=0.05 * np.abs(ds.pullout_force).max() + 1e-6)
-    assert ds.attrs["atoms"] == 3 * 4 * (10 + 19) and json.loads(ds.attrs["cells"]) == [3, 3]   # inner, outer
+    assert ds.attrs["atoms"] == 3 * 4 * (10 + 19) and ds["cells"].values.tolist() == [3, 3]   # inner, outer
     assert float(ds.attrs["wall_time_relax_s"]) > 0

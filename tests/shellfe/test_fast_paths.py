@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 
 import numpy as np
+
+from contactlaws import archive
 import pytest
 import scipy.sparse as sp
 
@@ -196,7 +198,7 @@ def test_auto_mesh_records_its_choice_and_an_explicit_mesh_is_honoured():
     assert 2 * probe["difference"] == pytest.approx(sel["error_estimate"], rel=1e-12)
     assert sel["error_estimate"] <= sc.fe.tolerance * float(ds.pullout_force.max() - ds.pullout_force.min())
     assert int(ds.attrs["size"]) < probe["dofs"]
-    assert "mesh chosen automatically" in ds.attrs["simplifications"]
+    assert "mesh chosen automatically" in " ".join(archive.list_of(ds, "simplifications"))
     fixed = sc.with_changes(fe={"n_axial": 5, "n_circ": 12})
     assert fixed.fe.mesh == "fixed" and fixed.fe.fixed_mesh() == {"degree": 3, "n_axial": 5, "n_circ": 12}
     dsf = fidelity.run(fixed, "fe-both")

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import numpy as np
+
+from contactlaws import archive
 import pytest
 
 import contactlaws
@@ -190,7 +192,7 @@ def test_fe_both_fidelity_in_the_ladder():
                                           loading={"stop": 3 * 0.1397 / 8, "steps": 1})
     ds = fidelity.run(sc, "fe-both")
     assert ds.attrs["fidelity"] == "fe-both" and ds.attrs["size_kind"] == "degrees of freedom"
-    simp = " ".join(__import__("json").loads(ds.attrs["simplifications"]))
+    simp = " ".join(archive.list_of(ds, "simplifications"))
     assert "no rigid master" in simp and "scaled to the tube length" in simp
     # exact: the fidelity's force is the periodic cell's force times (tube length / cell length), with
     # the cell a whole number of periods (5 here) and the tube 24 periods (Table cnt_geo)
