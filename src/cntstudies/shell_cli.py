@@ -1,5 +1,11 @@
 """``shellfe run SCENE.toml -o result.nc`` (rigid master) and ``shellfe walls WALLS.toml -o result.nc``
-(every wall deformable, :mod:`cntstudies.walls`): run a nanotube scene and write the archive."""
+(every wall deformable, :mod:`cntstudies.walls`): run a nanotube scene and write the archive.
+
+A scene file (:class:`cntstudies.scene.Scene`, the description every fidelity reads) runs at fidelity ``fe``
+(``run``) or ``fe-both`` (``walls``), exactly as ``contactlaws compare``; the engines' own configs
+(:class:`~cntstudies.shell_scene.SceneConfig`, :class:`~cntstudies.walls.WallsConfig`) are views of a scene
+(:func:`cntstudies.shell_configs.fe_config`, ``fe_both_config``) and stay readable for what a two-tube
+scene cannot say (more than two walls, registry offsets, engine options)."""
 from __future__ import annotations
 
 import argparse
@@ -42,12 +48,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a scene (TOML) and write a netCDF archive")
-    r.add_argument("scene", help="scene TOML file")
+    r.add_argument("scene", help="scene TOML file: a scene ([tubes], [law], [loading], [fe]; the file every "
+                   "fidelity reads) or the fields of cntstudies.shell_scene.SceneConfig")
     r.add_argument("-o", "--output", required=True, help="output .nc file")
     r.add_argument("--no-progress", "--quiet", dest="no_progress", action="store_true",
                    help="do not show a progress bar")
     w = sub.add_parser("walls", help="run a multi-walled tube with every wall deformable (TOML of WallsConfig)")
-    w.add_argument("scene", help="TOML file with the fields of cntstudies.walls.WallsConfig")
+    w.add_argument("scene", help="scene TOML file: a scene ([tubes], ...; run at fidelity fe-both) or the fields "
+                   "of cntstudies.walls.WallsConfig (any number of walls)")
     w.add_argument("-o", "--output", required=True, help="output .nc file")
     w.add_argument("--no-progress", "--quiet", dest="no_progress", action="store_true",
                    help="do not show a progress bar")
@@ -72,7 +80,57 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
+def _is_scene_file(path: str) -> bool:
+    """A scene file (``[tubes]``: the description every fidelity reads) rather than an engine config."""
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            return "tubes" in tomllib.load(fh) or False
+    except (OSError, tomllib.TOMLDecodeError):
+        return False                                # the engine loader reports it
+
+
+def _run_scene_file(args: argparse.Namespace, fidelity: str) -> int:
+    """Run a scene file at the shell fidelity ``fidelity`` (``fe`` or ``fe-both``): the same scene, mesh rule
+    and result as ``contactlaws compare SCENE -f fidelity``."""
+    from contactlaws import archive
+
+    from .errors import SceneError
+    from .fidelity import ENGINE_PROGRESS, run
+    from .scene import Scene
+
+    try:
+        scene = Scene.from_toml(args.scene)
+    except SceneError as exc:
+        print(f"shellfe: invalid scene {args.scene}: {exc}", file=sys.stderr)
+        return 2
+    if (err := _target(args.output)) is not None:
+        return err
+    token = ENGINE_PROGRESS.set(not args.no_progress)
+    try:
+        ds = run(scene, fidelity)
+    finally:
+        ENGINE_PROGRESS.reset(token)
+    archive.write(ds, args.output)
+    out, unit = scene.loading.output, scene.output_units
+    v = ds[out].values
+    print(f"{args.output}: {scene.describe()}; {fidelity}: {v.size} steps, {out} min {v.min():.6g} max "
+          f"{v.max():.6g} [{unit}], {ds.attrs['size']} {ds.attrs['size_kind']}")
+    return 0
+
+
+def _summary(ds, output: str, where: str) -> None:
+    main_var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
+    if main_var in ds:
+        v = ds[main_var].values
+        print(f"{output}: {len(v)} converged steps, {main_var} min {v.min():.6g} max {v.max():.6g} "
+              f"[{ds[main_var].attrs['units']}]{where}")
+
+
 def _dispatch(args: argparse.Namespace) -> int:
+    if args.cmd in ("run", "walls") and _is_scene_file(args.scene):
+        return _run_scene_file(args, "fe" if args.cmd == "run" else "fe-both")
     if args.cmd == "run":
         from contactlaws import archive
 
@@ -85,18 +143,9 @@ def _dispatch(args: argparse.Namespace) -> int:
             return err
         ds = run_scene(cfg, progress=not args.no_progress)
         archive.write(ds, args.output)
-        ok = int(ds.attrs.get("converged", 0))
-        main_var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
-        if main_var in ds:
-            v = ds[main_var].values
-            print(f"{args.output}: {len(v)} converged steps, {main_var} min {v.min():.6g} max {v.max():.6g} "
-                  f"[{ds[main_var].attrs['units']}], slave radius {ds.attrs['slave_radius_relaxed']:.5f} nm, "
-                  f"axial strain {ds.attrs['slave_axial_strain']:.3e}")
-        if not ok:
-            print(f"shellfe: a step did not converge: {ds.attrs.get('failure')}", file=sys.stderr)
-            return 1
-        return 0
-    if args.cmd == "walls":
+        _summary(ds, args.output, f", slave radius {ds.attrs['slave_radius_relaxed']:.5f} nm, axial strain "
+                 f"{ds.attrs['slave_axial_strain']:.3e}")
+    elif args.cmd == "walls":
         from contactlaws import archive
 
         from .walls import load_walls, run_walls
@@ -108,13 +157,9 @@ def _dispatch(args: argparse.Namespace) -> int:
             return err
         ds = run_walls(cfg, progress=not args.no_progress)
         archive.write(ds, args.output)
-        main_var = "pullout_force" if "pullout_force" in ds else "twisting_moment"
-        if main_var in ds:
-            v = ds[main_var].values
-            print(f"{args.output}: {len(v)} converged steps, {main_var} min {v.min():.6g} max {v.max():.6g} "
-                  f"[{ds[main_var].attrs['units']}] per cell of {cfg.resolved()['lengths'][0]:.4f} nm, "
-                  f"{ds.attrs['n_walls']} walls, relaxed radii "
-                  f"{', '.join(f'{r:.5f}' for r in ds['relaxed_radii'].values)} nm")
+        _summary(ds, args.output, f" per cell of {cfg.resolved()['lengths'][0]:.4f} nm, {ds.attrs['n_walls']} "
+                 f"walls, relaxed radii {', '.join(f'{r:.5f}' for r in ds['relaxed_radii'].values)} nm")
+    if args.cmd in ("run", "walls"):
         if not int(ds.attrs.get("converged", 0)):
             print(f"shellfe: a step did not converge: {ds.attrs.get('failure')}", file=sys.stderr)
             return 1

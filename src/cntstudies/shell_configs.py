@@ -34,41 +34,55 @@ def newton_for(scene: Scene) -> dict[str, float]:
     return {"rtol": min(1e-4, NEWTON_RTOL_PER_TOLERANCE * scene.fe.tolerance)}
 
 
+def _shared(scene: Scene) -> dict[str, Any]:
+    """The fields both shell configs take from a scene, in one place: name, law (name, parameters, variants),
+    shell material, loading, field output, Newton tolerance, no progress bar (the fidelity layer shows its own)."""
+    law = scene.law
+    return dict(name=scene.name, law=law.name, law_parameters=law.parameters,
+                variants=tuple(law.variants) if law.variants is not None else ("curvature",),
+                material_parameters=scene.fe.material,
+                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
+                         "n_steps": scene.loading.steps},
+                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else (),
+                newton=newton_for(scene), progress=False)
+
+
+def _view(cls: type, data: dict[str, Any], scene: Scene, overrides: dict[str, Any], fidelity: str):
+    """``cls(**data)`` with the scene's engine options and the caller's overrides on top; a scene the engine
+    cannot model is :class:`FidelityUnavailable` with the engine's reason."""
+    data.update(scene.fe.options)
+    data.update(overrides)
+    try:
+        return cls(**data)
+    except ValueError as exc:
+        raise FidelityUnavailable(f"{fidelity} cannot model this scene: {exc}") from None
+
+
 def fe_config(scene: Scene, **overrides: Any):
-    """The :class:`cntstudies.shell_scene.SceneConfig` of a scene (slave deformable, master rigid)."""
+    """The :class:`cntstudies.shell_scene.SceneConfig` view of a scene (slave deformable, master rigid at
+    ``tubes.radii``): :func:`_shared` plus the pair, the slave, the master radius and the mesh."""
     _check_fe_scene(scene, "fe")
     from cntstudies.shell_scene import SceneConfig
 
     fe = scene.fe
     mesh = fe.fixed_mesh()
     r_in, r_out = scene.tubes.resolved_radii
-    n_axial = mesh["n_axial"] if (mesh["n_axial"] + mesh["degree"]) % 2 == 1 else mesh["n_axial"] + 1  # centre row
-    params = scene.law.parameters
-    variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
-    data = dict(name=scene.name, inner=scene.tubes.inner, outer=scene.tubes.outer, slave=fe.slave,
-                length=scene.tubes.resolved_length, master_radius=r_out if fe.slave == "inner" else r_in,
-                reference_gap=scene.tubes.pair.gap, law=scene.law.name, law_parameters=params, variants=variants,
-                material_parameters=fe.material,
-                mesh={"degree": mesh["degree"], "n_axial": n_axial, "n_circ": mesh["n_circ"]},
-                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
-                         "n_steps": scene.loading.steps},
-                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else (), progress=False)
-    if fe.periodic:
-        # cell: fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
-        data.update(periodic=True, length=fe.cell_length, mesh={**data["mesh"], "n_axial": mesh["n_axial"]})
-    data["newton"] = newton_for(scene)
-    data.update(fe.options)
-    data.update(overrides)
-    try:
-        return SceneConfig(**data)
-    except ValueError as exc:
-        if not fe.periodic:
-            raise
-        raise FidelityUnavailable(f"fe cannot model this periodic cell (fe.cell_length): {exc}") from None
+    n_axial = mesh["n_axial"]
+    if not fe.periodic and (n_axial + mesh["degree"]) % 2 == 0:
+        n_axial += 1                                     # finite tubes: a centre row of control points
+    data = _shared(scene)
+    data.update(inner=scene.tubes.inner, outer=scene.tubes.outer, slave=fe.slave,
+                master_radius=r_out if fe.slave == "inner" else r_in, reference_gap=scene.tubes.pair.gap,
+                mesh={"degree": mesh["degree"], "n_axial": n_axial, "n_circ": mesh["n_circ"]})
+    # periodic: a cell of fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
+    data.update(periodic=True, length=fe.cell_length) if fe.periodic else data.update(
+        length=scene.tubes.resolved_length)
+    return _view(SceneConfig, data, scene, overrides, "fe")
 
 
 def fe_both_config(scene: Scene, **overrides: Any):
-    """The :class:`cntstudies.walls.WallsConfig` of a scene: both tubes deformable shells.
+    """The :class:`cntstudies.walls.WallsConfig` view of a scene: :func:`_shared` plus both tubes as deformable
+    walls, the mesh and the integrated wall.
 
     Periodic scenes use a cell (``fe.cell_length`` or the engine's default); finite ones put the
     inner tube (length ``tubes.length``) inside an outer wall longer by
@@ -79,26 +93,13 @@ def fe_both_config(scene: Scene, **overrides: Any):
     _check_fe_scene(scene, "fe-both")
     from cntstudies.walls import WallsConfig
 
-    params = scene.law.parameters
     fe = scene.fe
-    variants = tuple(scene.law.variants) if scene.law.variants is not None else ("curvature",)
-    u_max = float(np.max(np.abs(scene.path_values())))
-    data = dict(name=scene.name, walls=(scene.tubes.inner, scene.tubes.outer), law=scene.law.name,
-                law_parameters=params, variants=variants, material_parameters=fe.material,
-                mesh=fe.fixed_mesh(),
-                loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),
-                         "n_steps": scene.loading.steps}, integration=fe.integration, progress=False,
-                fields_at=tuple(scene.outputs.field_steps) if scene.outputs.fields else ())
-    data["newton"] = newton_for(scene)
+    data = _shared(scene)
+    data.update(walls=(scene.tubes.inner, scene.tubes.outer), mesh=fe.fixed_mesh(), integration=fe.integration)
     if fe.periodic:
         data.update(periodic=True, length=fe.cell_length)
     else:
         L = scene.tubes.resolved_length
-        extra = 2.0 * ((u_max if scene.loading.mode == "pullout" else 0.0) + 1.0)
-        data.update(periodic=False, lengths=(L, L + extra), integration="inner")
-    data.update(fe.options)
-    data.update(overrides)
-    try:
-        return WallsConfig(**data)
-    except ValueError as exc:
-        raise FidelityUnavailable(f"fe-both cannot model this scene: {exc}") from None
+        u_max = float(np.max(np.abs(scene.path_values()))) if scene.loading.mode == "pullout" else 0.0
+        data.update(periodic=False, lengths=(L, L + 2.0 * (u_max + 1.0)), integration="inner")
+    return _view(WallsConfig, data, scene, overrides, "fe-both")

@@ -24,10 +24,62 @@ def test_config_validation():
 
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
-def test_examples_load(path):
-    cfg = load_scene(path)
+def test_example_scenes_are_scenes_with_both_shell_views(path):
+    from cntstudies.scene import Scene
+    from cntstudies.shell_configs import fe_both_config, fe_config
+
+    scene = Scene.from_toml(path)
+    cfg = fe_config(scene)
     geo = cfg.resolved()
-    assert geo["length"] > 10 and geo["master_radius"] > 0.9
+    assert geo["length"] == pytest.approx(scene.tubes.resolved_length) and geo["master_radius"] > 0.9
+    assert geo["master_radius"] == scene.tubes.resolved_radii[1 if scene.fe.slave == "inner" else 0]
+    assert geo["load_max"] == pytest.approx(scene.path_values()[-1]) and cfg.loading.kind == scene.loading.mode
+    both = fe_both_config(scene)
+    assert both.walls == (scene.tubes.inner, scene.tubes.outer) and both.law_parameters == scene.law.parameters
+
+
+SMALL_SCENE = """name = "small"
+[tubes]
+inner = [10, 0]
+outer = [19, 0]
+unit_cells = 4
+[loading]
+mode = "pullout"
+stop = 0.1
+steps = 2
+[fe]
+degree = 2
+n_axial = 4
+n_circ = 32
+"""
+
+
+@pytest.mark.parametrize("command,fidelity", [("run", "fe"), ("walls", "fe-both")])
+def test_shellfe_runs_a_scene_file_as_its_fidelity(tmp_path, command, fidelity, capsys):
+    from cntstudies.fidelity import run
+    from cntstudies.scene import Scene
+
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_SCENE)
+    assert main([command, str(path), "-o", str(tmp_path / "r.nc"), "--no-progress"]) == 0
+    assert f"{fidelity}: 3 steps" in capsys.readouterr().out
+    got = archive.read(tmp_path / "r.nc")
+    want = run(Scene.from_toml(path), fidelity)
+    assert got.attrs["fidelity"] == fidelity
+    np.testing.assert_allclose(got["pullout_force"].values, want["pullout_force"].values, rtol=1e-9, atol=1e-12)
+
+
+def test_shellfe_still_reads_the_engine_config(tmp_path, capsys):
+    path = tmp_path / "engine.toml"
+    path.write_text('name = "small-engine"\ninner = [10, 0]\nouter = [19, 0]\nlength = 1.68\n'
+                    '[mesh]\ndegree = 2\nn_axial = 5\nn_circ = 32\n[loading]\nkind = "pullout"\nmax = 0.1\n'
+                    'n_steps = 2\n')
+    assert main(["run", str(path), "-o", str(tmp_path / "e.nc"), "--no-progress"]) == 0
+    assert "3 converged steps" in capsys.readouterr().out and load_scene(path).name == "small-engine"
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[tubes]\ninner = [10, 0]\nouter = [9, 0]\n')
+    assert main(["run", str(bad), "-o", str(tmp_path / "b.nc")]) == 2
+    assert "invalid scene" in capsys.readouterr().err
 
 
 def test_case1_resolved_geometry():
