@@ -385,32 +385,53 @@ def format_tables(summary, markdown: bool = False) -> str:
 
 
 # -- the figure ------------------------------------------------------------------------------
+def _family(model: str) -> tuple[str, int]:
+    """The rung of a model label ("fe-both 8x32" -> ("fe-both", 256)) and its mesh size (0: no mesh)."""
+    name, _, mesh = model.partition(" ")
+    if name == "md":
+        return model, 0
+    m = re.fullmatch(r"(\d+)x(\d+)", mesh)
+    return name, (int(m.group(1)) * int(m.group(2)) if m else 0)
+
+
 def pareto_figure(summary, path: str | Path) -> Path:
-    """Error versus wall time: against the md statics relative to its amplitude (left), and
-    against the finest FE in absolute terms (right)."""
+    """Error versus wall time, one colour per rung, one marker per case, larger markers for finer meshes (no
+    text labels to collide): against the md statics relative to its amplitude (pull-out; left), and against the
+    finest FE in absolute terms, pull-out [nN] (middle) and twist [nN nm] (right) apart, as their units differ."""
+    from matplotlib.lines import Line2D
+
     from cntstudies import plots
 
     plt = plots._plt()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
-    markers = {"pullout": "o", "twist": "s"}
-    colors = {1: "C0", 2: "C1", 3: "C2"}
-    for ax, key, title in ((axes[0], "err_md", "against the md statics (flexible walls)"),
-                           (axes[1], "err_fe", "against the finest FE")):
-        for (case, mode), s in summary.items():
-            div = s["md_amplitude"] if key == "err_md" else 1.0
-            pts = [(r["wall_time_s"], r[key] / div, r["model"]) for r in s["rows"]
-                   if r["status"] == "ok" and np.isfinite(r[key]) and r[key] > 0 and np.isfinite(r["wall_time_s"])]
-            if not pts:
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
+    rungs = ["analytical", "rigid", "md rigid", "fe", "fe-both", "md statics"]
+    colors = {r: f"C{i}" for i, r in enumerate(rungs)}
+    markers = {1: "o", 2: "s", 3: "^"}
+    panels = ((axes[0], "err_md", "pullout", "against the md statics (flexible walls), pull-out",
+               "max |y - y_MD| / (max - min of y_MD)"),
+              (axes[1], "err_fe", "pullout", "against the finest FE, pull-out", "max |P - P_FE| [nN]"),
+              (axes[2], "err_fe", "twist", "against the finest FE, twist", "max |M - M_FE| [nN nm]"))
+    for ax, key, mode, title, ylabel in panels:
+        for (case, m), s in summary.items():
+            if m != mode:
                 continue
-            x, y, lab = zip(*pts)
-            ax.loglog(x, y, markers[mode], color=colors[case], label=f"case {case} {mode} [{s['units']}]", alpha=0.8)
-            for xi, yi, li in zip(x, y, lab):
-                ax.annotate(li, (xi, yi), fontsize=6, xytext=(3, 2), textcoords="offset points")
-        ax.set(xlabel="wall time [s] (2 shared cores: upper bounds)", title=title,
-               ylabel="max |y - y_MD| / (max - min of y_MD)" if key == "err_md" else "max |y - y_FE| [nN, nN nm]")
+            div = s["md_amplitude"] if key == "err_md" else 1.0
+            for r in s["rows"]:
+                if not (r["status"] == "ok" and np.isfinite(r[key]) and r[key] > 0 and np.isfinite(r["wall_time_s"])):
+                    continue
+                fam, size = _family(r["model"])
+                ax.loglog(r["wall_time_s"], r[key] / div, markers[case], color=colors.get(fam, "k"), alpha=0.85,
+                          ms=5 + 1.2 * np.log2(max(size, 1)) ** 0.8, mec="k", mew=0.4)
+        ax.set(xlabel="wall time [s] (2 shared cores: upper bounds)", title=title, ylabel=ylabel)
+        ax.title.set_fontsize(9)
         ax.grid(True, which="major", alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.suptitle("error versus cost, Cases 1-3 (zero errors, i.e. the reference itself, not shown)", fontsize=9)
+    handles = [Line2D([], [], ls="none", marker="o", color=colors[r], mec="k", mew=0.4, label=r) for r in rungs]
+    handles += [Line2D([], [], ls="none", marker=mk, color="0.6", mec="k", mew=0.4, label=f"case {c}")
+                for c, mk in markers.items()]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.suptitle("error versus cost of the fidelity ladder, Cases 1-3 (larger markers: finer FE meshes; zero errors, "
+                 "i.e. the reference itself, not shown)", fontsize=9)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.97))
     return plots.save(fig, path, dpi=90)
 
 

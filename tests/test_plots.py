@@ -72,3 +72,43 @@ def test_a_curve_zero_to_round_off_is_drawn_and_stated_as_zero():
     assert any("zero at every fidelity" in t.get_text() for t in ax.texts)
     assert all(np.all(line.get_ydata() == 0) for line in ax.lines)
     assert "[nN]" in ax.get_ylabel()
+
+
+def test_the_committed_lammps_curves_are_overlaid_where_the_paper_shows_md():
+    from cntstudies.md_reference import reference_curves
+
+    refs = reference_curves(1, "pullout")
+    assert {r.model for r in refs} == {"md_rigid", "md_statics"}
+    statics = next(r for r in refs if r.model == "md_statics")
+    assert statics.units == "nN" and statics.values.shape == statics.curve.shape
+    assert 3.9 < statics.curve.max() - statics.curve.min() < 4.2            # 4.03 nN, max - min (docs/atomistic.md)
+    ds = ladder.compare(Scene.paper_case(1, loading={"steps": 8}), ["analytical", "rigid"])
+    ax = plots.fidelity_curves(ds, refs).axes[0]
+    drawn = {l.get_label(): l for l in ax.get_lines()}
+    np.testing.assert_array_equal(drawn[statics.label].get_ydata(), statics.curve)
+    assert drawn[statics.label].get_linestyle() == "None"                    # markers only: data, not a model
+    with pytest.raises(ValueError, match="case"):
+        reference_curves(4, "pullout")
+
+
+def test_a_continuum_zero_under_nonzero_md_is_labelled_zero():
+    from cntstudies.md_reference import reference_curves
+
+    ds = ladder.compare(Scene.paper_case(2, "twist", loading={"steps": 4}), ["analytical", "rigid"])
+    ax = plots.fidelity_curves(ds, reference_curves(2, "twist")).axes[0]
+    labels = [l.get_label() for l in ax.get_lines()]
+    assert "rigid (zero to round-off)" in labels and not ax.texts          # the MD moment sets the scale
+
+
+def test_the_gallery_page_lists_every_figure_it_makes():
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("gallery", root / "scripts" / "gallery.py")
+    gallery = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gallery)
+    page = (root / "docs" / "gallery.md").read_text()
+    for stem, cmd, _ in gallery.ENTRIES:
+        assert f"gallery/{stem}.png" in page and f"contactlaws figure {cmd} -o" in page
+        assert (root / "docs" / "gallery" / f"{stem}.png").stat().st_size > 5000

@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 
 from . import tables
+from .figures import FIGURES
+from .figures import add_arguments as add_figure_arguments
 
 EXIT_ERROR = 2
 
@@ -276,49 +278,13 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0 if all(o.status != "failed" for o in outcomes) else 1
 
 
-FIGURES = ("pes", "paths", "sticking", "pressure", "compare", "map", "femap")
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
     from . import plots
+    from .figures import make_figure
 
-    law = _law(argparse.Namespace(law=args.law, parameters=args.parameters, variant=[], below_limit="ignore"))
-    if args.name == "pes":
-        fig = plots.energy_surface(law, g_n=args.gn)
-    elif args.name == "paths":
-        fig = plots.sliding_paths(law, g_n=args.gn)
-    elif args.name == "sticking":
-        fig = plots.sticking_limit(law)
-    elif args.name == "pressure":
-        fig = plots.pressure_curves(law)
-    else:
-        from . import fidelity
-        from . import ladder
-        from contactlaws.rigid import RigidTubes, surface_fields
-        from .scene import Scene
-
-        case = args.case
-        scene = Scene.paper_case(case, args.mode, law={"name": args.law, "parameters": args.parameters or "LJ"})
-        if args.name == "compare":
-            fids = [f.strip() for f in args.fidelity.split(",")]
-            rigid_only = not {"fe", "fe-both", "atomistic"} & set(fids)        # fine sampling: the peaks drawn
-            fig = plots.fidelity_curves(ladder.compare(scene.with_changes(loading={"steps": args.steps})
-                                                       if rigid_only else scene, fids))
-        elif args.name == "femap":
-            fid = args.fidelity if args.fidelity in ("fe", "fe-both") else "fe"
-            fe = {"n_axial": 8, "n_circ": 64, "degree": 3}
-            if fid == "fe-both":                     # both walls deformable: a periodic cell of the pair
-                fe.update(periodic=True, integration="inner")
-            fe_scene = scene.with_changes(fe=fe, loading={"steps": 12},
-                                          outputs={"fields": True, "field_steps": [args.step]})
-            res = fidelity.run(fe_scene, fid)
-            fig = plots.surface_map(res.sel(field_step=args.step), args.field)
-            fig.axes[0].set_title(f"Case {case} {fid}, {args.field} at step {args.step} "
-                                  f"(u = {float(res.u[args.step]):.4f} nm)")
-        else:
-            model = RigidTubes.paper_case(case, scene.law_instance(), relaxed=True)
-            fig = plots.surface_map(surface_fields(model, u=args.u), args.field, radius=model.slave_radius)
-    path = plots.save(fig, args.output or f"{args.name}.png")
+    path = plots.save(make_figure(args), args.output or f"{args.name}.png")
     print(f"wrote {path}")
     return 0
 
@@ -396,18 +362,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_study)
 
     s = sub.add_parser("figure", help="the paper's figures: " + ", ".join(FIGURES))
-    s.add_argument("name", choices=FIGURES)
-    s.add_argument("--law", default="mgs2024")
-    s.add_argument("--parameters", "-p", default=None)
-    s.add_argument("--gn", type=float, default=0.3366, help="normal gap [nm] for pes/paths")
-    s.add_argument("--case", type=int, default=1, choices=(1, 2, 3), help="paper case for compare/map")
-    s.add_argument("--mode", default="pullout", choices=("pullout", "twist"))
-    s.add_argument("--fidelity", default="analytical,rigid", help="fidelities for compare; fe or fe-both for femap")
-    s.add_argument("--u", type=float, default=0.0, help="axial displacement [nm] for map")
-    s.add_argument("--field", default="pressure", choices=("pressure", "t1", "t2"), help="field for map/femap")
-    s.add_argument("--step", type=int, default=3, help="load step (of 12 over one period) for femap")
-    s.add_argument("--steps", type=int, default=96, help="load steps of a compare figure of the rigid models")
-    s.add_argument("-o", "--output", default=None, help="image file (default: NAME.png)")
+    add_figure_arguments(s)
     s.set_defaults(func=cmd_figure)
 
     s = sub.add_parser("paper", help="the paper's model-side results (verification, stackings, Cases 1-3)")

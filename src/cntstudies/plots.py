@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -140,9 +141,11 @@ def _label(da: Any, fallback: str) -> str:
     return f"{name} [{units}]" if units else name
 
 
-def fidelity_curves(comparison: Any):
+def fidelity_curves(comparison: Any, references: Sequence[Any] = ()):
     """The output of :func:`cntstudies.ladder.compare` for every fidelity; a curve that is zero to round-off
-    (every fidelity below :data:`ROUND_OFF`) is drawn as zero and said to be."""
+    (every fidelity below :data:`ROUND_OFF`) is drawn as zero and said to be. ``references``: atomistic curves
+    drawn over them as open markers (objects with ``label``, ``values``, ``curve``, in the comparison's
+    units; e.g. :func:`cntstudies.md_reference.reference_curves`)."""
     plt = _plt()
     out = "pullout_force" if "pullout_force" in comparison else "twisting_moment"
     var = comparison[out].dims[-1]
@@ -150,9 +153,13 @@ def fidelity_curves(comparison: Any):
     ys = {str(f): np.asarray(comparison[out].sel(fidelity=f).values, float) for f in comparison.fidelity.values}
     ys = {f: y for f, y in ys.items() if not np.all(np.isnan(y))}
     peak = max((float(np.nanmax(np.abs(y))) for y in ys.values()), default=0.0)
-    zero = peak < ROUND_OFF
+    zero = peak < ROUND_OFF and not any(np.nanmax(np.abs(r.curve)) >= ROUND_OFF for r in references)
     for f, y in ys.items():
-        ax.plot(comparison[var], np.zeros_like(y) if zero else y, marker=".", label=f)
+        tiny = float(np.nanmax(np.abs(y))) < ROUND_OFF                  # this curve alone is zero to round-off
+        ax.plot(comparison[var], np.zeros_like(y) if tiny else y, marker=".", markersize=3,
+                label=f"{f} (zero to round-off)" if tiny and not zero else f)
+    for r, m in zip(references, "osD^v"):
+        ax.plot(r.values, r.curve, m, mfc="none", mec="k", ms=6, ls="none", label=r.label)
     if zero:
         ax.set_ylim(-1, 1)
         ax.text(0.5, 0.6, f"zero at every fidelity (largest |value| {peak:.1e}, round-off)", transform=ax.transAxes,
@@ -212,6 +219,8 @@ def surface_map(field: Any, name: str = "pressure", radius: float | None = None)
         mesh = ax.pcolormesh(z, x, v.T, shading="auto", cmap="RdBu_r", vmin=-scale, vmax=scale)
     else:
         mesh = ax.pcolormesh(z, x, v.T, shading="auto", cmap="viridis", vmin=lo, vmax=hi)
-    fig.colorbar(mesh, ax=ax, label=_label(da, name))
+    bar = fig.colorbar(mesh, ax=ax, label=_label(da, name))
+    bar.formatter.set_useOffset(False)                # absolute values on the bar (an offset text hits the title)
+    bar.update_ticks()
     ax.set(xlabel="z [nm]", ylabel="s [nm]" if radius is not None else r"$\theta$ [rad]", title=f"{name}{note}")
     return fig
