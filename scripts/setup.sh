@@ -7,4 +7,4 @@ export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 python3 -m venv .venv
 . .venv/bin/activate
 python -m pip install -q --upgrade pip
-python -m pip install -q -e ".[$1]" -e plugins/paper -e plugins/multishell
+python -m pip install -q -e ".[$1]" -e plugins/paper -e plugins/multishell -e plugins/reference

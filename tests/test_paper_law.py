@@ -225,7 +225,9 @@ def test_law_equals_printed_formulas(samples, name):
 # ------------------------------------------------------------------ parameter sets
 
 def test_paper_sets_load_as_in_table_fitting_param():
-    assert contactlaws.available_parameter_sets("mgs2024") == ["KC", "LJ", "Lebedeva"]
+    paper = sorted(n for (law, n), s in contactlaws.registry().parameter_sets.items() if law == "mgs2024"
+                   and s.plugin == "paper")
+    assert paper == ["KC", "LJ", "Lebedeva"] and set(paper) <= set(contactlaws.available_parameter_sets("mgs2024"))
     for name, (p01, g01, p02, g02) in TABLE_FITTING_PARAM.items():
         P = contactlaws.get_law("mgs2024", name).parameters
         assert (P.p01, P.g01, P.p02, P.g02, P.a_cc) == (p01, g01, p02, g02, ACC)

@@ -96,8 +96,9 @@ def test_a_misspelled_or_unmarked_hook_is_reported():
 
 def test_materials_are_plugins_like_laws():
     """Shell materials come through the same plugin manager and hook style as laws: the paper's plugin registers
-    graphene's constants (Table coil_param) on the engine's generic sheet; a second plugin with the same material
-    name, a hook that raises and a misspelled hook are reported by name and break nothing."""
+    graphene's constants (Table coil_param) on the engine's generic sheet; a second plugin adds sets to the same
+    material and model; one with the same material name and another model, a hook that raises and a misspelled
+    hook are reported by name and break nothing."""
     from contactlaws import MaterialSpec
     from shellfe.materials import SheetMaterial, get_material
 
@@ -108,7 +109,11 @@ def test_materials_are_plugins_like_laws():
 
     @hookimpl
     def contactlaws_materials():
-        return [MaterialSpec("graphene", "shellfe.materials:SheetMaterial", {"x": {"lam": 1.0, "mu": 1.0, "c_b": 1.0}})]
+        return [MaterialSpec("graphene", "shellfe.materials:ThickShell", {"x": {"lam": 1.0, "mu": 1.0, "c_b": 1.0}})]
+
+    @hookimpl
+    def adds_a_set():
+        return [MaterialSpec("graphene", "shellfe.materials:SheetMaterial", {"y": {"lam": 2.0, "mu": 2.0, "c_b": 2.0}})]
 
     @hookimpl
     def contactlaws_materials_broken():
@@ -118,15 +123,19 @@ def test_materials_are_plugins_like_laws():
         raise RuntimeError("no constants today")
 
     copycat = types.SimpleNamespace(contactlaws_materials=contactlaws_materials)
+    addition = types.SimpleNamespace(contactlaws_materials=adds_a_set)
     typo = types.SimpleNamespace(contactlaws_material=hookimpl(lambda: []))
     broken = types.SimpleNamespace(contactlaws_materials=hookimpl(raising))
     import contactlaws_paper.plugin as real_paper
 
     eps = [_EP("paper", "contactlaws-paper", lambda: real_paper), _EP("copycat", "someone-else", lambda: copycat),
-           _EP("typo", "someone-else", lambda: typo), _EP("broken", "someone-else", lambda: broken)]
+           _EP("typo", "someone-else", lambda: typo), _EP("broken", "someone-else", lambda: broken),
+           _EP("addition", "someone-else", lambda: addition)]
     reg = Registry(entry_points=eps)
     assert reg.materials["graphene"].plugin == "paper"
     problems = {p.plugin: str(p) for p in reg.problems}
-    assert "already registered by plugin 'paper'" in problems["copycat"]
+    assert "already registered by plugin 'paper' with another model" in problems["copycat"]
+    assert "addition" not in problems and reg.materials["graphene"].parameter_sets["y"]["lam"] == 2.0
+    assert "x" not in reg.materials["graphene"].parameter_sets
     assert "no constants today" in problems["broken"]
     assert "did you mean 'contactlaws_materials'" in problems["typo"]

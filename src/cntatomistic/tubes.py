@@ -41,13 +41,15 @@ class UnsupportedPotential(ValueError):
     """The interlayer potential cannot be used for tubes (e.g. Lebedeva: lebedeva/z is flat-only)."""
 
 
-def _potential(potential: str | InterlayerPotential, **options) -> InterlayerPotential:
+def _potential(potential: str | InterlayerPotential, whole_system_ok: bool = False, **options) -> InterlayerPotential:
+    """The interlayer potential of a tube run; a whole-system one (AIREBO) only where ``whole_system_ok``: rigid
+    tubes, whose intralayer energy is constant and whose intratube forces cancel in the load on the inner tube."""
     pot = potential if isinstance(potential, InterlayerPotential) else interlayer_potential(potential, **options)
     if pot.normals == "z":
         raise UnsupportedPotential(f"potential {pot.name!r} ({pot.style}) takes the layer normals along z and is valid for "
                          "flat sheets only; LAMMPS has no Lebedeva style with local normals, so it cannot be used "
                          "for tubes (use 'LJ' or 'KC')")
-    if pot.whole_system:
+    if pot.whole_system and not whole_system_ok:
         raise UnsupportedPotential(f"potential {pot.name!r} contains the intralayer terms; choose 'LJ' or 'KC' for tubes")
     return pot
 
@@ -96,7 +98,7 @@ def rigid_tube_scan(case: int | None = None, inner: tuple[int, int] | None = Non
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):
         raise ValueError(f"mode must be 'pullout' or 'twist', got {mode!r}")
-    pot = _potential(potential, **potential_options)
+    pot = _potential(potential, whole_system_ok=True, **potential_options)
     s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=periodic)
     steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode))
     ids_inner = s.types == 1
@@ -269,6 +271,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         t_relax = time.perf_counter() - t0
         log.info("LAMMPS relaxation of %d atoms: %.1f s", S.lmp.get_natoms(), t_relax)
         r0 = S.positions()
+        rho = np.hypot(r0[:, 1], r0[:, 2]) / 10.0
+        relaxed_radii = [float(rho[s.molecules == k + 1].mean()) for k in range(len(s.info["chiralities"]))]
         gn_relaxed = float(np.hypot(r0[~ids_inner, 1], r0[~ids_inner, 2]).mean()
                            - np.hypot(r0[ids_inner, 1], r0[ids_inner, 2]).mean()) / 10.0
         cur = 0.0
@@ -312,6 +316,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                                            "finite tubes, open ends; outer tube's left-end ring fixed; inner tube's "
                                            "right-end ring prescribed rigidly (all 3 components); others free")))
     dim = ds[("u" if mode == "pullout" else "phi")].dims
+    ds["relaxed_radius"] = ("wall", relaxed_radii, {"units": "nm", "long_name": "mean atomic radius of each wall "
+                                                    "after the relaxation (before the first step)"})
     ds["wall_time"] = (dim, t_steps, {"units": "s", "long_name": "wall time of the step"})
     et = (etot - etot[0]) * EV_TO_NN_NM
     ds["total_energy_change"] = (dim, et, {"units": "nN nm", "long_name": "total potential energy minus its first value"})

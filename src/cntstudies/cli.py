@@ -82,6 +82,25 @@ def _add_law_options(p: argparse.ArgumentParser, default_law: str | None = "mgs2
 
 
 # -- commands -------------------------------------------------------------------
+def cmd_recommend(args: argparse.Namespace) -> int:
+    import contactlaws
+
+    recs = contactlaws.registry().recommendations
+    if args.potential is None:
+        for name, r in sorted(recs.items()):
+            print(f"{name:<12} law {r.law} set {r.parameter_set}, material {r.material} set {r.material_set}")
+        return 0
+    r = contactlaws.recommend(args.potential)
+    if args.json:
+        print(json.dumps(r.to_dict(), indent=2))
+        return 0
+    print(f"atomistic potential {r.potential}: law {r.law!r}, parameter set {r.parameter_set!r}, variants "
+          f"{list(r.variants)}; shell material {r.material!r} set {r.material_set!r}\n  calibrated on: {r.source}\n"
+          f"  accuracy: {r.accuracy}\n  as a scene: [law] name = \"{r.law}\", parameters = \"{r.parameter_set}\"; "
+          f"[fe] material = \"{r.material_set}\"; [tubes] radii = \"predicted\" (plugin {r.plugin})")
+    return 0
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     import contactlaws
 
@@ -298,6 +317,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--log", default="WARNING", choices=("DEBUG", "INFO", "WARNING", "ERROR"),
                    help="log level of the engines (INFO: one line per Newton load step and LAMMPS step, on stderr)")
     sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("recommend", help="the law, parameter set and shell material calibrated to an atomistic potential")
+    s.add_argument("potential", nargs="?", default=None, help="e.g. LJ-AIREBO or KC-REBO (default: list them)")
+    s.add_argument("--json", action="store_true", help="machine-readable output")
+    s.set_defaults(func=cmd_recommend)
 
     s = sub.add_parser("list", help="list laws, parameter sets, variants and plugins")
     s.add_argument("--json", action="store_true", help="machine-readable output")

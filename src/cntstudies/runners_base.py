@@ -33,7 +33,7 @@ def curve_dataset(scene: Scene, values: np.ndarray, output: np.ndarray, fidelity
         ds = ds.rename({"interaction_energy": "energy"})
     geometry: dict[str, Any] = {}
     if scene.tubes is not None:
-        r_in, r_out = scene.tubes.resolved_radii
+        r_in, r_out = scene.resolved_radii
         geometry = dict(tube_pair=str(scene.tubes.pair), length_nm=scene.tubes.resolved_length,
                         r_inner_nm=r_in, r_outer_nm=r_out)
     else:

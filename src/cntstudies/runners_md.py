@@ -14,7 +14,7 @@ DIAGNOSTIC_ATTRS = ("atoms", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_e
 #: variables of the LAMMPS runs that the atomistic result keeps: per step (cost, reaction at the held atoms, load
 #: from the energy's derivative) and per wall (chirality, cells, built radius, atoms)
 DIAGNOSTIC_VARIABLES = ("wall_time", "min_iterations", "reaction", "load_from_energy", "wall_chirality", "cells",
-                        "built_radius", "atoms_per_wall")
+                        "built_radius", "atoms_per_wall", "relaxed_radius")
 
 
 def run_atomistic(scene: Scene) -> xr.Dataset:

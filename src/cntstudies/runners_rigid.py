@@ -28,7 +28,7 @@ def _run_flat(scene: Scene, fidelity: str) -> xr.Dataset:
 def _rigid_model(scene: Scene):
     from contactlaws.rigid import RigidTubes
 
-    r_in, r_out = scene.tubes.resolved_radii
+    r_in, r_out = scene.resolved_radii
     return RigidTubes(scene.tubes.pair, scene.law_instance(), scene.tubes.resolved_length, scene.rigid.slave,
                       r_inner=r_in, r_outer=r_out)
 
@@ -40,6 +40,10 @@ def _uphi(scene: Scene, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _rigid_simplifications(scene: Scene) -> list[str]:
     out = ["rigid tubes: no deformation, gap uniform along the axis (one axial point times the length)"]
+    if scene.tubes is not None and scene.tubes.radii == "predicted":
+        r = scene.radial_relaxation()
+        out.append(f"radii predicted by the continuum's radial relaxation ({r.radii[0]:.5f}, {r.radii[1]:.5f} nm from "
+                   f"the chirality radii, {r.wall_time * 1e3:.0f} ms; contactlaws.relaxation), no MD input")
     if scene.outputs.fields:
         out.append("no surface fields (rigid fidelities give only integrated force and moment)")
     else:

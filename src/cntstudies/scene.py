@@ -21,6 +21,7 @@ LAMMPS). Loadable from TOML::
 """
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from pathlib import Path
@@ -45,7 +46,10 @@ class TubesConfig(_Model):
     outer: tuple[int, int]
     unit_cells: int | None = Field(default=None, gt=0, description="length in common axial periods")
     length: PositiveFinite | None = Field(default=None, description="tube length [nm]")
-    radii: Literal["unrelaxed", "relaxed"] | tuple[PositiveFinite, PositiveFinite] = "unrelaxed"
+    radii: Literal["unrelaxed", "relaxed", "predicted"] | tuple[PositiveFinite, PositiveFinite] = Field(
+        default="unrelaxed", description="unrelaxed: chirality radii; relaxed: Table cnt_geo_after_relax (paper cases, "
+        "an MD output); predicted: the walls relaxed by the continuum itself (contactlaws.relaxation, the scene's law "
+        "and fe.material); or [r_in, r_out] in nm")
 
     @model_validator(mode="after")
     def _check(self) -> "TubesConfig":
@@ -90,8 +94,11 @@ class TubesConfig(_Model):
 
     @property
     def resolved_radii(self) -> tuple[float, float]:
-        """``(r_in, r_out)`` [nm]."""
+        """``(r_in, r_out)`` [nm] (``"predicted"`` needs the law: :attr:`Scene.resolved_radii`)."""
         pair = self.pair
+        if self.radii == "predicted":
+            raise SceneError("tubes.radii = 'predicted' depends on the scene's law and material: use "
+                             "Scene.resolved_radii")
         if self.radii == "unrelaxed":
             return pair.inner.radius, pair.outer.radius
         if self.radii == "relaxed":
@@ -166,7 +173,8 @@ class FEConfig(_Model):
     amplitude is converged to ``tolerance`` (:func:`cntstudies.fidelity.run_fe`); giving ``n_axial``,
     ``n_circ`` or ``degree`` makes the mesh explicit (``"fixed"``) and it is honoured."""
 
-    material: str = Field(default="REBO+LJ", description="graphene parameter set of Table coil_param: REBO+LJ or DFT")
+    material: str = Field(default="REBO+LJ", description="graphene material set: REBO+LJ or DFT (Table coil_param), "
+                          "AIREBO or REBO (measured with the reference's potentials, plugin contactlaws-reference)")
     slave: Literal["inner", "outer"] = "outer"
     mesh: Literal["auto", "fixed"] = Field(default="auto", description="auto: coarsest mesh meeting `tolerance`; "
                                            "fixed: degree / n_axial / n_circ as given (defaults 3, 16, 96); "
@@ -275,6 +283,19 @@ class Scene(_Model):
             data[key] = {**data[key], **value} if isinstance(value, dict) and isinstance(data.get(key), dict) else value
         return self.from_dict(data)
 
+    @property
+    def resolved_radii(self) -> tuple[float, float]:
+        """``(r_in, r_out)`` [nm] of the tubes; for ``tubes.radii = "predicted"`` those of :meth:`radial_relaxation`."""
+        if self.tubes.radii != "predicted":
+            return self.tubes.resolved_radii
+        r = self.radial_relaxation()
+        return float(r.radii[0]), float(r.radii[1])
+
+    def radial_relaxation(self):
+        """Both walls relaxed from their chirality radii by the continuum (:func:`contactlaws.relaxation.relaxed_radii`)
+        under the scene's law and the ``graphene`` material set ``fe.material``: milliseconds, no MD input."""
+        return _relax(self.tubes.inner, self.tubes.outer, self.law.model_dump_json(), self.fe.material)
+
     def law_instance(self, **options: Any):
         try:
             # tubes need the curvature correction (Sec. 3.2); a flat scene does not
@@ -293,8 +314,23 @@ class Scene(_Model):
             b = self.bilayer
             return (f"{self.name}: flat bilayer at g_n = {b.g_n} nm sliding {b.direction} from {b.offset} nm, "
                     f"{self.law.name}, s {p[0]:.4g}..{p[-1]:.4g} nm in {self.loading.steps} steps")
-        r_in, r_out = self.tubes.resolved_radii
+        r_in, r_out = self.resolved_radii
         unit = "nm" if self.loading.mode == "pullout" else "rad"
         return (f"{self.name}: {self.tubes.pair} L={self.tubes.resolved_length:.4f} nm r=({r_in:.4f}, {r_out:.4f}) nm, "
                 f"{self.law.name}:{self.law.parameters if isinstance(self.law.parameters, str) else 'custom'}, "
                 f"{self.loading.mode} {p[0]:.4g}..{p[-1]:.4g} {unit} in {self.loading.steps} steps")
+
+
+@functools.lru_cache(maxsize=64)
+def _relax(inner: tuple[int, int], outer: tuple[int, int], law_json: str, material_set: str):
+    import contactlaws
+    from contactlaws.relaxation import relaxed_radii
+
+    pair = TubePair.from_indices(inner, outer)
+    law = LawConfig.model_validate_json(law_json).build(("curvature",))
+    sets = contactlaws.registry().materials["graphene"].parameter_sets if "graphene" in contactlaws.registry(
+    ).materials else {}
+    if material_set not in sets:
+        raise SceneError(f"tubes.radii = 'predicted' needs the graphene material set fe.material = {material_set!r}; "
+                         f"registered: {sorted(sets)}")
+    return relaxed_radii([pair.inner.radius, pair.outer.radius], law, sets[material_set])

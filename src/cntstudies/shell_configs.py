@@ -66,7 +66,7 @@ def fe_config(scene: Scene, **overrides: Any):
 
     fe = scene.fe
     mesh = fe.fixed_mesh()
-    r_in, r_out = scene.tubes.resolved_radii
+    r_in, r_out = scene.resolved_radii
     n_axial = mesh["n_axial"]
     if not fe.periodic and (n_axial + mesh["degree"]) % 2 == 0:
         n_axial += 1                                     # finite tubes: a centre row of control points

@@ -17,6 +17,7 @@ from .interface import (CONSERVATIVE_GAP_MIN, FIELDS, ConservativeRangeWarning, 
                         LawEvaluation, LawOutputError, OrderError, reduce_periodic)
 from .parameters import (Finite, HexagonalLatticeParameters, LawParameters, ParameterError, ParameterSetSpec, PositiveFinite,
                          load_parameter_file, quantity)
+from .recommend import Recommendation, recommend
 from .registry import (LawInterfaceError, LawSpec, MaterialSpec, PluginProblem, Registry, RegistryError,
                        VariantSpec)
 
@@ -26,7 +27,7 @@ __version__ = _package_version()  #: the installed graphene-contact distribution
 
 __all__ = [
     "__version__", "available_laws", "available_parameter_sets", "available_variants", "get_law", "registry",
-    "reset_registry", "register_parameter_set", "plugin_problems", "describe",
+    "reset_registry", "register_parameter_set", "plugin_problems", "describe", "recommend", "Recommendation",
     "ContactLaw", "LawEvaluation", "LawParameters", "HexagonalLatticeParameters", "LawSpec", "VariantSpec", "MaterialSpec", "ParameterSetSpec",
     "Registry", "RegistryError", "LawInterfaceError", "ParameterError", "GapError", "OrderError", "LawOutputError",
     "ConservativeRangeWarning", "PluginProblem", "FIELDS", "CONSERVATIVE_GAP_MIN", "ENTRY_POINT_GROUP",

@@ -37,6 +37,12 @@ def contactlaws_variants() -> list:
 
 
 @hookspec
+def contactlaws_recommendations() -> list:
+    """Return a list of :class:`contactlaws.recommend.Recommendation`: for an atomistic potential, the law, set,
+    variants and shell material calibrated to it (names of registered things)."""
+
+
+@hookspec
 def contactlaws_materials() -> list:
     """Return a list of :class:`contactlaws.MaterialSpec`: shell materials (a model class and named parameter
     sets) for the engines, e.g. a sheet's membrane and bending constants."""

@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib.metadata as md
 import inspect
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -80,7 +80,7 @@ class MaterialSpec:
 
 
 #: distributions of this project's own plugins: they register first, so their names cannot be taken
-BUILTIN_DISTRIBUTIONS = ("contactlaws-paper", "contactlaws-multishell")
+BUILTIN_DISTRIBUTIONS = ("contactlaws-paper", "contactlaws-multishell", "contactlaws-reference")
 
 
 @dataclass(frozen=True)
@@ -119,6 +119,7 @@ class Registry:
         self.parameter_sets: dict[tuple[str, str], ParameterSetSpec] = {}
         self.variants: dict[str, VariantSpec] = {}
         self.materials: dict[str, MaterialSpec] = {}
+        self.recommendations: dict[str, Any] = {}          #: potential -> contactlaws.recommend.Recommendation
         self.plugins: dict[str, PluginInfo] = {}
         self.problems: list[PluginProblem] = []
         if entry_points is None:
@@ -144,7 +145,8 @@ class Registry:
                       if (info := self._register_plugin(name, module, dist)) is not None]
         # laws of all plugins first, then variants and parameter sets, so that a plugin may add
         # sets for another plugin's law whatever order the distributions are discovered in
-        for hook in ("contactlaws_laws", "contactlaws_variants", "contactlaws_parameter_sets", "contactlaws_materials"):
+        for hook in ("contactlaws_laws", "contactlaws_variants", "contactlaws_parameter_sets", "contactlaws_materials",
+                     "contactlaws_recommendations"):
             for name, module, info in registered:
                 self._collect(name, module, info, hooks=(hook,))
 
@@ -216,18 +218,44 @@ class Registry:
         if "contactlaws_materials" in hooks:
             for spec in self._call(plugin, module, "contactlaws_materials"):
                 self.add_material(spec, plugin=plugin)
+        if "contactlaws_recommendations" in hooks:
+            for rec in self._call(plugin, module, "contactlaws_recommendations"):
+                self.add_recommendation(rec, plugin=plugin)
+
+    def add_recommendation(self, rec: Any, *, plugin: str = "user") -> None:
+        """Register what to use for an atomistic potential; one that names unregistered things, or a second one
+        for the same potential, is reported and ignored."""
+        from .recommend import Recommendation, check_recommendation
+
+        what = f"recommendation for {getattr(rec, 'potential', rec)!r}"
+        if not isinstance(rec, Recommendation):
+            self.problems.append(PluginProblem(plugin, what, f"expected a Recommendation, got {type(rec).__name__}"))
+        elif rec.potential in self.recommendations:
+            self.problems.append(PluginProblem(plugin, what, "already registered by plugin "
+                                               f"{self.recommendations[rec.potential].plugin!r}; this one is ignored"))
+        elif problems := check_recommendation(rec, self):
+            self.problems.append(PluginProblem(plugin, what, "; ".join(problems)))
+        else:
+            self.recommendations[rec.potential] = _with_plugin(rec, plugin)
 
     def add_material(self, spec: MaterialSpec, *, plugin: str = "user") -> None:
-        """Register a shell material; a second one of the same name is reported (never replaced silently)."""
+        """Register a shell material. A second one of the same name and model adds its parameter sets (a set name
+        taken already is reported); one of the same name and another model is reported and ignored."""
         if not isinstance(spec, MaterialSpec) or not isinstance(spec.name, str) or not spec.name:
             self.problems.append(PluginProblem(plugin, "material", f"expected a MaterialSpec with a name, got "
                                                f"{spec!r}"))
             return
         if spec.name in self.materials:
-            self.problems.append(PluginProblem(plugin, f"material {spec.name!r}", "already registered by plugin "
-                                               f"{self.materials[spec.name].plugin!r}; this one is ignored"))
+            old = self.materials[spec.name]
+            taken = sorted(set(spec.parameter_sets) & set(old.parameter_sets))
+            if spec.model != old.model or taken:
+                why = f"its sets {taken} are taken" if spec.model == old.model else f"another model ({old.model!r})"
+                self.problems.append(PluginProblem(plugin, f"material {spec.name!r}", f"already registered by plugin "
+                                                   f"{old.plugin!r} with {why}; this one is ignored"))
+            else:
+                old.parameter_sets.update(spec.parameter_sets)
             return
-        self.materials[spec.name] = _with_plugin(spec, plugin)
+        self.materials[spec.name] = replace(spec, plugin=plugin, parameter_sets=dict(spec.parameter_sets))
 
     def add_law(self, spec: LawSpec, *, plugin: str = "user", info: PluginInfo | None = None,
                 strict: bool = False) -> None:
@@ -367,8 +395,6 @@ class Registry:
 
 
 def _with_plugin(spec: Any, plugin: str) -> Any:
-    from dataclasses import replace
-
     return replace(spec, plugin=plugin)
 
 

@@ -149,12 +149,16 @@ def _fit_decay(gn, ck):
 
 
 def fit_multishell(data: Any, shells: int, gn_range: tuple[float, float] = (0.29, 0.6),
-                   a_cc: float = 0.1397, source: str | None = None, decay_law: str = "exponential") -> MultiShellFit:
+                   a_cc: float = 0.1397, source: str | None = None, decay_law: str = "exponential",
+                   psi1_range: tuple[float, float] | None = None) -> MultiShellFit:
     """Fit ``shells`` shells to energy data (a scan dataset, archive path or point list).
 
     ``decay_law``: ``"exponential"`` (Eq. (e:psi2) per shell) or ``"biexponential"``
     (two exponentials per shell, for coefficients that change sign or are not exponential,
-    e.g. the Gaussian normal dependence of the Lebedeva potential).
+    e.g. the Gaussian normal dependence of the Lebedeva potential). ``gn_range`` [nm]: the gaps of the
+    corrugation fit and its errors; ``psi1_range`` [nm]: those of the registry average's Eq. (e:psi1) fit
+    (default ``gn_range``; wider where the corrugation's tail is cutoff noise but the average is not, as for
+    LJ inside AIREBO, cut at 3 sigma without smoothing).
     """
     if decay_law not in ("exponential", "biexponential"):
         raise CalibrationError(f"decay_law must be 'exponential' or 'biexponential', got {decay_law!r}")
@@ -165,7 +169,11 @@ def fit_multishell(data: Any, shells: int, gn_range: tuple[float, float] = (0.29
     notes = []
     if not rank_ok:
         notes.append(f"the registry sample cannot separate {shells} shells (rank-deficient projection)")
-    p01, g01 = _fit_psi1(gns, coeffs[:, 0])
+    if psi1_range is None:
+        p01, g01 = _fit_psi1(gns, coeffs[:, 0])
+    else:
+        gn1, c1, _, _ = _project(d.gaps, d.energy, 1, a_cc, psi1_range)     # the average needs no shells
+        p01, g01 = _fit_psi1(gn1, c1[:, 0])
     terms = []
     for k in range(1, shells + 1):
         single = _fit_decay(gns, coeffs[:, k])

@@ -1,0 +1,122 @@
+"""Calibrate the laws and the shell constants to the atomistic reference's own potentials, in one command.
+
+    python -m contactlaws_reference.calibrate            # fit the committed data, print the table
+    python -m contactlaws_reference.calibrate --write    # ... and write parameter_sets/ and data/shell_constants.json
+    python -m contactlaws_reference.calibrate --rescan --write   # remake the LAMMPS data first (extra [md], ~1 min)
+
+Data (``data/``): a rigid flat-bilayer scan with LJ inside AIREBO over a full registry cell (12 x 8 points,
+g_n 0.28-1.2 nm; :func:`cntatomistic.scans.flat_scan`), and the shell constants of graphene measured with
+AIREBO and with REBO (:func:`cntatomistic.materials.shell_constants`). Fits: the multi-shell law
+(:func:`contactlaws_multishell.calibrate.fit_multishell`: registry average by Eq. (e:psi1) over g_n
+0.29-1.0 nm, every shell's coefficient by Eq. (e:psi2) over :data:`CORRUGATION_RANGE`, where the corrugation
+is well above the noise of AIREBO's plain 3 sigma cutoff, about 1e-5 nN/nm) with one shell (the paper's law
+``mgs2024``: its set is the same fit) and with :data:`SHELLS` shells.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from contactlaws import archive
+
+HERE = Path(__file__).resolve().parent
+DATA = HERE / "data"
+SETS = HERE / "parameter_sets"
+SCAN = DATA / "flat_LJ-AIREBO.nc"
+SHELL_CONSTANTS = DATA / "shell_constants.json"
+#: normal gaps [nm] of the corrugation fit: above 0.38 nm the first shell's coefficient (4e-5 nN/nm at 0.40 nm)
+#: is within a few times the cutoff noise and steepens; the tubes' gaps lie at 0.33-0.36 nm
+CORRUGATION_RANGE = (0.29, 0.38)
+PSI1_RANGE = (0.29, 1.0)
+SHELLS = 3
+
+
+def rescan() -> None:
+    """Remake the LAMMPS data of ``data/`` (flat scan and shell constants)."""
+    import math
+
+    from cntatomistic.materials import shell_constants
+    from cntatomistic.scans import flat_scan
+
+    a = 0.1397
+    g_a = np.arange(12) * (3 * a / 12)
+    g_z = np.arange(8) * (math.sqrt(3) * a / 8)
+    g_n = np.round(np.concatenate([np.arange(0.28, 0.6001, 0.01), np.arange(0.64, 1.2001, 0.04)]), 4)
+    ds = flat_scan("LJ-AIREBO", g_n=g_n, g_a=g_a, g_z=g_z)
+    ds.attrs["purpose"] = "calibration to the flexible statics' potential: full registry cell 12 x 8, g_n 0.28-1.2 nm"
+    archive.write(ds, SCAN)
+    out = {}
+    for intra in ("airebo", "rebo"):
+        c = shell_constants(intra)
+        out[intra] = {"values": c.material_set(), "E_2d_N_per_m": c.E_2d, "nu": c.nu, "membrane_rms_N_per_m":
+                      c.membrane_rms, "bending_rms_N_per_m": c.bending_rms, "tubes": c.tubes, "notes": c.notes}
+    _write_text(SHELL_CONSTANTS, json.dumps(out, indent=1) + "\n")
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def fits():
+    """The one-shell and the :data:`SHELLS`-shell fits of the committed scan."""
+    from contactlaws_multishell.calibrate import fit_multishell
+
+    ds = archive.read(SCAN)
+    return [fit_multishell(ds, k, gn_range=CORRUGATION_RANGE, psi1_range=PSI1_RANGE, source=str(SCAN))
+            for k in (1, SHELLS)]
+
+
+def mgs2024_values(fit) -> dict[str, float]:
+    """The paper's law's parameters from a one-shell fit (the same function: Psi_2 = p02 g02 exp(-g_n/g02))."""
+    if fit.shells != 1:
+        raise ValueError(f"the paper's law has one shell; this fit has {fit.shells}")
+    p = fit.parameters
+    return {"p01": p.p01, "g01": p.g01, "p02": p.shells[0].amplitude, "g02": p.shells[0].decay, "a_cc": p.a_cc}
+
+
+def _mgs2024_toml(fit) -> str:
+    v = mgs2024_values(fit)
+    lines = ['law = "mgs2024"', 'name = "LJ-AIREBO"',
+             f'source = "one-shell fit to the rigid flat-bilayer LAMMPS scan {SCAN.name} (LJ inside AIREBO, 3 sigma; '
+             f'sha256 {fit.sha256[:16]}): Psi_1 over g_n {PSI1_RANGE[0]}-{PSI1_RANGE[1]} nm, Psi_2 over '
+             f'{CORRUGATION_RANGE[0]}-{CORRUGATION_RANGE[1]} nm"',
+             f'description = "the paper\'s law for the flexible statics\' potential; corrugation RMS error '
+             f'{fit.corrugation_rms:.3e} nN/nm"', "", "[values]"]
+    lines += [f"{k} = {val!r}" for k, val in v.items()]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rescan", action="store_true", help="remake the LAMMPS data first (extra [md])")
+    ap.add_argument("--write", action="store_true", help="write the parameter sets and the shell constants")
+    args = ap.parse_args(argv)
+    if args.rescan:
+        rescan()
+    one, many = fits()
+    print(f"scan {SCAN.name}: corrugation fit g_n {CORRUGATION_RANGE} nm, Psi_1 fit g_n {PSI1_RANGE} nm")
+    print(f"{'law':<12} {'set':<16} {'shells':>6} {'corrugation RMS [nN/nm]':>24} {'max rel 0.30-0.40':>18}")
+    for fit, law, name in ((one, "mgs2024", "LJ-AIREBO"), (one, "multishell", "LJ-AIREBO-K1"),
+                           (many, "multishell", f"LJ-AIREBO-K{SHELLS}")):
+        print(f"{law:<12} {name:<16} {fit.shells:>6} {fit.corrugation_rms:24.3e} {fit.corrugation_max_rel:18.3e}")
+    print("mgs2024 LJ-AIREBO:", {k: float(f"{v:.6g}") for k, v in mgs2024_values(one).items()})
+    consts = json.loads(SHELL_CONSTANTS.read_text())
+    for intra, c in consts.items():
+        print(f"graphene {intra.upper()}: {c['values']} (E_2d {c['E_2d_N_per_m']:.1f} N/m, nu {c['nu']:.3f})")
+    if args.write:
+        _write_text(SETS / "mgs2024-LJ-AIREBO.toml", _mgs2024_toml(one))
+        for fit in (one, many):
+            name = f"LJ-AIREBO-K{fit.shells}"
+            fit.write_toml(SETS / f"multishell-{name}.toml", name, "LJ inside AIREBO")
+        print(f"wrote {SETS}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,43 @@
+"""Entry point: the calibrated parameter sets (``parameter_sets/*.toml``), the measured shell constants as sets
+of the ``graphene`` material (``data/shell_constants.json``) and the recommendations per atomistic potential."""
+import json
+from importlib import resources
+
+from contactlaws import MaterialSpec, Recommendation, hookimpl, load_parameter_file
+
+#: what each calibration was measured against (docs/validation.md)
+ACCURACY = {
+    "LJ-AIREBO": "calibrated on flat LJ-in-AIREBO scans and AIREBO shell constants; validation: docs/validation.md",
+    "KC-REBO": "KC set fitted to the project's KC scan (kolmogorov/crespi/full, 16 A), REBO shell constants; "
+               "not validated against flexible KC statics",
+}
+
+
+@hookimpl
+def contactlaws_parameter_sets():
+    folder = resources.files("contactlaws_reference") / "parameter_sets"
+    out = []
+    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".toml"):
+            with resources.as_file(entry) as path:
+                out.append(load_parameter_file(path))
+    return out
+
+
+@hookimpl
+def contactlaws_materials():
+    text = resources.files("contactlaws_reference").joinpath("data", "shell_constants.json").read_text()
+    consts = json.loads(text)
+    return [MaterialSpec("graphene", "shellfe.materials:SheetMaterial",
+                         {intra.upper(): c["values"] for intra, c in consts.items()},
+                         "graphene shell constants measured with LAMMPS (cntatomistic.materials)")]
+
+
+@hookimpl
+def contactlaws_recommendations():
+    return [Recommendation("LJ-AIREBO", "multishell", "LJ-AIREBO-K3", "graphene", "AIREBO", ("curvature",),
+                           source="flat_LJ-AIREBO.nc (full registry cell) and AIREBO sheets and tubes",
+                           accuracy=ACCURACY["LJ-AIREBO"]),
+            Recommendation("KC-REBO", "multishell", "KC-scan-K5", "graphene", "REBO", ("curvature",),
+                           source="flat_KC.nc of the multishell plugin and REBO sheets and tubes",
+                           accuracy=ACCURACY["KC-REBO"])]
