@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -110,15 +111,202 @@ def md_main(jobs: int, only: list[str] | None) -> int:
     return 0
 
 
+#: the continuum rungs: (name, fidelity, tubes.radii, law and set from the recommendation or given, material set)
+RUNGS = [("fe-both", "fe-both", "unrelaxed", None), ("fe", "fe", "predicted", None),
+         ("rigid (predicted radii)", "rigid", "predicted", None), ("analytical (predicted radii)", "analytical",
+                                                                    "predicted", None),
+         ("rigid (chirality radii)", "rigid", "unrelaxed", None),
+         ("fe-both, paper LJ + REBO+LJ", "fe-both", "unrelaxed", ("mgs2024", "LJ", "REBO+LJ"))]
+
+
+def scene_for(label: str, inner, outer, fidelity: str, radii: str, calibration) -> Any:
+    """The scene of one rung: the pair at the MD length, periodic FE cells, the MD's load points."""
+    import contactlaws
+    from cntstudies.scene import Scene
+
+    geo = pair_geometry(inner, outer)
+    if calibration is None:
+        r = contactlaws.recommend(POTENTIAL)
+        calibration = (r.law, r.parameter_set, r.material_set)
+    law, pset, material = calibration
+    return Scene.from_dict({"name": label, "tubes": {"inner": inner, "outer": outer, "unit_cells": geo["cells"],
+                                                     "radii": radii},
+                            "law": {"name": law, "parameters": pset, "below_limit": "ignore"},
+                            "loading": {"mode": "pullout", "points": geo["u"]},
+                            "fe": {"material": material, "periodic": True, "slave": "outer"}})
+
+
+def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
+    """One continuum rung of one pair; its record (also written)."""
+    import warnings
+
+    from cntstudies import fidelity
+
+    name, fid, radii, calibration = rung
+    sc = scene_for(label, inner, outer, fid, radii, calibration)
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            ds = fidelity.run(sc, fid)
+        except Exception as exc:                               # recorded, never dropped
+            rec = {"label": label, "rung": name, "status": f"failed: {type(exc).__name__}: {exc}"[:400]}
+            _write(_record_path(label, _slug(name)), rec)
+            return rec
+    P = ds.pullout_force.values
+    r_in, r_out = sc.resolved_radii
+    rec = {"label": label, "rung": name, "fidelity": fid, "status": "ok", "law": sc.law.name,
+           "parameter_set": sc.law.parameters, "material_set": sc.fe.material, "radii": radii,
+           "u": ds.u.values.tolist(), "pullout_force": P.tolist(), "amplitude": float(P.max() - P.min()),
+           "wall_time_s": time.perf_counter() - t0, "size": int(ds.attrs.get("size", -1)),
+           "size_kind": str(ds.attrs.get("size_kind", "")), "r_inner": r_in, "r_outer": r_out,
+           "relaxed_gap": (float(ds.attrs["r_outer_relaxed"] - ds.attrs["r_inner_relaxed"])
+                           if "r_outer_relaxed" in ds.attrs else r_out - r_in if radii == "predicted" else None),
+           "mesh": json.loads(ds.attrs["mesh_selection"])["chosen"] if "mesh_selection" in ds.attrs else None}
+    _write(_record_path(label, _slug(name)), rec)
+    return rec
+
+
+def _slug(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name).strip("_")
+
+
+def continuum_main(only: list[str] | None, rungs: list[str] | None, rerun: bool) -> int:
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    for lab, i, o, _ in PAIRS:
+        if only is not None and lab not in only:
+            continue
+        for rung in RUNGS:
+            if rungs is not None and rung[0] not in rungs:
+                continue
+            if _record_path(lab, _slug(rung[0])).exists() and not rerun:
+                continue
+            rec = run_rung(lab, i, o, rung)
+            print(f"{lab:<11} {rung[0]:<28} {rec['status'][:60]:<8} "
+                  + (f"amplitude {rec['amplitude']:.4f} nN, {rec['wall_time_s']:.1f} s" if rec["status"] == "ok" else ""),
+                  flush=True)
+    return 0
+
+
+def summarize() -> list[dict[str, Any]]:
+    """One row per pair and rung: amplitude (max - min) and its error against the statics, the phase (the sign of
+    the force at ``T_f/4`` against the statics'), the relaxed gap and its error, the wall time and the cost ratio."""
+    rows = []
+    for lab, i, o, kind in PAIRS:
+        path = _record_path(lab, "md_statics")
+        if not path.exists():
+            continue
+        md = json.loads(path.read_text())
+        P = np.asarray(md["pullout_force"])
+        amp_md = float(P.max() - P.min())
+        quarter = float(np.asarray(md["u"])[1])
+        sign_md = float(np.sign(P[1]))
+        rows.append({"pair": lab, "kind": kind, "rung": "md statics", "status": "ok", "amplitude": amp_md,
+                     "error": 0.0, "phase": "-", "gap": md["relaxed_gap"], "gap_error": 0.0, "wall_time_s": md["wall_time_s"],
+                     "cost_ratio": 1.0, "size": f"{md['atoms']} atoms"})
+        for rung in RUNGS:
+            rp = _record_path(lab, _slug(rung[0]))
+            if not rp.exists():
+                continue
+            rec = json.loads(rp.read_text())
+            row = {"pair": lab, "kind": kind, "rung": rung[0], "status": rec["status"]}
+            if rec["status"] == "ok":
+                u, y = np.asarray(rec["u"]), np.asarray(rec["pullout_force"])
+                at_quarter = float(np.interp(quarter, u, y))
+                amp = rec["amplitude"]
+                row.update(amplitude=amp, error=amp / amp_md - 1.0 if amp_md > 0 else math.nan,
+                           phase=("right" if np.sign(at_quarter) == sign_md else "antiphase") if not md["chiral"] and
+                           abs(at_quarter) > 1e-9 else "-",
+                           gap=rec.get("relaxed_gap"), gap_error=(rec["relaxed_gap"] - md["relaxed_gap"]
+                                                                 if rec.get("relaxed_gap") is not None else None),
+                           wall_time_s=rec["wall_time_s"], cost_ratio=md["wall_time_s"] / max(rec["wall_time_s"], 1e-4),
+                           size=f"{rec['size']} {rec['size_kind']}".strip())
+            rows.append(row)
+    return rows
+
+
+def _fmt(v: Any, spec: str, none: str = "-") -> str:
+    return none if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
+
+
+def table(rows: list[dict[str, Any]], markdown: bool) -> str:
+    cols = ["pair", "rung", "amplitude [nN]", "vs statics", "phase", "relaxed gap [nm]", "gap error [nm]",
+            "time [s]", "statics / rung", "size"]
+    out = []
+    for r in rows:
+        if r["status"] != "ok":
+            out.append([r["pair"], r["rung"], r["status"][:50]] + [""] * (len(cols) - 3))
+            continue
+        out.append([r["pair"], r["rung"], _fmt(r["amplitude"], ".4f"), _fmt(100 * r["error"], "+.1f") + " %"
+                    if r["rung"] != "md statics" else "-", r["phase"], _fmt(r["gap"], ".4f"),
+                    _fmt(r["gap_error"], "+.4f") if r["rung"] != "md statics" else "-", _fmt(r["wall_time_s"], ".3g"),
+                    _fmt(r["cost_ratio"], ".3g") if r["rung"] != "md statics" else "-", r["size"]])
+    if markdown:
+        return "\n".join(["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)] + ["| " + " | ".join(x) + " |" for x in out])
+    w = [max(len(c), *(len(x[k]) for x in out)) for k, c in enumerate(cols)]
+    return "\n".join(["  ".join(c.ljust(w[k]) for k, c in enumerate(cols))] +
+                     ["  ".join(x[k].ljust(w[k]) for k in range(len(cols))) for x in out])
+
+
+def figure(rows: list[dict[str, Any]], path: str | Path) -> Path:
+    """Amplitude error against the statics versus wall time, one colour per rung, one marker per pair kind; the
+    statics' own times as a band; the 3 % target as a line."""
+    from matplotlib.lines import Line2D
+
+    from cntstudies import plots
+
+    plt = plots._plt()
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    names = [r[0] for r in RUNGS]
+    markers = {"zigzag": "o", "armchair": "s", "chiral": "^"}
+    for r in rows:
+        if r["rung"] == "md statics" or r["status"] != "ok" or r["kind"] == "chiral":
+            continue
+        ax.loglog(max(r["wall_time_s"], 1e-3), max(abs(r["error"]), 1e-4), markers[r["kind"]], ms=6, mec="k", mew=0.4,
+                  color=f"C{names.index(r['rung'])}", alpha=0.85)
+    t_md = [r["wall_time_s"] for r in rows if r["rung"] == "md statics"]
+    if t_md:
+        ax.axvspan(min(t_md), max(t_md), color="0.85", zorder=0)
+        ax.text(np.sqrt(min(t_md) * max(t_md)), 1.5, "LAMMPS statics", ha="center", fontsize=8)
+    ax.axhline(0.03, color="k", ls="--", lw=0.8)
+    ax.text(1.2e-3, 0.033, "3 %", fontsize=8)
+    handles = [Line2D([], [], ls="none", marker="o", color=f"C{k}", mec="k", mew=0.4, label=n) for k, n in
+               enumerate(names)]
+    handles += [Line2D([], [], ls="none", marker=m, color="0.6", mec="k", mew=0.4, label=k) for k, m in markers.items()
+                if k != "chiral"]
+    ax.legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.9)
+    ax.set(xlabel="wall time [s] (2 shared cores)", ylabel="|amplitude error| against the flexible statics",
+           title=f"predictive error versus cost, {len({r['pair'] for r in rows if r['kind'] != 'chiral'})} achiral "
+                 f"pairs, LJ inside AIREBO", ylim=(1e-4, 3))
+    ax.title.set_fontsize(9)
+    ax.grid(True, which="major", alpha=0.3)
+    fig.tight_layout()
+    return plots.save(fig, path, dpi=100)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("--md", action="store_true", help="run the LAMMPS statics of the pairs without a record")
     ap.add_argument("--jobs", type=int, default=1, help="parallel LAMMPS processes (--md)")
     ap.add_argument("--pairs", nargs="*", default=None, help="labels of the pairs (default: all)")
+    ap.add_argument("--run", action="store_true", help="run the continuum rungs without a record")
+    ap.add_argument("--rungs", nargs="*", default=None, help="names of the rungs to run (default: all)")
+    ap.add_argument("--rerun", action="store_true", help="with --run: also the rungs that have a record")
+    ap.add_argument("--markdown", action="store_true", help="print the table as markdown")
+    ap.add_argument("--figure", default=None, help="write the error-versus-cost figure (PNG)")
     args = ap.parse_args(argv)
     if args.md:
         return md_main(args.jobs, args.pairs)
+    if args.run:
+        continuum_main(args.pairs, args.rungs, args.rerun)
+    rows = summarize()
+    if not rows:
+        print(f"no records in {RESULTS}: run with --md (LAMMPS) and --run first", file=sys.stderr)
+        return 1
+    print(table(rows, args.markdown))
+    if args.figure:
+        print(f"wrote {figure(rows, args.figure)}")
     return 0
 
 

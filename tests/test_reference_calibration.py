@@ -20,7 +20,7 @@ def test_the_reference_plugin_registers_its_sets_materials_and_recommendations()
     sets = reg.materials["graphene"].parameter_sets
     assert {"REBO+LJ", "DFT", "AIREBO", "REBO"} <= set(sets)                 # the paper's sets are kept
     r = cl.recommend("LJ-AIREBO")
-    assert check_recommendation(r, reg) == [] and r.material_set == "AIREBO"
+    assert check_recommendation(r, reg) == [] and r.material_set == "AIREBO" and r.parameter_set == "LJ-AIREBO-K3T"
     law = cl.get_law(r.law, r.parameter_set, variants=r.variants)
     assert "AIREBO" in law.provenance()["parameter_set"]
     with pytest.raises(LookupError, match="LJ-AIREBO"):
@@ -106,3 +106,91 @@ def test_predicted_radii_need_no_md_and_are_recorded():
 
     with pytest.raises(SceneError, match="material set"):
         sc.with_changes(fe={"material": "nosuch"}).resolved_radii
+
+
+def test_the_rigid_force_is_linear_in_the_shells():
+    import contactlaws
+    from contactlaws.analytical import closed_form
+    from contactlaws.nanotube import TubePair
+    from contactlaws.rigid import RigidTubes
+
+    _, many = calibrate.fits()
+    params = many.parameters.model_dump()
+    u = np.linspace(0, 0.2, 5)
+    cols = calibrate.shell_curves(params, (12, 0), (21, 0), 10.0, u)
+    pair = TubePair.from_indices((12, 0), (21, 0))
+    law = contactlaws.get_law("multishell", params, variants=("curvature",), below_limit="ignore")
+    full = closed_form(RigidTubes(pair, law, 10.0, "outer", r_inner=pair.inner.radius, r_outer=pair.outer.radius),
+                       u, 0.0)["pullout_force"]
+    np.testing.assert_allclose(cols.sum(axis=0), full, rtol=1e-10, atol=1e-12)
+
+
+def test_the_tube_correction_matches_the_rigid_lammps_tubes():
+    """Shell 1 (along the zigzag tubes' axis) and shell 2 (along the armchair tubes' axis) are scaled to the rigid
+    LAMMPS tubes; the flat fit underestimates the armchair force of curved bilayers by a fifth (factor 1.26) and
+    is right to 1.5 % for zigzag ones; shell 3 makes under 1 % of any force and keeps its flat value."""
+    _, many = calibrate.fits()
+    f, worst = calibrate.tube_factors(many)
+    assert 0.97 < f[0] < 1.0 and 1.2 < f[1] < 1.3 and f[2] == 1.0 and worst < 0.03
+    committed = cl.get_law("multishell", "LJ-AIREBO-K3T").parameters.model_dump()
+    want = calibrate.corrected(many, f)
+    for a, b in zip(committed["shells"], want["shells"]):
+        assert a["amplitude"] == pytest.approx(b["amplitude"], rel=1e-12)
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_validation.py"
+    spec = importlib.util.spec_from_file_location("bench_validation", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    tubes = {(tuple(i), tuple(o)) for i, o in calibrate.CALIBRATION_TUBES}
+    assert not tubes & {(tuple(i), tuple(o)) for _, i, o, _ in bench.PAIRS}   # calibration pairs are not validated
+
+
+def test_free_radius_interpolates_the_rolled_walls_excess_by_chiral_angle():
+    from contactlaws.nanotube import Nanotube, free_radius
+
+    values = {"radius_excess_zigzag": 0.0023, "radius_excess_armchair": 0.0015}
+    z, a, c = Nanotube(10, 0), Nanotube(6, 6), Nanotube(21, 9)
+    assert free_radius(z, values) == pytest.approx(z.radius + 0.0023 / z.radius, rel=1e-12)
+    assert free_radius(a, values) == pytest.approx(a.radius + 0.0015 / a.radius, rel=1e-12)
+    assert a.radius + 0.0015 / a.radius < free_radius(Nanotube(6, 6), {**values, "radius_excess_armchair": 0.002})
+    assert c.radius + 0.0015 / c.radius < free_radius(c, values) < c.radius + 0.0023 / c.radius
+    assert free_radius(z) == z.radius and free_radius(z, {"lam": 1.0}) == z.radius
+
+
+def test_the_airebo_walls_start_at_their_free_radius_in_every_shell_rung():
+    """The measured excess (AIREBO: zigzag walls relax wider than armchair ones) enters the shell configs and the
+    radial relaxation; the stripped keys never reach the engine's material."""
+    from contactlaws.nanotube import Nanotube, free_radius
+    from cntstudies.scene import Scene
+    from cntstudies.shell_configs import fe_both_config, fe_config
+    from shellfe.materials import get_material
+
+    values = cl.registry().materials["graphene"].parameter_sets["AIREBO"]
+    assert values["radius_excess_zigzag"] > values["radius_excess_armchair"] > 0
+    assert "radius_excess_zigzag" not in get_material("graphene", "AIREBO").model_dump()
+    sc = Scene.from_dict({"tubes": {"inner": (10, 0), "outer": (19, 0), "unit_cells": 4, "radii": "predicted"},
+                          "law": {"name": "mgs2024", "parameters": "LJ-AIREBO"}, "fe": {"material": "AIREBO",
+                          "periodic": True}, "loading": {"mode": "pullout", "steps": 2, "stop": 0.1}})
+    free = [free_radius(Nanotube(10, 0), values), free_radius(Nanotube(19, 0), values)]
+    assert fe_both_config(sc).resolved()["radii"] == pytest.approx(free, rel=1e-12)
+    assert fe_config(sc).resolved()["slave_radius"] == pytest.approx(free[1], rel=1e-12)     # outer slave
+    np.testing.assert_allclose(sc.radial_relaxation().reference_radii, free, rtol=1e-12)
+    paper = sc.with_changes(fe={"material": "REBO+LJ"})                 # the paper's sets have no excess
+    assert fe_both_config(paper).resolved()["radii"] == pytest.approx([Nanotube(10, 0).radius, Nanotube(19, 0).radius])
+
+
+def test_the_registry_pattern_sets_the_finest_ring_of_the_automatic_mesh():
+    from contactlaws.nanotube import TubePair
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
+
+    assert TubePair.from_indices((26, 0), (35, 0)).registry_wavenumber == pytest.approx(9.0)
+    assert TubePair.from_indices((15, 15), (20, 20)).registry_wavenumber == pytest.approx(10.0)
+    assert TubePair.from_indices((6, 6), (11, 11)).registry_wavenumber == pytest.approx(10.0)
+    sc = Scene.from_dict({"tubes": {"inner": (6, 6), "outer": (11, 11)}, "fe": {"periodic": True},
+                          "loading": {"mode": "pullout"}})
+    for level in (0, 1):
+        mesh = fidelity.auto_mesh_level(sc, "fe-both", level)
+        assert mesh["n_circ"] >= fidelity.AUTO_MESH_ELEMENTS_PER_WAVE * 2 ** level * 10

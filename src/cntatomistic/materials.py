@@ -11,7 +11,10 @@ between bonded atoms (``"airebo"``: AIREBO, REBO with its LJ and torsion, the pa
   area is fitted by ``W = W0 + s (e_x + e_y) + C11 (e_x^2 + e_y^2) / 2 + C12 e_x e_y`` on a small grid
   of strains; graphene is isotropic at this order, so ``lam = C12`` and ``mu = (C11 - C12) / 2``;
 * **bending**: relaxed periodic single-walled tubes of several radii ``R``; the energy per atom above the
-  relaxed sheet, per reference area per atom, fitted by ``c_b / (2 R^2) + d / R^4``.
+  relaxed sheet, per reference area per atom, fitted by ``c_b / (2 R^2) + d / R^4``;
+* **free radius**: the same relaxed tubes are wider than their chirality radius ``R`` (the bonds stretch with the
+  curvature): ``R_relaxed - R = eps R + e(theta) / R``, ``e`` interpolated between zigzag and armchair walls
+  (:func:`contactlaws.nanotube.free_radius`); ``eps`` is the built lattice's misfit (REBO's bond is 0.142 nm).
 """
 from __future__ import annotations
 
@@ -42,6 +45,9 @@ class ShellConstants:
     a_cc: float
     membrane_rms: float                     #: RMS residual of the membrane fit [N/m]
     bending_rms: float                      #: RMS residual of the bending fit [N/m]
+    radius_excess_zigzag: float = 0.0       #: e_z [nm^2]: a relaxed free zigzag wall's radius is R + e_z / R
+    radius_excess_armchair: float = 0.0     #: e_a [nm^2]: the same for armchair walls (contactlaws.nanotube.free_radius)
+    hoop_prestrain: float = 0.0             #: uniform part of the free walls' expansion (the built bond's misfit)
     tubes: list[dict] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
@@ -56,8 +62,11 @@ class ShellConstants:
         return self.lam / (self.lam + 2.0 * self.mu)
 
     def material_set(self) -> dict[str, float]:
-        """The values of a ``graphene`` material set (``lam``, ``mu``, ``c_b``)."""
-        return {"lam": round(self.lam, 3), "mu": round(self.mu, 3), "c_b": round(self.c_b, 4)}
+        """The values of a ``graphene`` material set (``lam``, ``mu``, ``c_b``, and the rolled walls' radius excess
+        ``radius_excess_zigzag`` / ``_armchair`` of :data:`contactlaws.nanotube.ROLLING_KEYS`)."""
+        return {"lam": round(self.lam, 3), "mu": round(self.mu, 3), "c_b": round(self.c_b, 4),
+                "radius_excess_zigzag": round(self.radius_excess_zigzag, 6),
+                "radius_excess_armchair": round(self.radius_excess_armchair, 6)}
 
 
 def _pair(intralayer: str):
@@ -146,9 +155,20 @@ def shell_constants(intralayer: str = "airebo", tubes: Sequence[tuple[int, int]]
     coef, *_ = np.linalg.lstsq(A, w, rcond=None)
     for t, wi in zip(rows, w):
         t["strain_energy_per_area"] = float(wi)
+    # the free walls' radius excess: R_relaxed - R = eps R + e(theta) / R, e(theta) = e_a + (e_z - e_a) cos^2(3 theta)
+    from contactlaws.nanotube import Nanotube
+
+    geo = [Nanotube(t["n"], t["m"], a_cc) for t in rows]
+    r0 = np.array([g.radius for g in geo])
+    c2 = np.array([math.cos(3.0 * g.chiral_angle) ** 2 for g in geo])
+    B = np.column_stack([r0, (1.0 - c2) / r0, c2 / r0])
+    eps, e_a, e_z = np.linalg.lstsq(B, R - r0, rcond=None)[0]
     notes = [f"membrane: 3 x 3 strains up to 0.2 %, prestress of the built lattice {mem['prestress']:.3g} N/m",
+             f"free walls: R_relaxed - R = {eps:.3g} R + e/R with e = {e_z:.4g} nm^2 (zigzag), {e_a:.4g} nm^2 "
+             f"(armchair), RMS {np.sqrt(np.mean((B @ [eps, e_a, e_z] - (R - r0)) ** 2)):.2g} nm",
              f"bending: {len(rows)} relaxed periodic tubes, R = {R.min():.3f}-{R.max():.3f} nm, fit c_b/(2R^2) + d/R^4 "
              f"(d = {coef[1]:.3g} nN nm^3)"]
     return ShellConstants(intralayer=intralayer, lam=mem["lam"], mu=mem["mu"], c_b=float(coef[0]), a_cc=a_cc,
                           membrane_rms=mem["rms"], bending_rms=float(np.sqrt(np.mean((A @ coef - w) ** 2))),
-                          tubes=rows, notes=notes)
+                          radius_excess_zigzag=float(e_z), radius_excess_armchair=float(e_a),
+                          hoop_prestrain=float(eps), tubes=rows, notes=notes)

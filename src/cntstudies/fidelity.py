@@ -197,6 +197,10 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
 AUTO_MESH_H0 = 0.8
 AUTO_MESH_DEGREE = 3
 AUTO_MESH_MAX_LEVEL = 4
+#: elements per wave of the pair's registry pattern around the circumference at level 0 (doubled per level): a
+#: coarser ring cannot deform with the moire, and two such levels agree with each other, not with the converged
+#: mesh (CNT(6,6)@(11,11): 8 elements 0.162 nN, 16: 0.137, 20-64: 0.1353-0.1357)
+AUTO_MESH_ELEMENTS_PER_WAVE = 2
 
 
 def auto_mesh_level(scene: Scene, fidelity: str, level: int) -> dict[str, int]:
@@ -204,7 +208,8 @@ def auto_mesh_level(scene: Scene, fidelity: str, level: int) -> dict[str, int]:
 
     Element size ``h = AUTO_MESH_H0 / 2^level`` [nm] along the axis (over the periodic cell or the
     tube) and around the circumference of the wall that carries ``n_circ`` (the innermost wall for
-    ``fe-both``, the slave for ``fe``)."""
+    ``fe-both``, the slave for ``fe``), and at least :data:`AUTO_MESH_ELEMENTS_PER_WAVE` ``2^level`` elements
+    per wave of the registry pattern (:attr:`contactlaws.nanotube.TubePair.registry_wavenumber`)."""
     degree = scene.fe.degree or AUTO_MESH_DEGREE
     probe = scene.with_changes(fe={"mesh": "fixed", "degree": degree, "n_axial": degree + 2, "n_circ": 8})
     if fidelity == "fe-both":
@@ -216,7 +221,9 @@ def auto_mesh_level(scene: Scene, fidelity: str, level: int) -> dict[str, int]:
         radius = scene.tubes.pair.inner.radius if cfg.slave == "inner" else scene.tubes.pair.outer.radius
     h = AUTO_MESH_H0 / 2 ** level
     return {"degree": degree, "n_axial": max(degree + 1, math.ceil(length / h - 1e-9)),
-            "n_circ": max(8, math.ceil(2 * math.pi * radius / h - 1e-9))}
+            "n_circ": max(8, math.ceil(2 * math.pi * radius / h - 1e-9),
+                          math.ceil(AUTO_MESH_ELEMENTS_PER_WAVE * 2 ** level * scene.tubes.pair.registry_wavenumber
+                                    - 1e-9))}
 
 
 class MeshToleranceWarning(UserWarning):

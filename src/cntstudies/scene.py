@@ -326,6 +326,8 @@ def _relax(inner: tuple[int, int], outer: tuple[int, int], law_json: str, materi
     import contactlaws
     from contactlaws.relaxation import relaxed_radii
 
+    from contactlaws.nanotube import free_radius
+
     pair = TubePair.from_indices(inner, outer)
     law = LawConfig.model_validate_json(law_json).build(("curvature",))
     sets = contactlaws.registry().materials["graphene"].parameter_sets if "graphene" in contactlaws.registry(
@@ -333,4 +335,5 @@ def _relax(inner: tuple[int, int], outer: tuple[int, int], law_json: str, materi
     if material_set not in sets:
         raise SceneError(f"tubes.radii = 'predicted' needs the graphene material set fe.material = {material_set!r}; "
                          f"registered: {sorted(sets)}")
-    return relaxed_radii([pair.inner.radius, pair.outer.radius], law, sets[material_set])
+    values = sets[material_set]                    # walls start at their free radii where the set gives them
+    return relaxed_radii([free_radius(pair.inner, values), free_radius(pair.outer, values)], law, values)

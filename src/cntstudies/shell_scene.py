@@ -55,7 +55,7 @@ from __future__ import annotations
 import time
 import tomllib
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import xarray as xr
@@ -127,8 +127,21 @@ class NewtonConfig(_Strict):
                                 "only; see shellfe.solve.KeptTangent); False: a fresh tangent every step")
 
 
+def rolling_values(material: str, parameters: str | dict[str, Any], overrides: dict[str, Any] | None = None) -> dict:
+    """The rolled-wall geometry keys (:data:`contactlaws.nanotube.ROLLING_KEYS`) of a material set: what
+    :func:`contactlaws.nanotube.free_radius` needs; {} for a material without them (walls at chirality radii)."""
+    import contactlaws
+    from contactlaws.nanotube import ROLLING_KEYS
+
+    spec = contactlaws.registry().materials.get(material)
+    values = dict(parameters) if isinstance(parameters, dict) else dict(spec.parameter_sets.get(parameters, {})) \
+        if spec is not None else {}
+    values.update(overrides or {})
+    return {k: values[k] for k in ROLLING_KEYS if k in values}
+
+
 #: the law's parameters in a shell scene file: a registered set name, or the values as a mapping (field -> value)
-LawParameterSet = Annotated[str | dict[str, float], Field(description="a registered parameter set of the law, or "
+LawParameterSet = Annotated[str | dict[str, Any], Field(description="a registered parameter set of the law, or "
                                                           "its parameters as a mapping (field -> value)")]
 
 
@@ -226,9 +239,10 @@ class SceneConfig(_Strict):
 
     def resolved(self) -> dict:
         """Geometry actually used: slave/master radii, length, G_n, load range [nm or rad]."""
-        from contactlaws.nanotube import PAPER_CASE_DATA
+        from contactlaws.nanotube import PAPER_CASE_DATA, free_radius
 
         pair = self.pair()
+        rolled = rolling_values(self.material, self.material_parameters, self.material_overrides)
         case = self.paper_case()
         data = PAPER_CASE_DATA.get(case, {}) if case else {}
         if self.periodic:
@@ -237,13 +251,13 @@ class SceneConfig(_Strict):
             L = self.length or data.get("length") or 24 * pair.inner.axial_period
         slave_t, master_t = (pair.inner, pair.outer) if self.slave == "inner" else (pair.outer, pair.inner)
         key = "r_outer_relaxed" if self.slave == "inner" else "r_inner_relaxed"
-        Rm = self.master_radius or data.get(key) or master_t.radius
+        Rm = self.master_radius or data.get(key) or free_radius(master_t, rolled)
         per = pair.axial_period if self.loading.kind == "pullout" else pair.torque_period
         if per is None:
             per = pair.inner.axial_period
         return {"case": case, "length": float(L), "periodic": self.periodic,
                 "cell_periods": self.cell_periods() if self.periodic else None,
-                "slave_radius": float(slave_t.radius), "master_radius": float(Rm),
+                "slave_radius": float(free_radius(slave_t, rolled)), "master_radius": float(Rm),
                 "master_chirality": [master_t.n, master_t.m], "reference_gap": float(self.reference_gap or pair.gap),
                 "load_max": float(self.loading.max if self.loading.max is not None else per)}
 

@@ -142,8 +142,12 @@ class WallsConfig(_Strict):
         law = contactlaws.get_law(self.law, parameters=self.law_parameters, variants=tuple(self.variants))
 
         def master_surface(j: int, side: str, reference_gap: float):
-            return RigidCylinder(radius=tubes[j].radius, side=side, chirality=(tubes[j].n, tubes[j].m),
-                                 reference_gap=reference_gap)
+            # the interference term of Eq. (e:g2) needs the chirality gap (the lattices' circumference mismatch),
+            # whatever the walls' reference radii (free radii of rolled walls differ from the chirality radii)
+            partner = j - 1 if side == "outside" else j + 1
+            chirality_gap = abs(tubes[j].radius - tubes[partner].radius)
+            return RigidCylinder(radius=geo["radii"][j], side=side, chirality=(tubes[j].n, tubes[j].m),
+                                 reference_gap=chirality_gap)
 
         return WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
                           materials=materials, law=law, master_surface=master_surface, integration=self.integration,
@@ -156,9 +160,13 @@ class WallsConfig(_Strict):
 
     def resolved(self) -> dict:
         """Cell/wall lengths [nm], radii [nm], gaps [nm] and load range actually used."""
-        from contactlaws.nanotube import PAPER_CASE_DATA, PAPER_CASES, TubePair
+        from contactlaws.nanotube import PAPER_CASE_DATA, PAPER_CASES, TubePair, free_radius
+
+        from .shell_scene import rolling_values
 
         tubes = self.tubes()
+        rolled = rolling_values(self.material, self.material_parameters, self.material_overrides)
+        radii = [free_radius(t, rolled) for t in tubes]
         pair01 = TubePair(tubes[0], tubes[1])
         if self.periodic:
             per = common_axial_period(self.walls)
@@ -177,8 +185,8 @@ class WallsConfig(_Strict):
         per01 = pair01.axial_period if self.loading.kind == "pullout" else pair01.torque_period
         if per01 is None:
             per01 = tubes[0].axial_period
-        return {"lengths": [float(x) for x in lengths], "radii": [t.radius for t in tubes],
-                "gaps": [b.radius - a.radius for a, b in zip(tubes, tubes[1:])],
+        return {"lengths": [float(x) for x in lengths], "radii": radii,
+                "gaps": [b - a for a, b in zip(radii, radii[1:])],
                 "load_max": float(self.loading.max if self.loading.max is not None else per01),
                 "common_axial_period": common_axial_period(self.walls)}
 

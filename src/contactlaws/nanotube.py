@@ -179,6 +179,16 @@ class TubePair:
         return self.outer.radius - self.inner.radius
 
     @property
+    def registry_wavenumber(self) -> float:
+        """Waves of the pair's registry (moire) pattern around the circumference, first shell of reciprocal
+        vectors: the interference term of Eq. (e:g2) sweeps the tangential gap by ``2 pi G_n`` around it, so a
+        harmonic ``b`` makes ``|b . c| G_n`` waves (``c`` the unit circumferential direction, at ``90 deg - theta``
+        from the armchair axis; ``|b| = 4 pi / (3 a_cc)`` at 0 and +-60 deg). (26,0)@(35,0): 9; (15,15)@(20,20): 10."""
+        phi = math.pi / 2 - self.inner.chiral_angle
+        b = 4.0 * math.pi / (3.0 * self.inner.a_cc)
+        return b * self.gap * max(abs(math.cos(phi - a)) for a in (0.0, math.pi / 3, -math.pi / 3))
+
+    @property
     def mean_radius(self) -> float:
         """Mid-surface radius ``Rbar = (R_in + R_out) / 2`` [nm] (Sec. 3.2)."""
         return 0.5 * (self.outer.radius + self.inner.radius)
@@ -233,3 +243,19 @@ def parse_pair(text: str) -> TubePair:
     except ValueError:
         raise ChiralityError(f"cannot parse tube pair {text!r}; write e.g. '(26,0)@(35,0)' or 'case1'") from None
     return TubePair.from_indices(inner, outer)  # type: ignore[arg-type]
+
+
+#: keys of a wall material set that give the free (stress-free) radius of a rolled wall [nm^2]
+ROLLING_KEYS = ("radius_excess_zigzag", "radius_excess_armchair")
+
+
+def free_radius(tube: Nanotube, values: dict | None = None) -> float:
+    """The radius [nm] at which a wall of chirality ``tube`` is stress-free: ``R + e(theta) / R`` with the chirality
+    radius ``R`` and ``e(theta) = e_a + (e_z - e_a) cos^2(3 theta)`` interpolating the radius excess of zigzag
+    (``theta = 0``) and armchair (``pi/6``) walls [nm^2], the keys :data:`ROLLING_KEYS` of a material set (measured
+    by relaxing single walls with an atomistic potential: the bonds of a rolled sheet stretch with its curvature).
+    Without them (``values`` None or the keys absent) the chirality radius."""
+    values = values or {}
+    e_z, e_a = (float(values.get(k, 0.0)) for k in ROLLING_KEYS)
+    e = e_a + (e_z - e_a) * math.cos(3.0 * tube.chiral_angle) ** 2
+    return tube.radius + e / tube.radius

@@ -77,6 +77,9 @@ class MaterialSpec:
     parameter_sets: dict[str, dict[str, float]] = field(default_factory=dict)
     description: str = ""
     plugin: str = field(default="", compare=False)
+    #: keys of the sets that describe the rolled wall's geometry (e.g. :data:`contactlaws.nanotube.ROLLING_KEYS`),
+    #: read by the scene builders and not passed to ``model``
+    geometry_keys: tuple[str, ...] = ()
 
 
 #: distributions of this project's own plugins: they register first, so their names cannot be taken
@@ -254,6 +257,8 @@ class Registry:
                                                    f"{old.plugin!r} with {why}; this one is ignored"))
             else:
                 old.parameter_sets.update(spec.parameter_sets)
+                self.materials[spec.name] = replace(old, geometry_keys=tuple(dict.fromkeys(
+                    old.geometry_keys + tuple(spec.geometry_keys))))
             return
         self.materials[spec.name] = replace(spec, plugin=plugin, parameter_sets=dict(spec.parameter_sets))
 

@@ -196,6 +196,8 @@ def get_material(name: str, parameters: str | dict[str, Any] | None = None, **ov
     else:
         values = dict(parameters or {})
     values.update(overrides)
+    for key in spec.geometry_keys:                 # the rolled wall's geometry: for the scene builders, not the model
+        values.pop(key, None)
     return _model(spec)(**values)
 
 

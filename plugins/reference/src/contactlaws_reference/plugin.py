@@ -4,10 +4,12 @@ import json
 from importlib import resources
 
 from contactlaws import MaterialSpec, Recommendation, hookimpl, load_parameter_file
+from contactlaws.nanotube import ROLLING_KEYS
 
 #: what each calibration was measured against (docs/validation.md)
 ACCURACY = {
-    "LJ-AIREBO": "calibrated on flat LJ-in-AIREBO scans and AIREBO shell constants; validation: docs/validation.md",
+    "LJ-AIREBO": "calibrated on flat LJ-in-AIREBO scans, rigid LJ-in-AIREBO tubes and AIREBO shell constants; "
+                 "validated against flexible LAMMPS statics of 8 pairs: docs/validation.md",
     "KC-REBO": "KC set fitted to the project's KC scan (kolmogorov/crespi/full, 16 A), REBO shell constants; "
                "not validated against flexible KC statics",
 }
@@ -30,13 +32,15 @@ def contactlaws_materials():
     consts = json.loads(text)
     return [MaterialSpec("graphene", "shellfe.materials:SheetMaterial",
                          {intra.upper(): c["values"] for intra, c in consts.items()},
-                         "graphene shell constants measured with LAMMPS (cntatomistic.materials)")]
+                         "graphene shell constants measured with LAMMPS (cntatomistic.materials)",
+                         geometry_keys=ROLLING_KEYS)]
 
 
 @hookimpl
 def contactlaws_recommendations():
-    return [Recommendation("LJ-AIREBO", "multishell", "LJ-AIREBO-K3", "graphene", "AIREBO", ("curvature",),
-                           source="flat_LJ-AIREBO.nc (full registry cell) and AIREBO sheets and tubes",
+    return [Recommendation("LJ-AIREBO", "multishell", "LJ-AIREBO-K3T", "graphene", "AIREBO", ("curvature",),
+                           source="flat_LJ-AIREBO.nc (full registry cell), rigid_tubes_LJ-AIREBO.json (curved "
+                                  "bilayers) and AIREBO sheets and tubes",
                            accuracy=ACCURACY["LJ-AIREBO"]),
             Recommendation("KC-REBO", "multishell", "KC-scan-K5", "graphene", "REBO", ("curvature",),
                            source="flat_KC.nc of the multishell plugin and REBO sheets and tubes",
