@@ -256,7 +256,7 @@ def figure(rows: list[dict[str, Any]], path: str | Path) -> Path:
     from cntstudies import plots
 
     plt = plots._plt()
-    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    fig, ax = plt.subplots(figsize=(9.0, 4.8))
     names = [r[0] for r in RUNGS]
     markers = {"zigzag": "o", "armchair": "s", "chiral": "^"}
     for r in rows:
@@ -269,12 +269,12 @@ def figure(rows: list[dict[str, Any]], path: str | Path) -> Path:
         ax.axvspan(min(t_md), max(t_md), color="0.85", zorder=0)
         ax.text(np.sqrt(min(t_md) * max(t_md)), 1.5, "LAMMPS statics", ha="center", fontsize=8)
     ax.axhline(0.03, color="k", ls="--", lw=0.8)
-    ax.text(1.2e-3, 0.033, "3 %", fontsize=8)
+    ax.text(0.01, 0.033, "3 %", fontsize=8, transform=ax.get_yaxis_transform())
     handles = [Line2D([], [], ls="none", marker="o", color=f"C{k}", mec="k", mew=0.4, label=n) for k, n in
                enumerate(names)]
     handles += [Line2D([], [], ls="none", marker=m, color="0.6", mec="k", mew=0.4, label=k) for k, m in markers.items()
                 if k != "chiral"]
-    ax.legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.9)
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set(xlabel="wall time [s] (2 shared cores)", ylabel="|amplitude error| against the flexible statics",
            title=f"predictive error versus cost, {len({r['pair'] for r in rows if r['kind'] != 'chiral'})} achiral "
                  f"pairs, LJ inside AIREBO", ylim=(1e-4, 3))

@@ -49,6 +49,21 @@ def check_recommendation(rec: Recommendation, registry: Any) -> list[str]:
     return problems
 
 
+def register(registry: Any, rec: Any, plugin: str) -> str | None:
+    """Add ``rec`` to ``registry.recommendations``, or the reason it is refused: not a :class:`Recommendation`, a
+    second one for the same potential, or one naming what the registry does not have."""
+    from dataclasses import replace
+
+    if not isinstance(rec, Recommendation):
+        return f"expected a Recommendation, got {type(rec).__name__}"
+    if rec.potential in registry.recommendations:
+        return f"already registered by plugin {registry.recommendations[rec.potential].plugin!r}; this one is ignored"
+    if problems := check_recommendation(rec, registry):
+        return "; ".join(problems)
+    registry.recommendations[rec.potential] = replace(rec, plugin=plugin)
+    return None
+
+
 def recommend(potential: str, registry: Any | None = None) -> Recommendation:
     """The registered recommendation for ``potential``; a :class:`LookupError` lists the potentials that have one."""
     if registry is None:

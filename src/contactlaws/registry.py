@@ -226,20 +226,11 @@ class Registry:
                 self.add_recommendation(rec, plugin=plugin)
 
     def add_recommendation(self, rec: Any, *, plugin: str = "user") -> None:
-        """Register what to use for an atomistic potential; one that names unregistered things, or a second one
-        for the same potential, is reported and ignored."""
-        from .recommend import Recommendation, check_recommendation
+        """Register what to use for an atomistic potential (:func:`contactlaws.recommend.register`)."""
+        from .recommend import register
 
-        what = f"recommendation for {getattr(rec, 'potential', rec)!r}"
-        if not isinstance(rec, Recommendation):
-            self.problems.append(PluginProblem(plugin, what, f"expected a Recommendation, got {type(rec).__name__}"))
-        elif rec.potential in self.recommendations:
-            self.problems.append(PluginProblem(plugin, what, "already registered by plugin "
-                                               f"{self.recommendations[rec.potential].plugin!r}; this one is ignored"))
-        elif problems := check_recommendation(rec, self):
-            self.problems.append(PluginProblem(plugin, what, "; ".join(problems)))
-        else:
-            self.recommendations[rec.potential] = _with_plugin(rec, plugin)
+        if (why := register(self, rec, plugin)) is not None:
+            self.problems.append(PluginProblem(plugin, f"recommendation for {getattr(rec, 'potential', rec)!r}", why))
 
     def add_material(self, spec: MaterialSpec, *, plugin: str = "user") -> None:
         """Register a shell material. A second one of the same name and model adds its parameter sets (a set name
