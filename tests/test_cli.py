@@ -183,3 +183,17 @@ def test_log_level_shows_the_newton_steps(capsys):
     assert main(["compare", "case1", "-f", "fe", "--set", "fe.n_axial=4", "--set", "fe.n_circ=12",
                  "--set", "loading.steps=2", "--quiet"]) == 0                 # the default level: quiet
     assert "shellfe.solve" not in capsys.readouterr().err
+
+
+def test_compare_predicts_a_new_pair_with_the_calibration_of_a_potential(tmp_path, capsys):
+    pytest.importorskip("contactlaws_reference")
+    out = tmp_path / "pair.nc"
+    assert main(["compare", "(12,0)@(21,0)", "--calibrated", "LJ-AIREBO", "-f", "analytical",
+                 "--set", "loading.steps=4", "-o", str(out), "--quiet"]) == 0
+    ds = archive.read(out)
+    scene = json.loads(ds.attrs["scene_json"])
+    assert "LJ-AIREBO-K3T" in ds.attrs["parameter_set"] and scene["tubes"]["inner"] == [12, 0]
+    assert scene["tubes"]["radii"] == "predicted" and scene["fe"]["material"] == "AIREBO"
+    capsys.readouterr()
+    assert main(["compare", "(12,0)@(21,0)", "--calibrated", "Tersoff", "-f", "analytical"]) == 2
+    assert "no recommendation" in capsys.readouterr().err

@@ -226,10 +226,23 @@ def cmd_paper(args: argparse.Namespace) -> int:
 def _scene(args: argparse.Namespace):
     from .scene import Scene
 
+    import re
+
+    pair = re.fullmatch(r"\s*\(\s*(\d+)\s*,\s*(\d+)\s*\)\s*@\s*\(\s*(\d+)\s*,\s*(\d+)\s*\)\s*", args.scene)
     if args.scene.lower().startswith("case") and args.scene[4:].isdigit():
         scene = Scene.paper_case(int(args.scene[4:]), args.mode or "pullout")
+    elif pair:                                  # a new pair from its chiralities, about 10 nm long
+        n1, m1, n2, m2 = (int(x) for x in pair.groups())
+        scene = Scene.from_dict({"name": f"cnt{n1}-{m1}_cnt{n2}-{m2}", "tubes": {"inner": (n1, m1), "outer": (n2, m2)},
+                                 "loading": {"mode": args.mode or "pullout"}})
     else:
         scene = Scene.from_toml(args.scene)
+    if getattr(args, "calibrated", None):     # the law, set and walls calibrated to an atomistic potential
+        import contactlaws
+
+        r = contactlaws.recommend(args.calibrated)
+        scene = scene.with_changes(law={"name": r.law, "parameters": r.parameter_set, "variants": list(r.variants)},
+                                   fe={"material": r.material_set}, tubes={"radii": "predicted"})
     changes: dict[str, dict] = {}
     for item in getattr(args, "set", None) or []:
         key, sep, value = item.partition("=")
@@ -361,8 +374,11 @@ def build_parser() -> argparse.ArgumentParser:
     for name, helptext in (("compare", "run a scene at several fidelities into one comparison dataset"),
                            ("auto", "the cheapest fidelity that meets a tolerance")):
         s = sub.add_parser(name, help=helptext)
-        s.add_argument("scene", help="scene TOML file, or case1/case2/case3")
-        s.add_argument("--mode", choices=("pullout", "twist"), help="for case1..3: pull-out (default) or twist")
+        s.add_argument("scene", help="scene TOML file, case1/case2/case3, or a pair '(n,m)@(n,m)' (about 10 nm)")
+        s.add_argument("--mode", choices=("pullout", "twist"), help="for case1..3 and pairs: pull-out (default) or twist")
+        s.add_argument("--calibrated", metavar="POTENTIAL", default=None,
+                       help="use the law, set and shell constants calibrated to an atomistic potential and the radii "
+                            "the continuum predicts (contactlaws recommend), e.g. LJ-AIREBO")
         s.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
                        help="change a scene field, e.g. --set fe.periodic=true --set loading.steps=8 (repeatable)")
         s.add_argument("-o", "--output", default=None, help="netCDF file to write")
