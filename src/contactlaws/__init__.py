@@ -16,7 +16,7 @@ from .hookspecs import ENTRY_POINT_GROUP, hookimpl
 from .interface import (CONSERVATIVE_GAP_MIN, FIELDS, ConservativeRangeWarning, ContactLaw, GapError,
                         LawEvaluation, LawOutputError, OrderError, reduce_periodic)
 from .parameters import (Finite, HexagonalLatticeParameters, LawParameters, ParameterError, ParameterSetSpec, PositiveFinite,
-                         load_parameter_file, quantity)
+                         load_parameter_file, package_parameter_sets, quantity)
 from .recommend import Recommendation, recommend
 from .registry import (LawInterfaceError, LawSpec, MaterialSpec, PluginProblem, Registry, RegistryError,
                        VariantSpec)
@@ -32,6 +32,7 @@ __all__ = [
     "Registry", "RegistryError", "LawInterfaceError", "ParameterError", "GapError", "OrderError", "LawOutputError",
     "ConservativeRangeWarning", "PluginProblem", "FIELDS", "CONSERVATIVE_GAP_MIN", "ENTRY_POINT_GROUP",
     "hookimpl", "quantity", "forms", "PositiveFinite", "Finite", "reduce_periodic", "load_parameter_file",
+    "package_parameter_sets",
 ]
 
 _REGISTRY: Registry | None = None

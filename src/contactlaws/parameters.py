@@ -123,3 +123,17 @@ def load_parameter_file(path: str | Path) -> ParameterSetSpec:
     return ParameterSetSpec(law=str(data["law"]), name=str(data["name"]), values=dict(data["values"]),
                             source=str(data.get("source", str(path))),
                             description=str(data.get("description", "")), plugin=f"file:{path}")
+
+
+def package_parameter_sets(package: str, folder: str = "parameter_sets") -> list[ParameterSetSpec]:
+    """Every ``*.toml`` parameter file in the folder ``folder`` of the installed ``package`` (a plugin's sets,
+    for its ``contactlaws_parameter_sets`` hook), in file-name order."""
+    from importlib import resources
+
+    out = []
+    entries = sorted((resources.files(package) / folder).iterdir(), key=lambda e: e.name)
+    for entry in entries:
+        if entry.name.endswith(".toml"):
+            with resources.as_file(entry) as path:
+                out.append(load_parameter_file(path))
+    return out

@@ -1,11 +1,9 @@
 """Entry point: registers the ``multishell`` law and its parameter sets.
 
 Parameter sets are TOML files in ``parameter_sets/`` (format of
-``contactlaws.load_parameter_file``); each cites its source.
+``contactlaws.load_parameter_file``, read by ``contactlaws.package_parameter_sets``); each cites its source.
 """
-from importlib import resources
-
-from contactlaws import LawSpec, hookimpl, load_parameter_file
+from contactlaws import LawSpec, hookimpl, package_parameter_sets
 
 from .law import MultiShellLaw, MultiShellParameters
 
@@ -18,11 +16,4 @@ def contactlaws_laws():
 
 @hookimpl
 def contactlaws_parameter_sets():
-    folder = resources.files("contactlaws_multishell") / "parameter_sets"
-    out = []
-    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
-        if entry.name.endswith(".toml"):
-            with resources.as_file(entry) as path:
-                spec = load_parameter_file(path)
-            out.append(spec)
-    return out
+    return package_parameter_sets("contactlaws_multishell")

@@ -3,7 +3,7 @@ of the ``graphene`` material (``data/shell_constants.json``) and the recommendat
 import json
 from importlib import resources
 
-from contactlaws import MaterialSpec, Recommendation, hookimpl, load_parameter_file
+from contactlaws import MaterialSpec, Recommendation, hookimpl, package_parameter_sets
 from contactlaws.nanotube import ROLLING_KEYS
 
 #: what each calibration was measured against (docs/validation.md)
@@ -17,13 +17,7 @@ ACCURACY = {
 
 @hookimpl
 def contactlaws_parameter_sets():
-    folder = resources.files("contactlaws_reference") / "parameter_sets"
-    out = []
-    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
-        if entry.name.endswith(".toml"):
-            with resources.as_file(entry) as path:
-                out.append(load_parameter_file(path))
-    return out
+    return package_parameter_sets("contactlaws_reference")
 
 
 @hookimpl
