@@ -3,8 +3,8 @@
     python scripts/gallery.py                 # docs/gallery/*.png and docs/gallery.md (about a minute)
 
 Each entry is a ``contactlaws figure`` command (run in-process through :func:`cntstudies.figures.make_figure`,
-so the page shows the command that remakes it) or, for the error-versus-cost figure, the ladder benchmark
-replotted from its committed records. Needs the ``[plot]`` extra.
+so the page shows the command that remakes it) or, for the error-versus-cost figures, a benchmark replotted
+from its committed records (the ladder's and the validation's). Needs the ``[plot]`` extra.
 """
 from __future__ import annotations
 
@@ -46,8 +46,14 @@ ENTRIES = [
     ("fe_both_p_case1", "femap --case 1 --fidelity fe-both --field pressure --step 3",
      "Both walls deformable (fe-both, periodic cell): contact pressure on the inner wall of Case 1."),
 ]
-PARETO = ("pareto_cases", "Error against cost of every rung of the fidelity ladder, Cases 1-3, pull-out and twist, "
-          "from the committed benchmark records (docs/fidelity-benchmark.md).")
+#: figures replotted from committed benchmark records: (stem, script and arguments, caption)
+RECORDS = [("pareto_cases", ["bench_ladder.py", "--from-results", "--twist"],
+            "Error against cost of every rung of the fidelity ladder, Cases 1-3, pull-out and twist, from the "
+            "committed benchmark records (docs/fidelity-benchmark.md)."),
+           ("validation_error_cost", ["bench_validation.py"],
+            "Predictive error against cost: every continuum rung, from chirality radii with the calibration "
+            "recommended for LJ inside AIREBO, against flexible LAMMPS statics of eight zigzag and armchair pairs "
+            "(docs/validation.md).")]
 
 
 def _figure(args: str, path: Path) -> None:
@@ -82,17 +88,17 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{stem}: {time.perf_counter() - t0:.1f} s", flush=True)
         lines += [f"## {stem}", "", f"![{stem}]({rel}/{stem}.png)", "", caption, "",
                   f"`contactlaws figure {cmd} -o {stem}.png`", ""]
-    stem, caption = PARETO
-    if args.only is None or stem in args.only:
-        subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_ladder.py"), "--from-results", "--twist",
-                        "--figure", str(args.out / f"{stem}.png")], check=True, stdout=subprocess.DEVNULL)
-        print(f"{stem}: from the records", flush=True)
-    lines += [f"## {stem}", "", f"![{stem}]({rel}/{stem}.png)", "", caption, "",
-              f"`python benchmarks/bench_ladder.py --from-results --twist --figure {stem}.png`", ""]
+    for stem, command, caption in RECORDS:
+        if args.only is None or stem in args.only:
+            subprocess.run([sys.executable, str(ROOT / "benchmarks" / command[0]), *command[1:], "--figure",
+                            str(args.out / f"{stem}.png")], check=True, stdout=subprocess.DEVNULL)
+            print(f"{stem}: from the records", flush=True)
+        lines += [f"## {stem}", "", f"![{stem}]({rel}/{stem}.png)", "", caption, "",
+                  f"`python benchmarks/{' '.join(command)} --figure {stem}.png`", ""]
     tmp = args.page.with_suffix(".md.tmp")
     tmp.write_text("\n".join(lines))
     os.replace(tmp, args.page)
-    print(f"wrote {args.page} and {len(ENTRIES) + 1} figures in {args.out}")
+    print(f"wrote {args.page} and {len(ENTRIES) + len(RECORDS)} figures in {args.out}")
     return 0
 
 
