@@ -47,3 +47,20 @@ def test_the_validation_table_reads_every_record():
     assert all(r["status"] == "ok" for r in rows)
     text = bench.table(rows, markdown=True)
     assert text.count("\n") == len(rows) + 1 and "| z26-35 | md statics |" in text
+
+
+def test_the_diagnosis_fits_the_registry_patterns_modes():
+    spec2 = importlib.util.spec_from_file_location("diag_curved_walls", ROOT / "benchmarks" / "diag_curved_walls.py")
+    diag = importlib.util.module_from_spec(spec2)
+    spec2.loader.exec_module(diag)
+    assert diag.pattern_modes((15, 15), (20, 20)) == (5, 10, 20)
+    assert diag.pattern_modes((26, 0), (35, 0)) == (9, 18)
+    theta = np.linspace(0, 2 * np.pi, 500, endpoint=False)
+    mean, modes = diag._fit_modes(theta, 0.3 + 0.01 * np.cos(5 * theta + 0.4) + 0.002 * np.sin(10 * theta), (5, 10))
+    assert mean == pytest.approx(0.3) and modes[5] == pytest.approx(0.01) and modes[10] == pytest.approx(0.002)
+
+
+def test_the_error_versus_cost_figure_is_drawn_from_the_rows(tmp_path):
+    pytest.importorskip("matplotlib")
+    path = bench.figure(bench.summarize(), tmp_path / "v.png")
+    assert path.stat().st_size > 5000
