@@ -197,10 +197,12 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
 AUTO_MESH_H0 = 0.8
 AUTO_MESH_DEGREE = 3
 AUTO_MESH_MAX_LEVEL = 4
-#: elements per wave of the pair's registry pattern around the circumference at level 0 (doubled per level): a
-#: coarser ring cannot deform with the moire, and two such levels agree with each other, not with the converged
-#: mesh (CNT(6,6)@(11,11): 8 elements 0.162 nN, 16: 0.137, 20-64: 0.1353-0.1357)
-AUTO_MESH_ELEMENTS_PER_WAVE = 2
+#: elements per wave of the pair's registry pattern around the circumference at level 0 (doubled per level), so
+#: that the two levels the ladder compares resolve the moire differently: with 8 elements at both of the
+#: first two levels CNT(6,6)@(11,11) gave 0.162 nN and they agreed (converged: 0.1353-0.1357 nN at 20-64); at 10
+#: and 20 the ladder sees the change and stops at 20. Zigzag pairs, whose force is the rigid term, stay at level 0
+#: (Case 1: 4 x 9, 0.3 % from 4 x 18)
+AUTO_MESH_ELEMENTS_PER_WAVE = 1
 
 
 def auto_mesh_level(scene: Scene, fidelity: str, level: int) -> dict[str, int]:
