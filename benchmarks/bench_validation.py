@@ -112,9 +112,10 @@ def md_main(jobs: int, only: list[str] | None) -> int:
 
 
 #: the continuum rungs: (name, fidelity, tubes.radii, law and set from the recommendation or given, material set)
+#: (the closed form needs a global Fourier form; the recommended set's corrugation depends on each pair's curvature,
+#: so the rigid quadrature is the cheap rung)
 RUNGS = [("fe-both", "fe-both", "unrelaxed", None), ("fe", "fe", "predicted", None),
-         ("rigid (predicted radii)", "rigid", "predicted", None), ("analytical (predicted radii)", "analytical",
-                                                                    "predicted", None),
+         ("rigid (predicted radii)", "rigid", "predicted", None),
          ("rigid (chirality radii)", "rigid", "unrelaxed", None),
          ("fe-both, paper LJ + REBO+LJ", "fe-both", "unrelaxed", ("mgs2024", "LJ", "REBO+LJ"))]
 

@@ -188,11 +188,11 @@ def test_log_level_shows_the_newton_steps(capsys):
 def test_compare_predicts_a_new_pair_with_the_calibration_of_a_potential(tmp_path, capsys):
     pytest.importorskip("contactlaws_reference")
     out = tmp_path / "pair.nc"
-    assert main(["compare", "(12,0)@(21,0)", "--calibrated", "LJ-AIREBO", "-f", "analytical",
+    assert main(["compare", "(12,0)@(21,0)", "--calibrated", "LJ-AIREBO", "-f", "rigid",
                  "--set", "loading.steps=4", "-o", str(out), "--quiet"]) == 0
     ds = archive.read(out)
     scene = json.loads(ds.attrs["scene_json"])
-    assert "LJ-AIREBO-K3T" in ds.attrs["parameter_set"] and scene["tubes"]["inner"] == [12, 0]
+    assert str(ds.status.sel(fidelity="rigid").item()) == "ok" and "LJ-AIREBO-K3C" in ds.attrs["parameter_set"] and scene["tubes"]["inner"] == [12, 0]
     assert scene["tubes"]["radii"] == "predicted" and scene["fe"]["material"] == "AIREBO"
     capsys.readouterr()
     assert main(["compare", "(12,0)@(21,0)", "--calibrated", "Tersoff", "-f", "analytical"]) == 2

@@ -20,7 +20,7 @@ def test_the_reference_plugin_registers_its_sets_materials_and_recommendations()
     sets = reg.materials["graphene"].parameter_sets
     assert {"REBO+LJ", "DFT", "AIREBO", "REBO"} <= set(sets)                 # the paper's sets are kept
     r = cl.recommend("LJ-AIREBO")
-    assert check_recommendation(r, reg) == [] and r.material_set == "AIREBO" and r.parameter_set == "LJ-AIREBO-K3T"
+    assert check_recommendation(r, reg) == [] and r.material_set == "AIREBO" and r.parameter_set == "LJ-AIREBO-K3C"
     law = cl.get_law(r.law, r.parameter_set, variants=r.variants)
     assert "AIREBO" in law.provenance()["parameter_set"]
     with pytest.raises(LookupError, match="LJ-AIREBO"):
@@ -194,3 +194,42 @@ def test_the_registry_pattern_sets_the_finest_ring_of_the_automatic_mesh():
     for level in (0, 1):
         mesh = fidelity.auto_mesh_level(sc, "fe-both", level)
         assert mesh["n_circ"] >= fidelity.AUTO_MESH_ELEMENTS_PER_WAVE * 2 ** level * 10
+
+
+def test_the_curvature_corrected_set_passes_the_verification_kit():
+    from contactlaws.verification import verify_law
+
+    law = cl.get_law("multishell", "LJ-AIREBO-K3C", variants=("curvature",), below_limit="ignore")
+    report = verify_law(law, n_points=60)
+    assert report.passed, [str(c) for c in report.checks if not c.passed]
+
+
+def test_the_corrugation_factor_is_the_pairs_mean_radius_from_either_wall():
+    from contactlaws.kinematics import RigidCylinder
+    from contactlaws.nanotube import TubePair
+
+    law = cl.get_law("multishell", "LJ-AIREBO-K3C", below_limit="ignore")
+    b = law.parameters.corrugation_curvature
+    pair = TubePair.from_indices((12, 0), (21, 0))
+    r_i, r_o = pair.inner.radius, pair.outer.radius
+    for slave, r_s, r_m, side in (("inner", r_i, r_o, "outside"), ("outer", r_o, r_i, "inside")):
+        fields = RigidCylinder(radius=r_m, side=side, reference_gap=r_o - r_i, chiral_angle=0.0).slave_fields(
+            np.array([[0.0, r_s, 0.0]]))
+        assert law.corrugation_factor(fields) == pytest.approx(1.0 - b / (0.5 * (r_i + r_o)) ** 2, rel=1e-12)
+    flat = {"mean_curvature": np.zeros(1), "reference_gap": np.full(1, 0.34)}
+    g = np.array([[0.34, 0.05, 0.02]])
+    uncorrected = law.parameters.model_copy(update={"corrugation_curvature": 0.0})
+    from contactlaws_multishell.law import MultiShellLaw
+
+    np.testing.assert_allclose(law.evaluate(g, 2, **flat).traction, MultiShellLaw(uncorrected).evaluate(g, 2).traction)
+    assert law.fourier_modes(np.array([0.34])) is None                 # no global Fourier form: per-point factor
+
+
+def test_the_curvature_fit_halves_the_rigid_tube_error_and_is_the_committed_set():
+    _, many = calibrate.fits()
+    b, f, worst = calibrate.curvature_fit(many)
+    assert 0.005 < b < 0.03 and worst < 0.012 < calibrate.tube_factors(many)[1]
+    committed = cl.get_law("multishell", "LJ-AIREBO-K3C").parameters
+    assert committed.corrugation_curvature == pytest.approx(b, rel=1e-6)
+    for a, want in zip(committed.shells, calibrate.corrected(many, f, b)["shells"]):
+        assert a.amplitude == pytest.approx(want["amplitude"], rel=1e-6)

@@ -34,10 +34,10 @@ def test_zigzag_pullout_from_the_cheap_rung_is_within_a_few_per_cent_of_the_stat
 
     md = _md(label)
     P_md = np.asarray(md["pullout_force"])
-    ds = fidelity.run(bench.scene_for(label, inner, outer, "analytical", "predicted", None), "analytical")
+    ds = fidelity.run(bench.scene_for(label, inner, outer, "rigid", "predicted", None), "rigid")
     P = ds.pullout_force.values
     assert np.sign(P[1]) == np.sign(P_md[1])                            # phase
-    assert abs(np.ptp(P) / np.ptp(P_md) - 1.0) < 0.035                  # measured: -0.4 .. +3.1 %
+    assert abs(np.ptp(P) / np.ptp(P_md) - 1.0) < 0.02                   # measured: +0.8 .. +1.5 %
 
 
 def test_the_validation_table_reads_every_record():

@@ -12,7 +12,8 @@ AIREBO and with REBO (:func:`cntatomistic.materials.shell_constants`). Fits: the
 is well above the noise of AIREBO's plain 3 sigma cutoff, about 1e-5 nN/nm) with one shell (the paper's law
 ``mgs2024``: its set is the same fit) and with :data:`SHELLS` shells; then, on curved bilayers, the
 :data:`SHELLS`-shell set's amplitudes scaled per shell to match rigid LAMMPS tubes of six pairs
-(:func:`tube_factors`, set ``LJ-AIREBO-K3T``, the one recommended for LJ inside AIREBO).
+(:func:`tube_factors`, set ``LJ-AIREBO-K3T``), and with the corrugation's curvature factor ``1 - b / Rbar^2``
+fitted too (:func:`curvature_fit`, set ``LJ-AIREBO-K3C``, the one recommended for LJ inside AIREBO).
 """
 from __future__ import annotations
 
@@ -119,17 +120,24 @@ def shell_curves(parameters: dict, inner, outer, length: float, u: np.ndarray) -
     return np.array(cols)
 
 
-def tube_factors(fit) -> tuple[np.ndarray, float]:
+def tube_factors(fit, corrugation_curvature: float = 0.0) -> tuple[np.ndarray, float]:
     """Per-shell factors on the flat fit's amplitudes that make the rigid closed form match the rigid LAMMPS
     tubes of :data:`RIGID_TUBES` (linear least squares, each pair weighted by its amplitude so that the
     armchair pairs count as much as the zigzag ones); a shell that makes under 1 % of every pair's force keeps 1. Returns the factors
-    and the largest relative amplitude error over the pairs after the correction."""
+    and the largest relative amplitude error over the pairs after the correction. With ``corrugation_curvature``
+    ``b`` [nm^2] the columns carry the law's curvature factor ``1 - b / Rbar^2`` of each pair (exact for rigid
+    tubes: the force is all corrugation)."""
+    from contactlaws.nanotube import TubePair
+
     params = fit.parameters.model_dump()
     rows, rhs, blocks = [], [], []
     for rec in json.loads(RIGID_TUBES.read_text()):
         u = np.asarray(rec["u_nm"])
         y = np.asarray(rec["pullout_force_nN"])
-        cols = shell_curves(params, rec["inner"], rec["outer"], rec["length_nm"], u)
+        pair = TubePair.from_indices(rec["inner"], rec["outer"])
+        r_bar = 0.5 * (pair.inner.radius + pair.outer.radius)
+        cols = (1.0 - corrugation_curvature / r_bar**2) * shell_curves(params, rec["inner"], rec["outer"],
+                                                                       rec["length_nm"], u)
         w = 1.0 / (y.max() - y.min())
         rows.append(w * cols.T)
         rhs.append(w * y)
@@ -144,9 +152,22 @@ def tube_factors(fit) -> tuple[np.ndarray, float]:
     return f, float(worst)
 
 
-def corrected(fit, factors: np.ndarray):
-    """The multi-shell parameters of ``fit`` with every shell's amplitudes multiplied by its tube factor."""
+def curvature_fit(fit) -> tuple[float, np.ndarray, float]:
+    """The corrugation curvature ``b`` [nm^2] (and the shell factors at it) that makes the rigid tubes' largest
+    amplitude error smallest (bounded 1-D search over 0-0.05 nm^2), and that error."""
+    from scipy.optimize import minimize_scalar
+
+    res = minimize_scalar(lambda b: tube_factors(fit, b)[1], bounds=(0.0, 0.05), method="bounded",
+                          options={"xatol": 1e-5})
+    factors, worst = tube_factors(fit, float(res.x))
+    return float(res.x), factors, worst
+
+
+def corrected(fit, factors: np.ndarray, corrugation_curvature: float = 0.0):
+    """The multi-shell parameters of ``fit`` with every shell's amplitudes multiplied by its tube factor (and the
+    corrugation curvature ``b`` [nm^2])."""
     p = fit.parameters.model_dump()
+    p["corrugation_curvature"] = float(corrugation_curvature)
     p["shells"] = [{**sh, "amplitude": sh["amplitude"] * fk, "amplitude2": sh.get("amplitude2", 0.0) * fk}
                    for sh, fk in zip(p["shells"], factors)]
     return p
@@ -176,7 +197,9 @@ def _multishell_toml(name: str, params: dict, source: str, description: str) -> 
     shells = ", ".join("{ " + ", ".join(f"{k} = {float(v)!r}" for k, v in sh.items()) + " }" for sh in params["shells"])
     return (f'law = "multishell"\nname = "{name}"\nsource = "{source}"\ndescription = "{description}"\n\n[values]\n'
             f'p01 = {float(params["p01"])!r}\ng01 = {float(params["g01"])!r}\na_cc = {float(params["a_cc"])!r}\n'
-            f'shells = [{shells}]\n')
+            + (f'corrugation_curvature = {float(params["corrugation_curvature"])!r}\n'
+               if params.get("corrugation_curvature") else "")
+            + f'shells = [{shells}]\n')
 
 
 def tube_corrected_toml(fit, factors: np.ndarray, worst: float) -> str:
@@ -187,6 +210,18 @@ def tube_corrected_toml(fit, factors: np.ndarray, worst: float) -> str:
         f"by {', '.join(f'{x:.4f}' for x in factors)} to match rigid LAMMPS tubes with LJ inside AIREBO "
         f"({RIGID_TUBES.name}: {len(CALIBRATION_TUBES)} zigzag and armchair pairs, none of the validation suite)",
         f"LJ inside AIREBO, {fit.shells} shells, corrected on curved bilayers; rigid tube amplitudes within "
+        f"{worst:.1%}")
+
+
+def curvature_corrected_toml(fit, b: float, factors: np.ndarray, worst: float) -> str:
+    """The parameter file of the curvature-corrected multi-shell set (``LJ-AIREBO-K{SHELLS}C``)."""
+    return _multishell_toml(
+        f"LJ-AIREBO-K{fit.shells}C", corrected(fit, factors, b),
+        f"LJ-AIREBO-K{fit.shells} (flat scan {SCAN.name}, sha256 {fit.sha256[:16]}) with the corrugation scaled by "
+        f"1 - b/Rbar^2, b = {b:.5f} nm^2, and the shell amplitudes by {', '.join(f'{x:.4f}' for x in factors)}, to "
+        f"match rigid LAMMPS tubes with LJ inside AIREBO ({RIGID_TUBES.name}: {len(CALIBRATION_TUBES)} zigzag and "
+        f"armchair pairs, none of the validation suite)",
+        f"LJ inside AIREBO, {fit.shells} shells, curvature-corrected on curved bilayers; rigid tube amplitudes within "
         f"{worst:.1%}")
 
 
@@ -207,6 +242,9 @@ def main(argv: list[str] | None = None) -> int:
     factors, worst = tube_factors(many)
     print(f"tube correction of LJ-AIREBO-K{SHELLS} on {len(CALIBRATION_TUBES)} rigid LAMMPS tube pairs: shell factors "
           f"{', '.join(f'{x:.4f}' for x in factors)}; largest amplitude error after it {worst:.2%}")
+    b, c_factors, c_worst = curvature_fit(many)
+    print(f"with the corrugation's curvature factor 1 - b/Rbar^2: b = {b:.5f} nm^2, shell factors "
+          f"{', '.join(f'{x:.4f}' for x in c_factors)}; largest amplitude error {c_worst:.2%}")
     consts = json.loads(SHELL_CONSTANTS.read_text())
     for intra, c in consts.items():
         print(f"graphene {intra.upper()}: {c['values']} (E_2d {c['E_2d_N_per_m']:.1f} N/m, nu {c['nu']:.3f})")
@@ -216,6 +254,8 @@ def main(argv: list[str] | None = None) -> int:
             name = f"LJ-AIREBO-K{fit.shells}"
             fit.write_toml(SETS / f"multishell-{name}.toml", name, "LJ inside AIREBO")
         _write_text(SETS / f"multishell-LJ-AIREBO-K{SHELLS}T.toml", tube_corrected_toml(many, factors, worst))
+        _write_text(SETS / f"multishell-LJ-AIREBO-K{SHELLS}C.toml", curvature_corrected_toml(many, b, c_factors,
+                                                                                            c_worst))
         print(f"wrote {SETS}")
     return 0
 

@@ -32,7 +32,7 @@ def contactlaws_materials():
 
 @hookimpl
 def contactlaws_recommendations():
-    return [Recommendation("LJ-AIREBO", "multishell", "LJ-AIREBO-K3T", "graphene", "AIREBO", ("curvature",),
+    return [Recommendation("LJ-AIREBO", "multishell", "LJ-AIREBO-K3C", "graphene", "AIREBO", ("curvature",),
                            source="flat_LJ-AIREBO.nc (full registry cell), rigid_tubes_LJ-AIREBO.json (curved "
                                   "bilayers) and AIREBO sheets and tubes",
                            accuracy=ACCURACY["LJ-AIREBO"]),
