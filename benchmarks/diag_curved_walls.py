@@ -57,9 +57,16 @@ def lammps_walls(inner, outer, cells: int) -> dict:
     modes = pattern_modes(inner, outer)
     pot = interlayer_potential("LJ-AIREBO")
     alone = ["pair_style airebo 3.0 1 1", f"pair_coeff * * {shipped_potentials_dir()}/CH.airebo C"]
+    from contactlaws.nanotube import TubePair
+
+    quarter = TubePair.from_indices(inner, outer).axial_period / 8.0      # a quarter of the force period [nm]
     with LammpsSession(s, lambda d: pot.commands(d, [(1, 2)])) as S:
         S.evaluate()
         f_all, x = S.forces(), S.positions() / 10.0
+        S.cmd("group inner type 1", f"displace_atoms inner move {quarter * 10.0:.12f} 0 0 units box")
+        S.evaluate()
+        f_q = S.forces()
+        S.cmd(f"displace_atoms inner move {-quarter * 10.0:.12f} 0 0 units box")
         S.cmd("min_style cg", "minimize 0.0 1e-5 5000 50000")
         x_rel = S.positions() / 10.0
     out = {}
@@ -70,13 +77,18 @@ def lammps_walls(inner, outer, cells: int) -> dict:
             S.evaluate()
             f_own = S.forces()
         f = (f_all[m] - f_own) * EV_PER_A_TO_NN
+        f_axial_quarter = np.zeros(len(s.positions))
+        f_axial_quarter[m] = (f_q[m, 0] - f_own[:, 0]) * EV_PER_A_TO_NN     # own forces do not move rigidly
         th = np.arctan2(x[m, 2], x[m, 1])
         radial = f[:, 1] * np.cos(th) + f[:, 2] * np.sin(th)
         area = 2 * math.pi * np.hypot(x[m, 1], x[m, 2]).mean() * s.info["length"] / m.sum()
         mean, t_modes = _fit_modes(th, radial / area, modes)
+        # the axial traction at the rigid registry u = 0 is zero by symmetry; a quarter period on it is not
+        a_mean, a_modes = _fit_modes(th, f_axial_quarter[m] / area, modes)
         th_r = np.arctan2(x_rel[m, 2], x_rel[m, 1])
         r_mean, r_modes = _fit_modes(th_r, np.hypot(x_rel[m, 1], x_rel[m, 2]), modes)
-        out[name] = {"traction_mean": mean, "traction_modes": t_modes, "radius": r_mean, "radius_modes": r_modes}
+        out[name] = {"traction_mean": mean, "traction_modes": t_modes, "radius": r_mean, "radius_modes": r_modes,
+                     "axial_mean": a_mean, "axial_modes": a_modes}
     return out
 
 
@@ -97,13 +109,16 @@ def continuum_walls(label: str, inner, outer) -> dict:
     out = {}
     for slave in ("inner", "outer"):
         model = RigidTubes(pair, law, geo["length"], slave, r_inner=pair.inner.radius, r_outer=pair.outer.radius)
-        p = surface_fields(model, u=0.0, n_circ=720)["pressure"]
+        fields = surface_fields(model, u=0.0, n_circ=720)
+        p = fields["pressure"]
+        t1 = surface_fields(model, u=geo["period"] / 8.0, n_circ=720)["t1"]
         th = p[p.dims[1]].values
         # the pressure p acts against the normal pointing at the other wall: radially outward on the inner wall
         # means p < 0 there; the LAMMPS radial traction of the inner wall is -p, of the outer wall +p
         sign = -1.0 if slave == "inner" else 1.0
         mean, t_modes = _fit_modes(th, sign * p.mean(dim=p.dims[0]).values, modes)
-        out[slave] = {"traction_mean": mean, "traction_modes": t_modes}
+        a_mean, a_modes = _fit_modes(th, t1.mean(dim=t1.dims[0]).values, modes)
+        out[slave] = {"traction_mean": mean, "traction_modes": t_modes, "axial_mean": a_mean, "axial_modes": a_modes}
     sc = bench.scene_for(label, inner, outer, "fe-both", "unrelaxed", None).with_changes(
         fe={"degree": 3, "n_axial": 4, "n_circ": 48}, loading={"points": None, "stop": geo["u"][1], "steps": 1},
         outputs={"fields": True, "field_steps": [0]})
@@ -132,6 +147,11 @@ def main(argv: list[str] | None = None) -> int:
                 f"{a['traction_modes'][n]:.3e}" for n in MODES))
             print(f"  {wall:5s} continuum {b['traction_mean']:+.4f}  " + "  ".join(
                 f"{b['traction_modes'][n]:.3e}" for n in MODES))
+        print(f"  axial traction a quarter force period on [nN/nm^2], mean and modes {MODES}")
+        for wall in ("inner", "outer"):
+            a, b = md[wall], fe[wall]
+            print(f"  {wall:5s} LAMMPS    {a['axial_mean']:+.4f}  " + "  ".join(f"{a['axial_modes'][n]:.3e}" for n in MODES))
+            print(f"  {wall:5s} continuum {b['axial_mean']:+.4f}  " + "  ".join(f"{b['axial_modes'][n]:.3e}" for n in MODES))
         gap = {n: md["outer"]["radius_modes"][n] for n in MODES}
         print("  relaxed radius modes [nm]: LAMMPS inner " + "  ".join(f"{md['inner']['radius_modes'][n]:.2e}"
                                                                        for n in MODES)
