@@ -14,8 +14,9 @@ max - min of those samples, for every rung alike (the rungs are also run finely,
 
 Continuum rungs, all from chirality radii and the law, set and material that ``contactlaws.recommend`` gives
 for the reference's potential (``LJ-AIREBO``): ``fe-both`` (both walls deformable shells, periodic cell),
-``fe`` (rigid master at the predicted relaxed radius), ``rigid`` and ``analytical`` at the predicted relaxed
-radii (:mod:`contactlaws.relaxation`, the cheap predictive rung). Records: ``benchmarks/results/validation``.
+``fe`` (rigid master at the predicted relaxed radius), ``rigid`` at the predicted relaxed radii
+(:mod:`contactlaws.relaxation`, the cheap predictive rung) and at the chirality radii, and ``fe-both`` with the
+paper's LJ set and REBO+LJ constants. Records: ``benchmarks/results/validation``.
 """
 from __future__ import annotations
 
@@ -120,7 +121,7 @@ RUNGS = [("fe-both", "fe-both", "unrelaxed", None), ("fe", "fe", "predicted", No
          ("fe-both, paper LJ + REBO+LJ", "fe-both", "unrelaxed", ("mgs2024", "LJ", "REBO+LJ"))]
 
 
-def scene_for(label: str, inner, outer, fidelity: str, radii: str, calibration) -> Any:
+def scene_for(label: str, inner, outer, radii: str, calibration) -> Any:
     """The scene of one rung: the pair at the MD length, periodic FE cells, the MD's load points."""
     import contactlaws
     from cntstudies.scene import Scene
@@ -144,7 +145,7 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
     from cntstudies import fidelity
 
     name, fid, radii, calibration = rung
-    sc = scene_for(label, inner, outer, fid, radii, calibration)
+    sc = scene_for(label, inner, outer, radii, calibration)
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

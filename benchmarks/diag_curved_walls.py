@@ -28,15 +28,11 @@ EV_PER_A_TO_NN = 1.602176634
 
 
 def pattern_modes(inner, outer) -> tuple[int, ...]:
-    """The circumferential wave numbers of the pair's registry pattern: first-shell harmonics (at 0 and +-60 deg
-    from the armchair axis; see ``TubePair.registry_wavenumber``) and their doubles. Armchair: 5, 10, 20; zigzag:
-    9, 18."""
+    """The circumferential wave numbers of the pair's registry pattern: the first-shell harmonics'
+    (``TubePair.registry_wavenumbers``) and their doubles. Armchair: 5, 10, 20; zigzag: 9, 18."""
     from contactlaws.nanotube import TubePair
 
-    pair = TubePair.from_indices(inner, outer)
-    phi = math.pi / 2 - pair.inner.chiral_angle
-    b = 4.0 * math.pi / (3.0 * pair.inner.a_cc)
-    waves = {round(b * pair.gap * abs(math.cos(phi - a))) for a in (0.0, math.pi / 3, -math.pi / 3)} - {0}
+    waves = {round(k) for k in TubePair.from_indices(inner, outer).registry_wavenumbers} - {0}
     return tuple(sorted(waves | {2 * w for w in waves}))
 
 
@@ -119,7 +115,7 @@ def continuum_walls(label: str, inner, outer) -> dict:
         mean, t_modes = _fit_modes(th, sign * p.mean(dim=p.dims[0]).values, modes)
         a_mean, a_modes = _fit_modes(th, t1.mean(dim=t1.dims[0]).values, modes)
         out[slave] = {"traction_mean": mean, "traction_modes": t_modes, "axial_mean": a_mean, "axial_modes": a_modes}
-    sc = bench.scene_for(label, inner, outer, "fe-both", "unrelaxed", None).with_changes(
+    sc = bench.scene_for(label, inner, outer, "unrelaxed", None).with_changes(
         fe={"degree": 3, "n_axial": 4, "n_circ": 48}, loading={"points": None, "stop": geo["u"][1], "steps": 1},
         outputs={"fields": True, "field_steps": [0]})
     with warnings.catch_warnings():

@@ -22,7 +22,7 @@ def _md(label):
 @pytest.mark.parametrize("label,inner,outer,kind", ACHIRAL, ids=[p[0] for p in ACHIRAL])
 def test_the_cheap_rung_predicts_the_relaxed_gap_to_a_thousandth_of_a_nanometre(label, inner, outer, kind):
     md = _md(label)
-    scene = bench.scene_for(label, inner, outer, "rigid", "predicted", None)
+    scene = bench.scene_for(label, inner, outer, "predicted", None)
     r_in, r_out = scene.resolved_radii
     assert abs((r_out - r_in) - md["relaxed_gap"]) < 1e-3                # measured: all within 4e-4 nm
 
@@ -34,7 +34,7 @@ def test_zigzag_pullout_from_the_cheap_rung_is_within_a_few_per_cent_of_the_stat
 
     md = _md(label)
     P_md = np.asarray(md["pullout_force"])
-    ds = fidelity.run(bench.scene_for(label, inner, outer, "rigid", "predicted", None), "rigid")
+    ds = fidelity.run(bench.scene_for(label, inner, outer, "predicted", None), "rigid")
     P = ds.pullout_force.values
     assert np.sign(P[1]) == np.sign(P_md[1])                            # phase
     assert abs(np.ptp(P) / np.ptp(P_md) - 1.0) < 0.02                   # measured: +0.8 .. +1.5 %

@@ -89,7 +89,9 @@ def rigid_tube_scan(case: int | None = None, inner: tuple[int, int] | None = Non
                     **potential_options) -> xr.Dataset:
     """Rigid double-walled tube: interlayer energy, force and moment over ``u`` [nm] or ``phi`` [rad].
 
-    Give ``case`` (1, 2, 3 of Sec. FEM; paper lengths) or ``inner``, ``outer``, ``cells``.
+    Give ``case`` (1, 2, 3 of Sec. FEM; paper lengths) or ``inner``, ``outer``, ``cells``. ``potential`` may be the
+    whole-system "LJ-AIREBO": the rigid walls' intralayer energy is constant and their intratube forces cancel in
+    the loads, while ``interaction_energy`` is then the total potential energy.
     ``mode``: "pullout" (steps in ``u``) or "twist" (steps in ``phi``). Default steps: one
     axial period (pull-out) or one rotational period ``2 pi / lcm(gcd(n_i, m_i), gcd(n_o, m_o))``
     (twist), 25 points. ``periodic=False``: finite tubes of equal length with open ends
@@ -172,6 +174,9 @@ def _finish(mode, steps_, energy, Fx, Mx, react, s, pot, wall, setup, method, ca
         amplitude_definition="max - min of the load over the steps; mean_load is its mean",
         wall_time_s=wall, steps=int(steps_.size), **extra_attrs, **pot.attributes())
     ds = _dataset(mode, steps_, pi, load, extra, attrs)
+    if pot.whole_system:                 # AIREBO: the interlayer part of the energy cannot be split off
+        ds["interaction_energy"].attrs["long_name"] = ("total potential energy of the system (whole-system "
+                                                       "potential: its interlayer part cannot be split off)")
     return structure_variables(ds, s, setup)
 
 

@@ -330,8 +330,8 @@ def _relax(inner: tuple[int, int], outer: tuple[int, int], law_json: str, materi
 
     pair = TubePair.from_indices(inner, outer)
     law = LawConfig.model_validate_json(law_json).build(("curvature",))
-    sets = contactlaws.registry().materials["graphene"].parameter_sets if "graphene" in contactlaws.registry(
-    ).materials else {}
+    spec = contactlaws.registry().materials.get("graphene")
+    sets = spec.parameter_sets if spec is not None else {}
     if material_set not in sets:
         raise SceneError(f"tubes.radii = 'predicted' needs the graphene material set fe.material = {material_set!r}; "
                          f"registered: {sorted(sets)}")

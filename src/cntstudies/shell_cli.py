@@ -86,7 +86,7 @@ def _is_scene_file(path: str) -> bool:
 
     try:
         with open(path, "rb") as fh:
-            return "tubes" in tomllib.load(fh) or False
+            return "tubes" in tomllib.load(fh)
     except (OSError, tomllib.TOMLDecodeError):
         return False                                # the engine loader reports it
 
@@ -131,35 +131,27 @@ def _summary(ds, output: str, where: str) -> None:
 def _dispatch(args: argparse.Namespace) -> int:
     if args.cmd in ("run", "walls") and _is_scene_file(args.scene):
         return _run_scene_file(args, "fe" if args.cmd == "run" else "fe-both")
-    if args.cmd == "run":
-        from contactlaws import archive
-
-        from .shell_scene import load_scene, run_scene
-
-        cfg = _load(load_scene, args.scene, "scene")
-        if cfg is None:
-            return 2
-        if (err := _target(args.output)) is not None:
-            return err
-        ds = run_scene(cfg, progress=not args.no_progress)
-        archive.write(ds, args.output)
-        _summary(ds, args.output, f", slave radius {ds.attrs['slave_radius_relaxed']:.5f} nm, axial strain "
-                 f"{ds.attrs['slave_axial_strain']:.3e}")
-    elif args.cmd == "walls":
-        from contactlaws import archive
-
-        from .walls import load_walls, run_walls
-
-        cfg = _load(load_walls, args.scene, "walls scene")
-        if cfg is None:
-            return 2
-        if (err := _target(args.output)) is not None:
-            return err
-        ds = run_walls(cfg, progress=not args.no_progress)
-        archive.write(ds, args.output)
-        _summary(ds, args.output, f" per cell of {cfg.resolved()['lengths'][0]:.4f} nm, {ds.attrs['n_walls']} "
-                 f"walls, relaxed radii {', '.join(f'{r:.5f}' for r in ds['relaxed_radii'].values)} nm")
     if args.cmd in ("run", "walls"):
+        from contactlaws import archive
+
+        if args.cmd == "run":
+            from .shell_scene import load_scene as loader, run_scene as runner
+        else:
+            from .walls import load_walls as loader, run_walls as runner
+        cfg = _load(loader, args.scene, "scene" if args.cmd == "run" else "walls scene")
+        if cfg is None:
+            return 2
+        if (err := _target(args.output)) is not None:
+            return err
+        ds = runner(cfg, progress=not args.no_progress)
+        archive.write(ds, args.output)
+        if args.cmd == "run":
+            where = (f", slave radius {ds.attrs['slave_radius_relaxed']:.5f} nm, axial strain "
+                     f"{ds.attrs['slave_axial_strain']:.3e}")
+        else:
+            where = (f" per cell of {cfg.resolved()['lengths'][0]:.4f} nm, {ds.attrs['n_walls']} walls, relaxed "
+                     f"radii {', '.join(f'{r:.5f}' for r in ds['relaxed_radii'].values)} nm")
+        _summary(ds, args.output, where)
         if not int(ds.attrs.get("converged", 0)):
             print(f"shellfe: a step did not converge: {ds.attrs.get('failure')}", file=sys.stderr)
             return 1

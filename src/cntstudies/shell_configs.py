@@ -74,9 +74,10 @@ def fe_config(scene: Scene, **overrides: Any):
     data.update(inner=scene.tubes.inner, outer=scene.tubes.outer, slave=fe.slave,
                 master_radius=r_out if fe.slave == "inner" else r_in, reference_gap=scene.tubes.pair.gap,
                 mesh={"degree": mesh["degree"], "n_axial": n_axial, "n_circ": mesh["n_circ"]})
-    # periodic: a cell of fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
-    data.update(periodic=True, length=fe.cell_length) if fe.periodic else data.update(
-        length=scene.tubes.resolved_length)
+    if fe.periodic:          # a cell of fe.cell_length (checked by the engine) or its default, whole periods >= 2 nm
+        data.update(periodic=True, length=fe.cell_length)
+    else:
+        data.update(length=scene.tubes.resolved_length)
     return _view(SceneConfig, data, scene, overrides, "fe")
 
 

@@ -179,14 +179,19 @@ class TubePair:
         return self.outer.radius - self.inner.radius
 
     @property
-    def registry_wavenumber(self) -> float:
-        """Waves of the pair's registry (moire) pattern around the circumference, first shell of reciprocal
-        vectors: the interference term of Eq. (e:g2) sweeps the tangential gap by ``2 pi G_n`` around it, so a
-        harmonic ``b`` makes ``|b . c| G_n`` waves (``c`` the unit circumferential direction, at ``90 deg - theta``
-        from the armchair axis; ``|b| = 4 pi / (3 a_cc)`` at 0 and +-60 deg). (26,0)@(35,0): 9; (15,15)@(20,20): 10."""
+    def registry_wavenumbers(self) -> tuple[float, float, float]:
+        """Waves around the circumference of each first-shell harmonic of the pair's registry (moire) pattern: the
+        interference term of Eq. (e:g2) sweeps the tangential gap by ``2 pi G_n`` around it, so a harmonic ``b``
+        makes ``|b . c| G_n`` waves (``c`` the unit circumferential direction, at ``90 deg - theta`` from the
+        armchair axis; ``|b| = 4 pi / (3 a_cc)`` at 0 and +-60 deg). (26,0)@(35,0): 0, 9, 9; (15,15)@(20,20): 10, 5, 5."""
         phi = math.pi / 2 - self.inner.chiral_angle
         b = 4.0 * math.pi / (3.0 * self.inner.a_cc)
-        return b * self.gap * max(abs(math.cos(phi - a)) for a in (0.0, math.pi / 3, -math.pi / 3))
+        return tuple(b * self.gap * abs(math.cos(phi - a)) for a in (0.0, math.pi / 3, -math.pi / 3))
+
+    @property
+    def registry_wavenumber(self) -> float:
+        """The most waves of :attr:`registry_wavenumbers`: (26,0)@(35,0): 9; (15,15)@(20,20): 10."""
+        return max(self.registry_wavenumbers)
 
     @property
     def mean_radius(self) -> float:

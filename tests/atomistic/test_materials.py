@@ -41,6 +41,7 @@ def test_rigid_tubes_take_the_whole_system_airebo():
     ds = rigid_tube_scan(inner=(10, 0), outer=(19, 0), cells=2, potential="LJ-AIREBO", steps=[0.0, 0.05, 0.1])
     P = ds.pullout_force.values
     assert abs(P[0]) < 1e-6 and P[1] < 0 < -P[1] and ds["cells"].values.tolist() == [2, 2]
+    assert "total potential energy" in ds["interaction_energy"].attrs["long_name"]     # not the interlayer part
     with pytest.raises(ValueError, match="intralayer"):
         from cntatomistic.materials import membrane_constants
 

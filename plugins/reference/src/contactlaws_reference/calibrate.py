@@ -120,29 +120,34 @@ def shell_curves(parameters: dict, inner, outer, length: float, u: np.ndarray) -
     return np.array(cols)
 
 
-def tube_factors(fit, corrugation_curvature: float = 0.0) -> tuple[np.ndarray, float]:
-    """Per-shell factors on the flat fit's amplitudes that make the rigid closed form match the rigid LAMMPS
-    tubes of :data:`RIGID_TUBES` (linear least squares, each pair weighted by its amplitude so that the
-    armchair pairs count as much as the zigzag ones); a shell that makes under 1 % of every pair's force keeps 1. Returns the factors
-    and the largest relative amplitude error over the pairs after the correction. With ``corrugation_curvature``
-    ``b`` [nm^2] the columns carry the law's curvature factor ``1 - b / Rbar^2`` of each pair (exact for rigid
-    tubes: the force is all corrugation)."""
+def tube_columns(fit) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """Per rigid tube pair of :data:`RIGID_TUBES`: the flat fit's per-shell rigid forces [nN] (:func:`shell_curves`),
+    the LAMMPS force [nN] and the pair's mean radius [nm]."""
     from contactlaws.nanotube import TubePair
 
     params = fit.parameters.model_dump()
-    rows, rhs, blocks = [], [], []
+    out = []
     for rec in json.loads(RIGID_TUBES.read_text()):
         u = np.asarray(rec["u_nm"])
-        y = np.asarray(rec["pullout_force_nN"])
         pair = TubePair.from_indices(rec["inner"], rec["outer"])
-        r_bar = 0.5 * (pair.inner.radius + pair.outer.radius)
-        cols = (1.0 - corrugation_curvature / r_bar**2) * shell_curves(params, rec["inner"], rec["outer"],
-                                                                       rec["length_nm"], u)
-        w = 1.0 / (y.max() - y.min())
-        rows.append(w * cols.T)
-        rhs.append(w * y)
-        blocks.append((cols, y))
-    A, b = np.concatenate(rows), np.concatenate(rhs)
+        cols = shell_curves(params, rec["inner"], rec["outer"], rec["length_nm"], u)
+        out.append((cols, np.asarray(rec["pullout_force_nN"]), 0.5 * (pair.inner.radius + pair.outer.radius)))
+    return out
+
+
+def tube_factors(fit, corrugation_curvature: float = 0.0,
+                 columns: list[tuple[np.ndarray, np.ndarray, float]] | None = None) -> tuple[np.ndarray, float]:
+    """Per-shell factors on the flat fit's amplitudes that make the rigid closed form match the rigid LAMMPS
+    tubes of :data:`RIGID_TUBES` (linear least squares, each pair weighted by its amplitude so that the
+    armchair pairs count as much as the zigzag ones); a shell that makes under 1 % of every pair's force keeps 1.
+    Returns the factors and the largest relative amplitude error over the pairs after the correction. With
+    ``corrugation_curvature`` ``b`` [nm^2] the columns carry the law's curvature factor ``1 - b / Rbar^2`` of each
+    pair (exact for rigid tubes: the force is all corrugation). ``columns``: :func:`tube_columns` of ``fit``, if
+    made already."""
+    blocks = [((1.0 - corrugation_curvature / r_bar**2) * cols, y)
+              for cols, y, r_bar in (columns if columns is not None else tube_columns(fit))]
+    A = np.concatenate([cols.T / np.ptp(y) for cols, y in blocks])
+    b = np.concatenate([y / np.ptp(y) for _, y in blocks])
     # a shell is fitted where it makes at least 1 % of some pair's force (shell 3, the second harmonic along the
     # zigzag axis, makes 0.05 %: its factor would be noise)
     felt = np.array([max(np.ptp(cols[k]) / np.ptp(y) for cols, y in blocks) >= 0.01 for k in range(A.shape[1])])
@@ -152,14 +157,17 @@ def tube_factors(fit, corrugation_curvature: float = 0.0) -> tuple[np.ndarray, f
     return f, float(worst)
 
 
-def curvature_fit(fit) -> tuple[float, np.ndarray, float]:
+def curvature_fit(fit, columns: list[tuple[np.ndarray, np.ndarray, float]] | None = None) -> tuple[float, np.ndarray,
+                                                                                             float]:
     """The corrugation curvature ``b`` [nm^2] (and the shell factors at it) that makes the rigid tubes' largest
     amplitude error smallest (bounded 1-D search over 0-0.05 nm^2), and that error."""
     from scipy.optimize import minimize_scalar
 
-    res = minimize_scalar(lambda b: tube_factors(fit, b)[1], bounds=(0.0, 0.05), method="bounded",
+    if columns is None:                          # the closed forms once; each trial b only rescales them
+        columns = tube_columns(fit)
+    res = minimize_scalar(lambda b: tube_factors(fit, b, columns)[1], bounds=(0.0, 0.05), method="bounded",
                           options={"xatol": 1e-5})
-    factors, worst = tube_factors(fit, float(res.x))
+    factors, worst = tube_factors(fit, float(res.x), columns)
     return float(res.x), factors, worst
 
 
@@ -239,10 +247,11 @@ def main(argv: list[str] | None = None) -> int:
                            (many, "multishell", f"LJ-AIREBO-K{SHELLS}")):
         print(f"{law:<12} {name:<16} {fit.shells:>6} {fit.corrugation_rms:24.3e} {fit.corrugation_max_rel:18.3e}")
     print("mgs2024 LJ-AIREBO:", {k: float(f"{v:.6g}") for k, v in mgs2024_values(one).items()})
-    factors, worst = tube_factors(many)
+    columns = tube_columns(many)
+    factors, worst = tube_factors(many, columns=columns)
     print(f"tube correction of LJ-AIREBO-K{SHELLS} on {len(CALIBRATION_TUBES)} rigid LAMMPS tube pairs: shell factors "
           f"{', '.join(f'{x:.4f}' for x in factors)}; largest amplitude error after it {worst:.2%}")
-    b, c_factors, c_worst = curvature_fit(many)
+    b, c_factors, c_worst = curvature_fit(many, columns)
     print(f"with the corrugation's curvature factor 1 - b/Rbar^2: b = {b:.5f} nm^2, shell factors "
           f"{', '.join(f'{x:.4f}' for x in c_factors)}; largest amplitude error {c_worst:.2%}")
     consts = json.loads(SHELL_CONSTANTS.read_text())
