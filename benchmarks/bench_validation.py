@@ -3,6 +3,7 @@
     python benchmarks/bench_validation.py --md --jobs 2     # LAMMPS statics of the missing pairs (extra [md])
     python benchmarks/bench_validation.py                   # continuum rungs, table and figure from the records
     python benchmarks/bench_validation.py --markdown        # the table of docs/validation.md
+    python benchmarks/bench_validation.py --potential KC-REBO ...   # KC between REBO walls (records *--KC--*)
 
 Pairs (:data:`PAIRS`): zigzag (n,0)@(n+9,0) and armchair (n,n)@(n+5,n+5), inner radii 0.39-1.40 nm, and a
 same-angle chiral pair, each an axially periodic box of about 10 nm (whole common periods). The reference:
@@ -33,7 +34,23 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "validation"
+#: the reference potentials: LAMMPS settings of the statics, the walls' bond length [nm] (the intralayer potential's
+#: own; the recommended set's a_cc) and the record tag
+POTENTIALS = {
+    "LJ-AIREBO": {"md": {"potential": "LJ", "intralayer": "airebo"}, "a_cc": 0.1397, "tag": "",
+                  "label": "LJ inside AIREBO"},
+    "KC-REBO": {"md": {"potential": "KC", "intralayer": "rebo"}, "a_cc": 0.14203, "tag": "KC--",
+                "label": "KC between REBO walls"},
+}
 POTENTIAL = "LJ-AIREBO"
+
+
+def use_potential(name: str) -> None:
+    """Select the reference potential of the records, runs and tables (:data:`POTENTIALS`)."""
+    global POTENTIAL
+    if name not in POTENTIALS:
+        raise SystemExit(f"--potential must be one of {sorted(POTENTIALS)}, got {name!r}")
+    POTENTIAL = name
 #: (label, inner, outer, kind); lengths: whole common periods closest to 10 nm
 PAIRS = [
     ("z10-19", (10, 0), (19, 0), "zigzag"), ("z17-26", (17, 0), (26, 0), "zigzag"),
@@ -50,7 +67,7 @@ def pair_geometry(inner, outer) -> dict[str, Any]:
     """Cells, length [nm], force period [nm] and the MD path of a pair."""
     from contactlaws.nanotube import TubePair
 
-    pair = TubePair.from_indices(inner, outer)
+    pair = TubePair.from_indices(inner, outer, POTENTIALS[POTENTIAL]["a_cc"])
     T = pair.axial_period
     cells = max(1, round(TARGET_LENGTH / T))
     chiral = pair.inner.m not in (0, pair.inner.n)
@@ -62,7 +79,7 @@ def pair_geometry(inner, outer) -> dict[str, Any]:
 
 
 def _record_path(label: str, rung: str) -> Path:
-    return RESULTS / f"{label}--{rung}.json"
+    return RESULTS / f"{label}--{POTENTIALS[POTENTIAL]['tag']}{rung}.json"
 
 
 def _write(path: Path, rec: dict[str, Any]) -> None:
@@ -81,17 +98,22 @@ def run_md(label: str, inner, outer) -> dict[str, Any]:
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = tube_statics(inner=inner, outer=outer, cells=geo["cells"], potential="LJ", intralayer="airebo",
-                          steps=geo["u"], ftol=MD_FTOL, max_iter=3000)
+        ds = tube_statics(inner=inner, outer=outer, cells=geo["cells"], steps=geo["u"], ftol=MD_FTOL, max_iter=3000,
+                          a_cc=POTENTIALS[POTENTIAL]["a_cc"], **POTENTIALS[POTENTIAL]["md"])
     rec = {"label": label, "inner": list(inner), "outer": list(outer), "rung": "md statics", "potential": POTENTIAL,
            **geo, "pullout_force": ds.pullout_force.values.tolist(), "units": "nN",
            "reaction": ds.reaction.values.tolist() if "reaction" in ds else None,
            "relaxed_radii": ds.relaxed_radius.values.tolist(), "relaxed_gap": float(ds.attrs["relaxed_mean_gap_nm"]),
            "atoms": int(ds.attrs["atoms"]), "cg_iterations": ds.min_iterations.values.astype(int).tolist(),
            "wall_time_s": time.perf_counter() - t0, "wall_time_relax_s": float(ds.attrs["wall_time_relax_s"]),
-           "ftol_eV_per_A": MD_FTOL, "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+           "ftol_eV_per_A": MD_FTOL, "a_cc_nm": POTENTIALS[POTENTIAL]["a_cc"], "lammps": POTENTIALS[POTENTIAL]["md"],
+           "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     _write(_record_path(label, "md_statics"), rec)
     return rec
+
+
+def _init_worker(potential: str) -> None:
+    use_potential(potential)
 
 
 def md_main(jobs: int, only: list[str] | None) -> int:
@@ -100,7 +122,7 @@ def md_main(jobs: int, only: list[str] | None) -> int:
             and not _record_path(lab, "md_statics").exists()]
     todo.sort(key=lambda t: -sum(t[1]) - sum(t[2]))                     # largest first
     print(f"LAMMPS statics of {len(todo)} pairs on {jobs} processes: {[t[0] for t in todo]}", flush=True)
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, initializer=_init_worker, initargs=(POTENTIAL,)) as pool:
         futures = {pool.submit(run_md, *t): t[0] for t in todo}
         for fut, lab in futures.items():
             try:
@@ -119,6 +141,11 @@ RUNGS = [("fe-both", "fe-both", "unrelaxed", None), ("fe", "fe", "predicted", No
          ("rigid (predicted radii)", "rigid", "predicted", None),
          ("rigid (chirality radii)", "rigid", "unrelaxed", None),
          ("fe-both, paper LJ + REBO+LJ", "fe-both", "unrelaxed", ("mgs2024", "LJ", "REBO+LJ"))]
+
+
+def rungs() -> list[tuple]:
+    """The rungs of the selected potential: the paper's LJ rung only against LJ inside AIREBO."""
+    return RUNGS if POTENTIAL == "LJ-AIREBO" else [r for r in RUNGS if r[3] is None]
 
 
 def scene_for(label: str, inner, outer, radii: str, calibration) -> Any:
@@ -173,13 +200,13 @@ def _slug(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name).strip("_")
 
 
-def continuum_main(only: list[str] | None, rungs: list[str] | None, rerun: bool) -> int:
+def continuum_main(only: list[str] | None, names: list[str] | None, rerun: bool) -> int:
     RESULTS.mkdir(parents=True, exist_ok=True)
     for lab, i, o, _ in PAIRS:
         if only is not None and lab not in only:
             continue
-        for rung in RUNGS:
-            if rungs is not None and rung[0] not in rungs:
+        for rung in rungs():
+            if names is not None and rung[0] not in names:
                 continue
             if _record_path(lab, _slug(rung[0])).exists() and not rerun:
                 continue
@@ -206,7 +233,7 @@ def summarize() -> list[dict[str, Any]]:
         rows.append({"pair": lab, "kind": kind, "rung": "md statics", "status": "ok", "amplitude": amp_md,
                      "error": 0.0, "phase": "-", "gap": md["relaxed_gap"], "gap_error": 0.0, "wall_time_s": md["wall_time_s"],
                      "cost_ratio": 1.0, "size": f"{md['atoms']} atoms"})
-        for rung in RUNGS:
+        for rung in rungs():
             rp = _record_path(lab, _slug(rung[0]))
             if not rp.exists():
                 continue
@@ -259,7 +286,7 @@ def figure(rows: list[dict[str, Any]], path: str | Path) -> Path:
 
     plt = plots._plt()
     fig, ax = plt.subplots(figsize=(9.0, 4.8))
-    names = [r[0] for r in RUNGS]
+    names = [r[0] for r in rungs()]
     markers = {"zigzag": "o", "armchair": "s", "chiral": "^"}
     for r in rows:
         if r["rung"] == "md statics" or r["status"] != "ok" or r["kind"] == "chiral":
@@ -279,7 +306,7 @@ def figure(rows: list[dict[str, Any]], path: str | Path) -> Path:
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set(xlabel="wall time [s] (2 shared cores)", ylabel="|amplitude error| against the flexible statics",
            title=f"predictive error versus cost, {len({r['pair'] for r in rows if r['kind'] != 'chiral'})} achiral "
-                 f"pairs, LJ inside AIREBO", ylim=(1e-4, 3))
+                 f"pairs, {POTENTIALS[POTENTIAL]['label']}", ylim=(1e-4, 3))
     ax.title.set_fontsize(9)
     ax.grid(True, which="major", alpha=0.3)
     fig.tight_layout()
@@ -297,7 +324,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rerun", action="store_true", help="with --run: also the rungs that have a record")
     ap.add_argument("--markdown", action="store_true", help="print the table as markdown")
     ap.add_argument("--figure", default=None, help="write the error-versus-cost figure (PNG)")
+    ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(POTENTIALS),
+                    help="the reference potential (default LJ-AIREBO)")
     args = ap.parse_args(argv)
+    use_potential(args.potential)
     if args.md:
         return md_main(args.jobs, args.pairs)
     if args.run:

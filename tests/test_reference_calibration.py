@@ -61,8 +61,10 @@ def test_the_measured_shell_constants_are_recorded_with_their_fits():
         c = consts[intra]
         lam, mu = c["values"]["lam"], c["values"]["mu"]
         assert c["nu"] == pytest.approx(lam / (lam + 2 * mu), rel=1e-3)
-        assert 250 < c["E_2d_N_per_m"] < 320 and 0.1 < c["values"]["c_b"] < 0.3 and c["bending_rms_N_per_m"] < 2e-3
-    assert consts["rebo"]["values"]["c_b"] == pytest.approx(0.2292, abs=0.01)   # REBO's 1.4 eV (Lu et al. 2009)
+        assert 240 < c["E_2d_N_per_m"] < 320 and 0.1 < c["values"]["c_b"] < 0.3 and c["bending_rms_N_per_m"] < 2e-3
+    rebo = consts["rebo"]                       # about REBO's own lattice: Lu & Huang (2009) give 243 N/m, 0.397
+    assert rebo["values"]["c_b"] == pytest.approx(0.2243, abs=0.01)              # REBO's 1.4 eV (Lu et al. 2009)
+    assert rebo["E_2d_N_per_m"] == pytest.approx(243.0, rel=0.05) and rebo["nu"] == pytest.approx(0.397, abs=0.02)
 
 
 def _plugin(**hooks):

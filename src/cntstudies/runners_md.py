@@ -33,6 +33,7 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     cells = max(1, round(scene.tubes.resolved_length / period))
     opts = dict(scene.atomistic.options)
     opts.setdefault("periodic", True)
+    opts.setdefault("a_cc", pair.inner.a_cc)              # the walls' lattice: the law's (Scene.tubes.a_cc)
     fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
     try:
         ds = fn(inner=scene.tubes.inner, outer=scene.tubes.outer, cells=cells, potential=scene.atomistic.potential,

@@ -30,7 +30,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from contactlaws.nanotube import PAPER_CASE_DATA, PAPER_CASES, ChiralityError, TubePair
+from contactlaws.nanotube import A_CC, PAPER_CASE_DATA, PAPER_CASES, ChiralityError, TubePair
 from contactlaws.parameters import ParameterError, PositiveFinite, describe_validation_error
 
 from .errors import SceneError
@@ -50,11 +50,14 @@ class TubesConfig(_Model):
         default="unrelaxed", description="unrelaxed: chirality radii; relaxed: Table cnt_geo_after_relax (paper cases, "
         "an MD output); predicted: the walls relaxed by the continuum itself (contactlaws.relaxation, the scene's law "
         "and fe.material); or [r_in, r_out] in nm")
+    a_cc: PositiveFinite | None = Field(default=None, description="C-C bond length of the walls' lattice [nm]; "
+                                        "default the law's parameter set's a_cc (the lattice it was calibrated on; "
+                                        "0.1397 for a law without one)")
 
     @model_validator(mode="after")
     def _check(self) -> "TubesConfig":
         try:
-            pair = TubePair.from_indices(self.inner, self.outer)
+            pair = self.pair
         except ChiralityError as exc:
             raise ValueError(str(exc)) from None
         if self.unit_cells is not None and self.length is not None:
@@ -74,7 +77,7 @@ class TubesConfig(_Model):
 
     @property
     def pair(self) -> TubePair:
-        return TubePair.from_indices(self.inner, self.outer)
+        return TubePair.from_indices(self.inner, self.outer, self.a_cc or A_CC)
 
     @property
     def resolved_length(self) -> float:
@@ -234,6 +237,9 @@ class Scene(_Model):
             raise ValueError("loading.mode must be 'slide' for a bilayer scene")
         if self.tubes is not None and self.loading.mode == "slide":
             raise ValueError("loading.mode 'slide' is for bilayer scenes; tubes take 'pullout' or 'twist'")
+        if self.tubes is not None and self.tubes.a_cc is None:
+            # the walls' lattice is the law's: a set calibrated at REBO's bond builds its tubes at REBO's bond
+            object.__setattr__(self, "tubes", self.tubes.model_copy(update={"a_cc": _law_a_cc(self.law)}))
         return self
 
     @property
@@ -294,7 +300,8 @@ class Scene(_Model):
     def radial_relaxation(self):
         """Both walls relaxed from their chirality radii by the continuum (:func:`contactlaws.relaxation.relaxed_radii`)
         under the scene's law and the ``graphene`` material set ``fe.material``: milliseconds, no MD input."""
-        return _relax(self.tubes.inner, self.tubes.outer, self.law.model_dump_json(), self.fe.material)
+        return _relax(self.tubes.inner, self.tubes.outer, self.law.model_dump_json(), self.fe.material,
+                      self.tubes.pair.inner.a_cc)
 
     def law_instance(self, **options: Any):
         try:
@@ -322,13 +329,13 @@ class Scene(_Model):
 
 
 @functools.lru_cache(maxsize=64)
-def _relax(inner: tuple[int, int], outer: tuple[int, int], law_json: str, material_set: str):
+def _relax(inner: tuple[int, int], outer: tuple[int, int], law_json: str, material_set: str, a_cc: float):
     import contactlaws
     from contactlaws.relaxation import relaxed_radii
 
     from contactlaws.nanotube import free_radius
 
-    pair = TubePair.from_indices(inner, outer)
+    pair = TubePair.from_indices(inner, outer, a_cc)
     law = LawConfig.model_validate_json(law_json).build(("curvature",))
     spec = contactlaws.registry().materials.get("graphene")
     sets = spec.parameter_sets if spec is not None else {}
@@ -337,3 +344,17 @@ def _relax(inner: tuple[int, int], outer: tuple[int, int], law_json: str, materi
                          f"registered: {sorted(sets)}")
     values = sets[material_set]                    # walls start at their free radii where the set gives them
     return relaxed_radii([free_radius(pair.inner, values), free_radius(pair.outer, values)], law, values)
+
+
+@functools.lru_cache(maxsize=64)
+def _law_a_cc_cached(law_json: str) -> float:
+    try:
+        law = LawConfig.model_validate_json(law_json).build(("curvature",))
+    except Exception:                    # a bad law is reported where it is built (Scene.law_instance)
+        return A_CC
+    return float(getattr(law.parameters, "a_cc", A_CC))
+
+
+def _law_a_cc(law: "LawConfig") -> float:
+    """The C-C bond length [nm] of the law's parameter set (the lattice it was calibrated on); 0.1397 without one."""
+    return _law_a_cc_cached(law.model_dump_json())

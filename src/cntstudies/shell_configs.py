@@ -35,10 +35,10 @@ def newton_for(scene: Scene) -> dict[str, float]:
 
 
 def _shared(scene: Scene) -> dict[str, Any]:
-    """The fields both shell configs take from a scene, in one place: name, law (name, parameters, variants),
+    """The fields both shell configs take from a scene, in one place: name, law (name, parameters, variants), lattice,
     shell material, loading, field output, Newton tolerance, no progress bar (the fidelity layer shows its own)."""
     law = scene.law
-    return dict(name=scene.name, law=law.name, law_parameters=law.parameters,
+    return dict(name=scene.name, law=law.name, law_parameters=law.parameters, a_cc=scene.tubes.pair.inner.a_cc,
                 variants=tuple(law.variants) if law.variants is not None else ("curvature",),
                 material_parameters=scene.fe.material,
                 loading={"kind": scene.loading.mode, "max": float(scene.path_values()[-1]),

@@ -150,6 +150,8 @@ class SceneConfig(_Strict):
     inner: tuple[int, int] = (26, 0)
     outer: tuple[int, int] = (35, 0)
     slave: Literal["inner", "outer"] = "inner"
+    a_cc: float = Field(0.1397, gt=0, lt=1, description="C-C bond length of the walls' lattice [nm]: the radii "
+                        "and axial periods of the chiralities (the lattice the law was calibrated on)")
     length: float | None = Field(None, gt=0, lt=1e4, description="tube length [nm]; default Table cnt_geo "
                                  "(periodic: the cell length, a whole number of the pair's axial period; "
                                  "default the smallest multiple >= 2 nm)")
@@ -193,7 +195,7 @@ class SceneConfig(_Strict):
     def _geometry(self) -> "SceneConfig":
         from contactlaws.nanotube import TubePair
 
-        TubePair.from_indices(self.inner, self.outer).require_aligned()   # as every other fidelity
+        TubePair.from_indices(self.inner, self.outer, self.a_cc).require_aligned()   # as every other fidelity
         check_tube_path(self.loading)
         if not self.periodic:
             _check_centre_row(self.mesh.n_axial, self.mesh.degree)
@@ -227,7 +229,7 @@ class SceneConfig(_Strict):
     def pair(self):
         from contactlaws.nanotube import TubePair
 
-        return TubePair.from_indices(self.inner, self.outer)
+        return TubePair.from_indices(self.inner, self.outer, self.a_cc)
 
     def paper_case(self) -> int | None:
         from contactlaws.nanotube import PAPER_CASES

@@ -51,6 +51,8 @@ class WallsConfig(_Strict):
 
     name: str = ""
     walls: tuple[tuple[int, int], ...] = ((26, 0), (35, 0))
+    a_cc: float = Field(0.1397, gt=0, lt=1, description="C-C bond length of the walls' lattice [nm]: the radii "
+                        "and axial periods of the chiralities (the lattice the law was calibrated on)")
     periodic: bool = True
     length: float | None = Field(None, gt=0, lt=1e4, description="periodic cell or wall length [nm]; default the "
                                  "smallest multiple of the common axial period >= 2 nm (periodic) or Table cnt_geo")
@@ -94,14 +96,14 @@ class WallsConfig(_Strict):
         from contactlaws.nanotube import Nanotube
 
         check_tube_path(self.loading)
-        r = [Nanotube(*w).radius for w in self.walls]
+        r = [Nanotube(*w, a_cc=self.a_cc).radius for w in self.walls]
         if any(b <= a for a, b in zip(r, r[1:])):
             raise ValueError(f"walls must be listed from the inside out with growing radii (got radii "
                              f"{[round(x, 4) for x in r]} nm)")
         from contactlaws.nanotube import TubePair
 
         for a, b in zip(self.walls, self.walls[1:]):
-            TubePair.from_indices(a, b).require_aligned()                   # as every other fidelity
+            TubePair.from_indices(a, b, self.a_cc).require_aligned()                   # as every other fidelity
         if self.lengths is not None:
             if self.periodic:
                 raise ValueError("lengths (one per wall) are for finite walls: set periodic = false")
@@ -115,7 +117,7 @@ class WallsConfig(_Strict):
             raise ValueError("cell_periods sets the length of a periodic cell: give it instead of length, with "
                              "periodic = true")
         if self.periodic:
-            per = common_axial_period(self.walls)
+            per = common_axial_period(self.walls, self.a_cc)
             if per is None:
                 raise ValueError(f"walls {self.walls} have no common axial period: a periodic cell cannot hold them")
             if self.length is not None:
@@ -156,7 +158,7 @@ class WallsConfig(_Strict):
     def tubes(self):
         from contactlaws.nanotube import Nanotube
 
-        return [Nanotube(*w) for w in self.walls]
+        return [Nanotube(*w, a_cc=self.a_cc) for w in self.walls]
 
     def resolved(self) -> dict:
         """Cell/wall lengths [nm], radii [nm], gaps [nm] and load range actually used."""
@@ -169,7 +171,7 @@ class WallsConfig(_Strict):
         radii = [free_radius(t, rolled) for t in tubes]
         pair01 = TubePair(tubes[0], tubes[1])
         if self.periodic:
-            per = common_axial_period(self.walls)
+            per = common_axial_period(self.walls, self.a_cc)
             if self.cell_periods is not None:
                 L = self.cell_periods * per
             else:
@@ -188,14 +190,15 @@ class WallsConfig(_Strict):
         return {"lengths": [float(x) for x in lengths], "radii": radii,
                 "gaps": [b - a for a, b in zip(radii, radii[1:])],
                 "load_max": float(self.loading.max if self.loading.max is not None else per01),
-                "common_axial_period": common_axial_period(self.walls)}
+                "common_axial_period": common_axial_period(self.walls, self.a_cc)}
 
 
-def common_axial_period(walls) -> float | None:
-    """Least common multiple of the walls' axial unit cells [nm]; None if incommensurate."""
+def common_axial_period(walls, a_cc: float = 0.1397) -> float | None:
+    """Least common multiple of the walls' axial unit cells [nm] (bond length ``a_cc`` [nm]); None if
+    incommensurate."""
     from contactlaws.nanotube import Nanotube, common_axial_period as common
 
-    return common([Nanotube(*w) for w in walls])
+    return common([Nanotube(*w, a_cc=a_cc) for w in walls])
 
 
 def load_walls(path: str | Path) -> WallsConfig:

@@ -46,3 +46,25 @@ def test_rigid_tubes_take_the_whole_system_airebo():
         from cntatomistic.materials import membrane_constants
 
         membrane_constants("tersoff")
+
+
+def test_rebos_own_bond_is_the_lattice_of_the_kc_calibration():
+    """A flat REBO sheet has its energy minimum at 0.14203 nm (AIREBO's at 0.1397 nm): the KC reference builds its
+    walls there, and the committed REBO constants, measured about that lattice, carry no prestress."""
+    from contactlaws_reference.calibrate import BOND_LENGTH
+    from cntatomistic.adapter import shipped_potentials_dir
+    from cntatomistic.materials import _sheet, membrane_constants
+    from cntatomistic.runner import LammpsSession
+
+    a = np.linspace(0.1410, 0.1430, 5)
+    e = []
+    for x in a:
+        s = _sheet(4, 7, x)
+        with LammpsSession(s, lambda d: ["pair_style rebo", f"pair_coeff * * {shipped_potentials_dir()}/CH.rebo C"]) as S:
+            e.append(S.evaluate() / s.n_atoms)
+    c = np.polyfit(a, e, 2)
+    assert -c[1] / (2 * c[0]) == pytest.approx(BOND_LENGTH["rebo"], abs=2e-5)
+    committed = json.loads(COMMITTED.read_text())["rebo"]
+    assert committed["a_cc_nm"] == BOND_LENGTH["rebo"]
+    m = membrane_constants("rebo", a_cc=BOND_LENGTH["rebo"])
+    assert m["lam"] == pytest.approx(committed["values"]["lam"], abs=1e-3) and abs(m["prestress"]) < 0.05

@@ -112,6 +112,7 @@ def _fit_psi1(gn, c0):
 def _fit_biexp(gn, ck, single):
     """Two exponentials ``a g exp(-x/g) + a' g' exp(-x/g')`` (for coefficients that change sign)."""
     a1, d1 = single
+    d1 = float(np.clip(d1, 5e-3, 0.5))         # a degenerate single fit (decay -> 0) must not seed overflows
     weight = 1.0 / (np.abs(ck) + 1e-3 * np.abs(ck).max())
 
     def model(x):
@@ -153,15 +154,16 @@ def fit_multishell(data: Any, shells: int, gn_range: tuple[float, float] = (0.29
                    psi1_range: tuple[float, float] | None = None) -> MultiShellFit:
     """Fit ``shells`` shells to energy data (a scan dataset, archive path or point list).
 
-    ``decay_law``: ``"exponential"`` (Eq. (e:psi2) per shell) or ``"biexponential"``
+    ``decay_law``: ``"exponential"`` (Eq. (e:psi2) per shell), ``"biexponential"``
     (two exponentials per shell, for coefficients that change sign or are not exponential,
-    e.g. the Gaussian normal dependence of the Lebedeva potential). ``gn_range`` [nm]: the gaps of the
+    e.g. the Gaussian normal dependence of the Lebedeva potential) or ``"auto"`` (two exponentials for the shells
+    whose coefficient changes sign within ``gn_range``, as KC's second shell near 0.345 nm; one for the others). ``gn_range`` [nm]: the gaps of the
     corrugation fit and its errors; ``psi1_range`` [nm]: those of the registry average's Eq. (e:psi1) fit
     (default ``gn_range``; wider where the corrugation's tail is cutoff noise but the average is not, as for
     LJ inside AIREBO, cut at 3 sigma without smoothing).
     """
-    if decay_law not in ("exponential", "biexponential"):
-        raise CalibrationError(f"decay_law must be 'exponential' or 'biexponential', got {decay_law!r}")
+    if decay_law not in ("exponential", "biexponential", "auto"):
+        raise CalibrationError(f"decay_law must be 'exponential', 'biexponential' or 'auto', got {decay_law!r}")
     if not isinstance(shells, int) or shells < 1:
         raise CalibrationError(f"shells must be a positive integer, got {shells!r}")
     d = energy_data(data, source)
@@ -177,7 +179,8 @@ def fit_multishell(data: Any, shells: int, gn_range: tuple[float, float] = (0.29
     terms = []
     for k in range(1, shells + 1):
         single = _fit_decay(gns, coeffs[:, k])
-        if decay_law == "biexponential":
+        changes_sign = bool(np.any(coeffs[:, k] > 0) and np.any(coeffs[:, k] < 0))
+        if decay_law == "biexponential" or (decay_law == "auto" and changes_sign):
             terms.append(dict(zip(("amplitude", "decay", "amplitude2", "decay2"), _fit_biexp(gns, coeffs[:, k], single))))
         else:
             terms.append(dict(zip(("amplitude", "decay"), single)))

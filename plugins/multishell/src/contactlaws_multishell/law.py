@@ -23,7 +23,7 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from contactlaws import (ContactLaw, Finite, HexagonalLatticeParameters, LawEvaluation, PositiveFinite, forms,
                          quantity)
@@ -48,10 +48,28 @@ class MultiShellParameters(HexagonalLatticeParameters):
     g01: PositiveFinite = quantity("nm", "length scale of Psi_1 (Eq. (e:psi1))")
     shells: list[ShellTerm] = Field(min_length=1, max_length=12,
                                     description="decay laws of shells 1..K of the reciprocal lattice")
-    corrugation_curvature: float = quantity(
-        "nm^2", "b: on a curved bilayer of mean radius Rbar every shell's term is scaled by 1 - b / Rbar^2 (0: the "
-        "flat law); Rbar from the slave's mean_curvature and reference_gap fields, which the law then requires",
-        default=0.0, ge=0.0, lt=1.0)
+    corrugation_curvature: float | list[float] = quantity(
+        "nm^2", "b: on a curved bilayer of mean radius Rbar every shell's term is scaled by max(0, 1 - b / Rbar^2) "
+        "(0: the flat law), or shell k's by max(0, 1 - b_k / Rbar^2) (a list, one per shell); Rbar from the slave's "
+        "mean_curvature and reference_gap fields, which the law then requires", default=0.0)
+
+    @model_validator(mode="after")
+    def _check_curvature(self) -> "MultiShellParameters":
+        b = self.corrugation_curvature
+        values = b if isinstance(b, list) else [b]
+        if isinstance(b, list) and len(b) != len(self.shells):
+            raise ValueError(f"corrugation_curvature: one value per shell ({len(self.shells)}), got {len(b)}")
+        if not all(math.isfinite(v) and abs(v) < 1.0 for v in values):
+            raise ValueError(f"corrugation_curvature: each b must be finite with |b| < 1 nm^2, got {b!r}")
+        if not isinstance(b, list) and b < 0.0:
+            raise ValueError(f"corrugation_curvature: a single b must be >= 0 nm^2, got {b!r}")
+        return self
+
+    @property
+    def curved(self) -> bool:
+        """Whether the corrugation depends on the curvature fields (any b non-zero)."""
+        b = self.corrugation_curvature
+        return any(v != 0.0 for v in (b if isinstance(b, list) else [b]))
 
 
 def _rotate60(p: int, q: int) -> tuple[int, int]:
@@ -109,21 +127,26 @@ class MultiShellLaw(ContactLaw):
         self._shell_matrix = (self.shell_index[:, None] == np.arange(len(shells))[None, :]).astype(float)
         self.amplitudes = np.array([[s.amplitude, s.amplitude2] for s in P.shells])   # (K, 2)
         self.decays = np.array([[s.decay, s.decay2] for s in P.shells])
-        if P.corrugation_curvature > 0.0:
+        if P.curved:
             self.required_fields = ("mean_curvature", "reference_gap")
 
     def corrugation_factor(self, fields) -> np.ndarray | float:
-        """``1 - b / Rbar^2`` (dimensionless) with ``Rbar = 1/(2|H0|) - sign(H0) G_n / 2``, the mean radius of the pair
-        seen from the slave (``H0 = s / (2 R_s)`` signed towards the master, ``G_n`` the reference gap: the fields
-        of :meth:`contactlaws.kinematics.RigidCylinder.slave_fields`); 1 for ``b = 0`` or a flat slave."""
+        """``max(0, 1 - b / Rbar^2)`` (dimensionless) with ``Rbar = 1/(2|H0|) - sign(H0) G_n / 2``, the mean radius of
+        the pair seen from the slave (``H0 = s / (2 R_s)`` signed towards the master, ``G_n`` the reference gap: the
+        fields of :meth:`contactlaws.kinematics.RigidCylinder.slave_fields`); 1 for ``b = 0`` or a flat slave. With
+        one ``b`` per shell, shape ``(..., K)``. Zero below ``Rbar = sqrt(b)``, where the fit's extrapolation ends
+        (reference fields only: no derivative of the factor enters the traction or the tangent)."""
         b = self.parameters.corrugation_curvature
-        if b == 0.0:
+        if not self.parameters.curved:
             return 1.0
         H = np.asarray(fields["mean_curvature"], dtype=float)
         G = np.asarray(fields["reference_gap"], dtype=float)
         curved = H != 0.0
         R_bar = 0.5 / np.abs(np.where(curved, H, 1.0)) - np.sign(H) * G / 2.0
-        return 1.0 - b * np.where(curved, 1.0 / R_bar, 0.0) ** 2
+        inv2 = np.where(curved, 1.0 / R_bar, 0.0) ** 2
+        if isinstance(b, list):
+            return np.maximum(0.0, 1.0 - np.asarray(b) * inv2[..., None])
+        return np.maximum(0.0, 1.0 - b * inv2)
 
     @property
     def shell_count(self) -> int:
@@ -139,7 +162,7 @@ class MultiShellLaw(ContactLaw):
         return [t.sum(axis=-1) for t in terms]                                        # (..., K, 2) -> (..., K)
 
     def fourier_modes(self, gn):
-        if self.parameters.corrugation_curvature > 0.0:
+        if self.parameters.curved:
             return None                          # the corrugation depends on the curvature fields per point
         gn = np.asarray(gn, dtype=float)
         psi2 = self.psi2(gn)[0]
@@ -151,9 +174,10 @@ class MultiShellLaw(ContactLaw):
         gt = np.stack([np.fmod(gap[..., 1], l_a), np.fmod(gap[..., 2], l_z)], axis=-1)  # exact reduction
         phase = gt @ self.wavevectors.T                                  # (..., M)
         n1, n2 = self.psi1(gn, order), self.psi2(gn, order)
-        if self.parameters.corrugation_curvature > 0.0:   # reference quantities only: derivatives scale alike
+        if self.parameters.curved:               # reference quantities only: derivatives scale alike
             f = np.asarray(self.corrugation_factor(fields), dtype=float)
-            n2 = [t * f[..., None] for t in n2]
+            f = f if isinstance(self.parameters.corrugation_curvature, list) else f[..., None]
+            n2 = [t * f for t in n2]
         idx = self.shell_index
 
         cos = np.cos(phase)

@@ -10,8 +10,8 @@ from contactlaws.nanotube import ROLLING_KEYS
 ACCURACY = {
     "LJ-AIREBO": "calibrated on flat LJ-in-AIREBO scans, rigid LJ-in-AIREBO tubes and AIREBO shell constants; "
                  "validated against flexible LAMMPS statics of 8 pairs: docs/validation.md",
-    "KC-REBO": "KC set fitted to the project's KC scan (kolmogorov/crespi/full, 16 A), REBO shell constants; "
-               "not validated against flexible KC statics",
+    "KC-REBO": "calibrated on flat KC scans, rigid KC tubes (walls at REBO's own bond, 0.14203 nm) and REBO shell "
+               "constants at that lattice; validated against flexible LAMMPS statics of 8 pairs: docs/validation.md",
 }
 
 
@@ -36,6 +36,7 @@ def contactlaws_recommendations():
                            source="flat_LJ-AIREBO.nc (full registry cell), rigid_tubes_LJ-AIREBO.json (curved "
                                   "bilayers) and AIREBO sheets and tubes",
                            accuracy=ACCURACY["LJ-AIREBO"]),
-            Recommendation("KC-REBO", "multishell", "KC-scan-K5", "graphene", "REBO", ("curvature",),
-                           source="flat_KC.nc of the multishell plugin and REBO sheets and tubes",
+            Recommendation("KC-REBO", "multishell", "KC-REBO-K5C", "graphene", "REBO", ("curvature",),
+                           source="flat_KC-REBO.nc (full registry cell), rigid_tubes_KC-REBO.json (curved bilayers) "
+                                  "and REBO sheets and tubes, all at REBO's bond 0.14203 nm",
                            accuracy=ACCURACY["KC-REBO"])]
