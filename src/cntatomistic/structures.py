@@ -196,14 +196,17 @@ def nanotube(n: int, m: int, cells: int, a_cc: float = A_CC) -> tuple[np.ndarray
 
 
 def coaxial_tubes(chiralities: list[tuple[int, int]], cells: list[int] | int, a_cc: float = A_CC,
-                  periodic: bool = True, vacuum: float = 2.0, tol: float = 1e-6) -> Structure:
+                  periodic: bool = True, vacuum: float = 2.0, tol: float = 1e-6, centered: bool = False) -> Structure:
     """Coaxial multi-walled tube, innermost first: wall k gets type k+1 and molecule k+1.
 
     ``cells`` (one per wall or one for all) axial periods; all walls must have the
-    same length (within ``tol`` [nm]). With ``periodic`` the box is periodic along the
-    axis (infinite tubes, no edges); otherwise the tubes are finite with ``vacuum``
-    [nm] at each end.
+    same length (within ``tol`` [nm]), unless ``centered`` (finite tubes only): then the walls may differ in
+    length and share their axial centre (e.g. a short inner tube inside a longer outer one). With ``periodic``
+    the box is periodic along the axis (infinite tubes, no edges); otherwise the tubes are finite with
+    ``vacuum`` [nm] at each end of the longest.
     """
+    if centered and periodic:
+        raise ValueError("centered walls of different lengths need finite tubes (periodic=False)")
     if len(chiralities) < 1:
         raise ValueError("chiralities must list at least one (n, m)")
     cells_list = [cells] * len(chiralities) if isinstance(cells, (int, np.integer)) else list(cells)
@@ -211,19 +214,20 @@ def coaxial_tubes(chiralities: list[tuple[int, int]], cells: list[int] | int, a_
         raise ValueError(f"cells has {len(cells_list)} entries for {len(chiralities)} walls")
     walls = [nanotube(n, m, c, a_cc) for (n, m), c in zip(chiralities, cells_list)]
     lengths = [c * g.axial_period for (_, g), c in zip(walls, cells_list)]
-    if max(lengths) - min(lengths) > tol:
+    if max(lengths) - min(lengths) > tol and not centered:
         raise ValueError(f"walls have different lengths {lengths} nm; choose cells so that they match")
     radii = [g.radius for _, g in walls]
     if any(r2 <= r1 for r1, r2 in zip(radii, radii[1:])):
         raise ValueError(f"walls must be listed innermost first with increasing radius, got radii {radii} nm")
-    pos = np.concatenate([x for x, _ in walls])
+    L = max(lengths)
+    shift = [np.array([(L - l) / 2.0 if centered else 0.0, 0.0, 0.0]) for l in lengths]
+    pos = np.concatenate([x + d for (x, _), d in zip(walls, shift)])
     ids = np.concatenate([np.full(len(x), k + 1) for k, (x, _) in enumerate(walls)])
-    L = lengths[0]
     rmax = radii[-1] + vacuum
     xbox = [0.0, L] if periodic else [-vacuum, L + vacuum]
     box = np.array([xbox, [-rmax, rmax], [-rmax, rmax]])
     info = dict(kind="coaxial_tubes", chiralities=[list(c) for c in chiralities], cells=cells_list,
-                radii=radii, length=L, periods=[g.axial_period for _, g in walls],
+                radii=radii, length=L, lengths=lengths, periods=[g.axial_period for _, g in walls],
                 atoms_per_wall=[len(x) for x, _ in walls], a_cc=a_cc, periodic_axis=periodic)
     return Structure(pos, ids.copy(), ids.copy(), box, (periodic, False, False), info)
 

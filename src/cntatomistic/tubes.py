@@ -203,6 +203,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                  cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
                  max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "auto", periodic: bool = True,
+                 loading: str = "ring", outer_cells: int | None = None, spring: float = 1.0e4,
                  **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
@@ -223,6 +224,14 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
 
     ``periodic=False``: finite tubes with open ends, as the paper's MD: the loaded ring is
     the inner tube's right end (x > L - ring_width), the held ring the outer tube's left end.
+
+    ``loading="distributed"`` (pull-out only): no ring is held or moved; a stiff spring ``spring`` [eV/A^2]
+    (``fix spring couple``) between the walls' centres of mass prescribes their relative axial displacement
+    ``u``, so the load is spread over every atom in proportion to its mass, as the shell engine's frame
+    motion (:mod:`shellfe.walls`) spreads it. ``u`` is then the relative displacement of the centres of mass
+    measured after each minimization (it differs from the step by ``P / spring``). With ``periodic=False`` and
+    ``outer_cells`` the outer tube is longer than the inner one (centred on it), so that the inner tube never
+    reaches an end of the outer one: the finite scene of ``fe-both``, with the ends of the inner tube inside.
     """
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):
@@ -239,19 +248,28 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         pot = interlayer_potential("LJ-AIREBO", **potential_options)
     else:
         pot = _potential(potential, **potential_options)
-    s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=periodic)
+    if loading not in ("ring", "distributed"):
+        raise ValueError(f"loading must be 'ring' or 'distributed', got {loading!r}")
+    if loading == "distributed" and mode != "pullout":
+        raise ValueError("loading='distributed' prescribes the axial pull-out; twisting takes loading='ring'")
+    if outer_cells is not None and (periodic or loading != "distributed"):
+        raise ValueError("outer_cells (a longer outer tube) needs periodic=False and loading='distributed'")
+    distributed = loading == "distributed"
+    s = coaxial_tubes([inner, outer], [cells, outer_cells or cells], a_cc=a_cc, periodic=periodic,
+                      centered=outer_cells is not None)
     steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode, 11))
     rebo = shipped_potentials_dir() / "CH.rebo"
     ring = s.positions[:, 0] < ring_width
     ids_inner = s.types == 1
     right = s.positions[:, 0] > s.positions[ids_inner, 0].max() - ring_width
-    loaded = ids_inner & (ring if periodic else right)
-    held = (s.types == 2) & ring
+    loaded = ids_inner & (ring if periodic else right) & (not distributed)
+    held = (s.types == 2) & ring & (not distributed)
     energy = np.empty(steps_.size)
     etot = np.empty(steps_.size)
     Fx, Mx, R = (np.empty(steps_.size) for _ in range(3))
     iters = np.empty(steps_.size)
     t_steps = np.empty(steps_.size)
+    u_actual = steps_.copy()
     interlayer = pot.style
 
     def pair(d):
@@ -267,10 +285,20 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
               "group inner type 1", "group outer type 2",
               f"group loaded intersect {'ring' if periodic else 'rend'} inner",
               "group held intersect ring outer",
-              "group fixed union loaded held", "fix hold fixed setforce 0.0 0.0 0.0",
+              "group fixed union loaded held", *(() if distributed else ("fix hold fixed setforce 0.0 0.0 0.0",)),
               (f"compute eint all pair {interlayer}" if not pot.whole_system else "compute eint all pe"),
               "thermo_style custom step pe c_eint", "min_style cg",
               "min_modify dmax 0.05")
+        def com_separation() -> float:             # x of the inner tube's centre of mass minus the outer's [A]
+            x = S.positions()[:, 0]
+            return float(x[ids_inner].mean() - x[~ids_inner].mean())
+
+        def hold_at(u_nm: float) -> None:          # the spring's rest separation: the relaxed one plus u
+            S.cmd(f"fix pull outer spring couple inner {spring} {d0 + u_nm * 10.0:.12f} NULL NULL 0.0",
+                  "fix_modify pull energy yes")
+        d0 = com_separation()
+        if distributed:
+            hold_at(0.0)
         setup = list(S.log)
         S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
         t_relax = time.perf_counter() - t0
@@ -284,7 +312,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         for i, v in enumerate(steps_):
             ts = time.perf_counter()
             dv = v - cur
-            if mode == "pullout":
+            if distributed:
+                S.cmd("unfix pull", f"displace_atoms inner move {dv * 10.0:.12f} 0 0 units box")
+                hold_at(v)
+            elif mode == "pullout":
                 S.cmd(f"displace_atoms loaded move {dv * 10.0:.12f} 0 0 units box")
             else:
                 S.cmd(f"displace_atoms loaded rotate 0 0 0 1 0 0 {math.degrees(dv):.12f} units box")
@@ -294,15 +325,21 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             iters[i] = float(S.lmp.get_thermo("step")) - step0
             log.info("LAMMPS %s step %d/%d to %.6g: %d CG iterations, %.1f s", mode, i + 1, len(steps_), v, iters[i],
                      time.perf_counter() - ts)
-            S.lmp.command("unfix hold")          # forces on the held / loaded atoms unmodified
+            S.lmp.command("unfix pull" if distributed else "unfix hold")     # the potential's forces alone
             S.lmp.command("run 0 post no")
             energy[i] = float(S.lmp.extract_compute("eint", 0, 0))  # global scalar
             etot[i] = float(S.lmp.get_thermo("pe"))
             # interlayer load on the inner tube = total force on all its atoms (REBO forces sum to zero)
             Fx[i], Mx[i] = _inner_loads(S, ids_inner)
-            fl, ml = _inner_loads(S, loaded)
-            R[i] = -fl * EV_PER_A_TO_NN if mode == "pullout" else -ml * EV_TO_NN_NM
-            S.lmp.command("fix hold fixed setforce 0.0 0.0 0.0")
+            if distributed:              # the spring's pull on the inner tube, and where the walls really are
+                d = com_separation()
+                R[i] = -spring * (d - d0 - v * 10.0) * EV_PER_A_TO_NN      # LAMMPS: F = -K (r - r0)
+                u_actual[i] = (d - d0) / 10.0
+                hold_at(v)
+            else:
+                fl, ml = _inner_loads(S, loaded)
+                R[i] = -fl * EV_PER_A_TO_NN if mode == "pullout" else -ml * EV_TO_NN_NM
+                S.lmp.command("fix hold fixed setforce 0.0 0.0 0.0")
             t_steps[i] = time.perf_counter() - ts
     wall = time.perf_counter() - t0
     # R holds minus the potential force on the ring: the reaction the loading device supplies is
@@ -315,15 +352,25 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                       held_atoms=int(held.sum()), relaxed_mean_gap_nm=gn_relaxed,
                       intralayer=("airebo (whole system, shipped CH.airebo)" if pot.whole_system else
                                   f"rebo ({rebo.name}, shipped, sha256 of text in potential_files)"),
-                      boundary_conditions=("axially periodic box; outer ring x < ring_width fixed; inner ring "
-                                           "x < ring_width prescribed rigidly (all 3 components); others free"
-                                           if periodic else
-                                           "finite tubes, open ends; outer tube's left-end ring fixed; inner tube's "
-                                           "right-end ring prescribed rigidly (all 3 components); others free")))
+                      boundary_conditions=(
+                          f"{'axially periodic box' if periodic else 'finite tubes, open ends'}"
+                          f"{', outer tube longer and centred on the inner' if outer_cells else ''}; the walls' "
+                          f"relative centre-of-mass displacement held by a spring of {spring} eV/A^2 (fix spring "
+                          "couple), every atom free" if distributed else
+                          "axially periodic box; outer ring x < ring_width fixed; inner ring "
+                          "x < ring_width prescribed rigidly (all 3 components); others free"
+                          if periodic else
+                          "finite tubes, open ends; outer tube's left-end ring fixed; inner tube's "
+                          "right-end ring prescribed rigidly (all 3 components); others free"),
+                      loading=loading))
     dim = ds[("u" if mode == "pullout" else "phi")].dims
     ds["relaxed_radius"] = ("wall", relaxed_radii, {"units": "nm", "long_name": "mean atomic radius of each wall "
                                                     "after the relaxation (before the first step)"})
+    ds["wall_length"] = ("wall", [float(x) for x in s.info["lengths"]], {"units": "nm", "long_name": "length of "
+                                                                          "each wall (finite: centred on each other)"})
     ds["wall_time"] = (dim, t_steps, {"units": "s", "long_name": "wall time of the step"})
+    ds["u_measured"] = (dim, u_actual, {"units": "nm", "long_name": "relative axial displacement of the walls' centres "
+                                        "of mass after the step (loading='distributed'; the step otherwise)"})
     et = (etot - etot[0]) * EV_TO_NN_NM
     ds["total_energy_change"] = (dim, et, {"units": "nN nm", "long_name": "total potential energy minus its first value"})
     ds["load_from_energy"] = (dim, _fd(steps_, et), {

@@ -112,6 +112,29 @@ def test_finite_tube_statics_twist_loads_the_ends():
     assert ds.phi.attrs["units"] == "rad" and ds.twisting_moment.attrs["units"] == "nN nm"
 
 
+def test_distributed_loading_holds_the_centres_of_mass_of_a_short_tube_in_a_long_one():
+    """The shell engine's load: the walls' relative centre-of-mass displacement prescribed by a stiff spring, every
+    atom free, the inner tube centred in a longer outer one. The spring's pull equals the interlayer force on the
+    inner tube at a minimum, the walls sit where the step puts them, and the energy's slope is the force."""
+    from cntatomistic.tubes import tube_statics
+
+    u = np.linspace(0.0, 0.06, 7)
+    ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=4, outer_cells=8, intralayer="airebo", steps=u,
+                      ftol=1e-5, periodic=False, loading="distributed")
+    L_in, L_out = ds.wall_length.values
+    assert L_out == pytest.approx(2 * L_in) and ds.attrs["loaded_atoms"] == 0 == ds.attrs["held_atoms"]
+    P = ds.pullout_force.values
+    assert np.abs(P).max() > 0.01
+    np.testing.assert_allclose(ds.reaction.values, P, atol=0.01 * np.abs(P).max())
+    np.testing.assert_allclose(ds.u_measured.values, u, atol=1e-5)        # P / spring: 1e-6 nm
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (P[1:] + P[:-1]) * np.diff(u))])    # trapezoid, 0.01 nm
+    np.testing.assert_allclose(ds.total_energy_change.values, work, atol=0.03 * np.ptp(work))
+    with pytest.raises(ValueError, match="outer_cells"):
+        tube_statics(inner=(10, 0), outer=(19, 0), cells=4, outer_cells=8, steps=[0.0])
+    with pytest.raises(ValueError, match="pull-out"):
+        tube_statics(inner=(10, 0), outer=(19, 0), cells=4, mode="twist", loading="distributed", steps=[0.0])
+
+
 def test_lebedeva_is_refused_for_tubes():
     from cntatomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
 
