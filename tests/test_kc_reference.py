@@ -24,7 +24,9 @@ def test_the_walls_take_the_lattice_of_the_laws_set():
 
     kc, lj = _scene("KC-REBO-K5C"), _scene("LJ-AIREBO-K3C")
     a = cl.get_law("multishell", "KC-REBO-K5C").parameters.a_cc
-    assert a == calibrate.BOND_LENGTH["rebo"] and kc.tubes.a_cc == a and lj.tubes.a_cc == 0.1397
+    assert a == calibrate.BOND_LENGTH["rebo"] and kc.tubes.pair.inner.a_cc == a and lj.tubes.pair.inner.a_cc == 0.1397
+    assert kc.tubes.a_cc is None                          # resolved from the law, not frozen into the scene:
+    assert lj.with_changes(law={"parameters": "KC-REBO-K5C"}).tubes.pair == kc.tubes.pair    # a new law, a new lattice
     assert kc.tubes.pair == TubePair.from_indices((10, 0), (19, 0), a)
     assert kc.tubes.resolved_length == pytest.approx(4 * TubePair.from_indices((10, 0), (19, 0), a).axial_period)
     assert kc.tubes.resolved_length / lj.tubes.resolved_length == pytest.approx(a / 0.1397, rel=1e-12)

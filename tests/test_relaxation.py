@@ -94,3 +94,35 @@ def test_the_rung_agrees_with_the_shell_engine_relaxation():
     assert ds.attrs["r_inner_relaxed"] == pytest.approx(r.radii[0], abs=3e-4)
     assert ds.attrs["r_outer_relaxed"] == pytest.approx(r.radii[1], abs=3e-4)
     assert r.wall_time < ds.attrs["wall_time_s"]
+
+
+def test_the_registry_held_at_the_start_of_the_path_opens_a_zigzag_gap():
+    """At u = 0 a zigzag pair sits on the maximum of its axial harmonic: averaged over the registry the walls hold
+    there (the rigid tubes' samples around the circumference), the repulsive corrugation opens the gap, by
+    0.0014 nm with KC's strong corrugation ((17,0)@(26,0)), 0.0003 nm with LJ's; averaged over the whole cell it would not.
+    Both walls of the KC rung then agree with fe-both's relaxation to 3e-4 nm (LJ above)."""
+    pytest.importorskip("contactlaws_reference")
+    pytest.importorskip("shellfe")
+    from contactlaws.rigid import RigidTubes
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
+
+    law = cl.get_law("multishell", "KC-REBO-K5C", variants=("curvature",), below_limit="ignore")
+    material = cl.registry().materials["graphene"].parameter_sets["REBO"]
+    pair = TubePair.from_indices((17, 0), (26, 0), law.parameters.a_cc)
+    r0 = [pair.inner.radius, pair.outer.radius]
+    samples = {s: RigidTubes(pair, law, 1.0, s).registry_samples() for s in ("inner", "outer")}
+    assert samples["inner"].shape == (256, 2)
+    np.testing.assert_allclose(samples["inner"][:, 0], samples["inner"][0, 0], atol=1e-12)   # the axial phase
+    held = relaxed_radii(r0, law, material, registry=[samples])
+    cell = relaxed_radii(r0, law, material)
+    assert 0.001 < held.gaps[0] - cell.gaps[0] < 0.003                     # measured 0.0014 nm
+    with pytest.raises(ValueError, match="one mapping per"):
+        relaxed_radii(r0, law, material, registry=[samples, samples])
+    sc = Scene.from_dict({"tubes": {"inner": (17, 0), "outer": (26, 0), "unit_cells": 23, "radii": "predicted"},
+                          "law": {"name": "multishell", "parameters": "KC-REBO-K5C", "below_limit": "ignore"},
+                          "loading": {"mode": "pullout", "steps": 1, "stop": 0.02},
+                          "fe": {"periodic": True, "material": "REBO", "degree": 3, "n_axial": 4, "n_circ": 36}})
+    ds = fidelity.run(sc, "fe-both")
+    r = sc.radial_relaxation()
+    assert ds.attrs["r_outer_relaxed"] - ds.attrs["r_inner_relaxed"] == pytest.approx(r.gaps[0], abs=3e-4)

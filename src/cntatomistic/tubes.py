@@ -86,7 +86,7 @@ def _fd(steps: np.ndarray, energy: np.ndarray) -> np.ndarray:
 def rigid_tube_scan(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
                     cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
                     steps: Sequence[float] | None = None, a_cc: float = A_CC, periodic: bool = True,
-                    **potential_options) -> xr.Dataset:
+                    outer_cells: int | None = None, **potential_options) -> xr.Dataset:
     """Rigid double-walled tube: interlayer energy, force and moment over ``u`` [nm] or ``phi`` [rad].
 
     Give ``case`` (1, 2, 3 of Sec. FEM; paper lengths) or ``inner``, ``outer``, ``cells``. ``potential`` may be the
@@ -95,13 +95,17 @@ def rigid_tube_scan(case: int | None = None, inner: tuple[int, int] | None = Non
     ``mode``: "pullout" (steps in ``u``) or "twist" (steps in ``phi``). Default steps: one
     axial period (pull-out) or one rotational period ``2 pi / lcm(gcd(n_i, m_i), gcd(n_o, m_o))``
     (twist), 25 points. ``periodic=False``: finite tubes of equal length with open ends
-    (as the paper's MD) instead of an axially periodic box.
+    (as the paper's MD) instead of an axially periodic box; with ``outer_cells`` the outer tube is longer and
+    centred on the inner one (the finite scene of ``fe-both``).
     """
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):
         raise ValueError(f"mode must be 'pullout' or 'twist', got {mode!r}")
     pot = _potential(potential, whole_system_ok=True, **potential_options)
-    s = coaxial_tubes([inner, outer], cells, a_cc=a_cc, periodic=periodic)
+    if outer_cells is not None and periodic:
+        raise ValueError("outer_cells (a longer outer tube) needs periodic=False")
+    s = coaxial_tubes([inner, outer], [cells, outer_cells or cells], a_cc=a_cc, periodic=periodic,
+                      centered=outer_cells is not None)
     steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode))
     ids_inner = s.types == 1
     energy = np.empty(steps_.size)
@@ -289,9 +293,11 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
               (f"compute eint all pair {interlayer}" if not pot.whole_system else "compute eint all pe"),
               "thermo_style custom step pe c_eint", "min_style cg",
               "min_modify dmax 0.05")
+        S.cmd("compute com_in inner com", "compute com_out outer com")     # unwrapped: periodic boxes too
+
         def com_separation() -> float:             # x of the inner tube's centre of mass minus the outer's [A]
-            x = S.positions()[:, 0]
-            return float(x[ids_inner].mean() - x[~ids_inner].mean())
+            S.lmp.command("run 0 post no")
+            return float(S.lmp.extract_compute("com_in", 0, 1)[0] - S.lmp.extract_compute("com_out", 0, 1)[0])
 
         def hold_at(u_nm: float) -> None:          # the spring's rest separation: the relaxed one plus u
             S.cmd(f"fix pull outer spring couple inner {spring} {d0 + u_nm * 10.0:.12f} NULL NULL 0.0",

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
 
 from contactlaws.nanotube import A_CC, PAPER_CASE_DATA, PAPER_CASES, ChiralityError, TubePair
 from contactlaws.parameters import ParameterError, PositiveFinite, describe_validation_error
@@ -53,6 +53,8 @@ class TubesConfig(_Model):
     a_cc: PositiveFinite | None = Field(default=None, description="C-C bond length of the walls' lattice [nm]; "
                                         "default the law's parameter set's a_cc (the lattice it was calibrated on; "
                                         "0.1397 for a law without one)")
+    # the law's a_cc, set by the scene (never dumped: a scene with another law resolves it anew)
+    _law_a_cc: float | None = PrivateAttr(default=None)
 
     @model_validator(mode="after")
     def _check(self) -> "TubesConfig":
@@ -77,7 +79,7 @@ class TubesConfig(_Model):
 
     @property
     def pair(self) -> TubePair:
-        return TubePair.from_indices(self.inner, self.outer, self.a_cc or A_CC)
+        return TubePair.from_indices(self.inner, self.outer, self.a_cc or self._law_a_cc or A_CC)
 
     @property
     def resolved_length(self) -> float:
@@ -239,7 +241,7 @@ class Scene(_Model):
             raise ValueError("loading.mode 'slide' is for bilayer scenes; tubes take 'pullout' or 'twist'")
         if self.tubes is not None and self.tubes.a_cc is None:
             # the walls' lattice is the law's: a set calibrated at REBO's bond builds its tubes at REBO's bond
-            object.__setattr__(self, "tubes", self.tubes.model_copy(update={"a_cc": _law_a_cc(self.law)}))
+            self.tubes._law_a_cc = _law_a_cc(self.law)
         return self
 
     @property
@@ -343,7 +345,13 @@ def _relax(inner: tuple[int, int], outer: tuple[int, int], law_json: str, materi
         raise SceneError(f"tubes.radii = 'predicted' needs the graphene material set fe.material = {material_set!r}; "
                          f"registered: {sorted(sets)}")
     values = sets[material_set]                    # walls start at their free radii where the set gives them
-    return relaxed_radii([free_radius(pair.inner, values), free_radius(pair.outer, values)], law, values)
+    r0 = [free_radius(pair.inner, values), free_radius(pair.outer, values)]
+    # the registry the walls hold at the start of the path (u = 0): the harmonics along the axis at their phase
+    from contactlaws.rigid import RigidTubes
+
+    registry = {s: RigidTubes(pair, law, 1.0, s, r_inner=r0[0], r_outer=r0[1]).registry_samples()
+                for s in ("inner", "outer")}
+    return relaxed_radii(r0, law, values, registry=[registry])
 
 
 @functools.lru_cache(maxsize=64)

@@ -7,9 +7,11 @@ atomistic reference). Its energy per unit length [nN] is the shell engine's, spe
 * membrane: ``2 pi R0 (lam + 2 mu) E^2 / 2`` with the Green-Lagrange hoop strain ``E = ((R/R0)^2 - 1) / 2``;
 * bending: ``2 pi R0 c_b k^2 / 2`` with the curvature change ``k = (R - R0) / R0^2`` (the change of the
   covariant curvature ``b_22 - B_22`` on the reference metric, as the Kirchhoff-Love sheet measures it);
-* contact of each neighbouring pair: the law's energy per reference area averaged over the registry cell
-  (the rigid-tube interference averages every harmonic that is not along the axis; along the axis the average
-  is what a uniform relaxation feels), integrated over the slave's reference area ``2 pi R0_s``, with the
+* contact of each neighbouring pair: the law's energy per reference area averaged over the registry the walls
+  hold (``registry``: e.g. the rigid tubes' at ``u = 0`` around the circumference, where every harmonic that is
+  not along the axis averages out and the ones along the axis count at their phase, as in the statics'
+  relaxation at the start of the path; default the whole registry cell, where all of them average out),
+  integrated over the slave's reference area ``2 pi R0_s``, with the
   curvature-variant fields of that slave (:meth:`contactlaws.kinematics.RigidCylinder.slave_fields`), and, for
   ``integration="both"``, half from each wall as slave (the symmetric two-half-pass of ``fe-both``).
 
@@ -66,10 +68,13 @@ def _constants(material: Any) -> tuple[float, float]:
 class _Pair:
     """The registry-averaged contact energy per unit length of one pair of walls and its gap derivative."""
 
-    def __init__(self, law: Any, r_in: float, r_out: float, integration: str, grid: tuple[int, int], a_cc: float):
+    def __init__(self, law: Any, r_in: float, r_out: float, integration: str, grid: tuple[int, int], a_cc: float,
+                 registry: Mapping[str, np.ndarray] | None = None):
         ga = np.arange(grid[0]) * (3.0 * a_cc / grid[0])
         gz = np.arange(grid[1]) * (math.sqrt(3.0) * a_cc / grid[1])
-        self.tangential = np.stack(np.meshgrid(ga, gz, indexing="ij"), axis=-1).reshape(-1, 2)
+        cell = np.stack(np.meshgrid(ga, gz, indexing="ij"), axis=-1).reshape(-1, 2)
+        self.samples = {w: (cell if registry is None else np.asarray(registry[w], dtype=float).reshape(-1, 2))
+                        for w in ("inner", "outer")}
         self.law = law
         slaves = {"inner": [("inner", 1.0)], "outer": [("outer", 1.0)],
                   "both": [("inner", 0.5), ("outer", 0.5)]}[integration]
@@ -79,15 +84,15 @@ class _Pair:
             master = RigidCylinder(radius=r_m, side="outside" if which == "inner" else "inside",
                                    reference_gap=r_out - r_in, chiral_angle=0.0)   # the fields need no lattice
             fields = master.slave_fields(np.array([[0.0, r_s, 0.0]]))
-            n = len(self.tangential)
+            n = len(self.samples[which])
             fields = {k: np.broadcast_to(np.asarray(v, float).ravel()[:1], (n,)) for k, v in fields.items()}
             fields = {k: v for k, v in fields.items() if k in getattr(law, "required_fields", fields)}
-            self.terms.append((weight * 2.0 * math.pi * r_s, fields))
+            self.terms.append((weight * 2.0 * math.pi * r_s, fields, self.samples[which]))
 
     def __call__(self, gap: float) -> tuple[float, float]:
-        g = np.column_stack([np.full(len(self.tangential), gap), self.tangential])
         e = de = 0.0
-        for scale, fields in self.terms:
+        for scale, fields, tangential in self.terms:
+            g = np.column_stack([np.full(len(tangential), gap), tangential])
             ev = self.law.evaluate(g, 1, **fields)
             e += scale * float(np.mean(ev.energy))
             de -= scale * float(np.mean(ev.traction[:, 0]))           # t_n = -dPsi/dg_n
@@ -95,20 +100,29 @@ class _Pair:
 
 
 def relaxed_radii(reference_radii: Sequence[float], law: Any, material: Any, *, integration: str = "both",
-                  registry_grid: tuple[int, int] = (24, 16), a_cc: float = 0.1397,
+                  registry_grid: tuple[int, int] = (24, 16), a_cc: float | None = None,
+                  registry: Sequence[Mapping[str, np.ndarray]] | None = None,
                   tolerance: float = 1e-9) -> RadialRelaxation:
     """Relax coaxial walls of ``reference_radii`` [nm] (innermost first) under ``law`` (a contact law with the
     curvature variant for tubes) and ``material`` (``lam``, ``mu`` [N/m], ``c_b`` [nN nm]; a mapping or a
     sheet material); see the module docstring. ``integration``: which wall of each pair carries the contact
-    integral ("both": half each, as ``fe-both``'s default). ``tolerance``: the scaled gradient norm at which BFGS
-    stops; the result must reach a gradient below 1e-6 nN/nm per unit length (radii to about 1e-9 nm)."""
+    integral ("both": half each, as ``fe-both``'s default). ``registry``: per neighbouring pair, the tangential
+    gaps ``(g_a, g_z)`` [nm] each slave ("inner", "outer") holds (:meth:`contactlaws.rigid.RigidTubes.
+    registry_samples`); default a ``registry_grid`` over the whole cell of bond length ``a_cc`` [nm] (default the
+    law's). ``tolerance``: the scaled gradient norm at which BFGS stops; the result must reach a gradient below
+    1e-6 nN/nm per unit length (radii to about 1e-9 nm)."""
     r0 = np.asarray(reference_radii, dtype=float).ravel()
     if r0.size < 2 or not np.all(np.isfinite(r0)) or np.any(r0 <= 0) or np.any(np.diff(r0) <= 0):
         raise ValueError(f"reference_radii must be >= 2 increasing positive radii in nm, got {list(r0)}")
     if integration not in INTEGRATIONS:
         raise ValueError(f"integration must be one of {INTEGRATIONS}, got {integration!r}")
     hoop, c_b = _constants(material)
-    pairs = [_Pair(law, r0[i], r0[i + 1], integration, registry_grid, a_cc) for i in range(r0.size - 1)]
+    if a_cc is None:
+        a_cc = float(getattr(getattr(law, "parameters", None), "a_cc", 0.1397))
+    if registry is not None and len(registry) != r0.size - 1:
+        raise ValueError(f"registry: one mapping per neighbouring pair ({r0.size - 1}), got {len(registry)}")
+    pairs = [_Pair(law, r0[i], r0[i + 1], integration, registry_grid, a_cc,
+                   None if registry is None else registry[i]) for i in range(r0.size - 1)]
     area = 2.0 * math.pi * r0
 
     def energy(x: np.ndarray) -> tuple[float, np.ndarray]:

@@ -148,6 +148,17 @@ class RigidTubes:
         moment = -sgn * w * Rs * np.einsum("bni,ni->b", cs.traction, e_theta)
         return energy, force, moment
 
+    def registry_samples(self, u: float = 0.0, phi: float = 0.0, n_circ: int = 256) -> np.ndarray:
+        """The tangential gaps ``(g_a, g_z)`` [nm] of ``n_circ`` slave points around the circumference at ``(u,
+        phi)``, shape ``(n_circ, 2)``: the registry the rigid tubes hold there (every axial position of a rigid tube
+        has the same), e.g. for a radial relaxation at the start of a path (:func:`contactlaws.relaxation.
+        relaxed_radii`)."""
+        Rs, sgn = self.slave_radius, self.slave_sign
+        psi = -math.pi + (np.arange(n_circ) + 0.5) * (2.0 * math.pi / n_circ)
+        X = Rs * np.stack([np.zeros(n_circ), np.cos(psi), np.sin(psi)], axis=-1)
+        master = self.master().moved(u=-sgn * float(u), rotation=-sgn * float(phi))
+        return master.contact(self.law, X, X, order=0, **self.fields(master, X)).gap[..., 1:]
+
     def evaluate(self, u: Any = 0.0, phi: Any = 0.0, *, n_circ: int | None = None, rtol: float = 1e-10,
                  max_points: int = 8192, chunk_points: int = 1 << 18) -> dict[str, np.ndarray]:
         """Energy [nN nm], pull-out force [nN] and moment [nN nm] at ``(u, phi)``.
