@@ -6,7 +6,9 @@
 For each tube pair (about 10 nm, chirality radii, axially periodic), in one process on one machine:
 
 * ``atomistic``: LAMMPS molecular statics (flexible walls, AIREBO = REBO + LJ) through the fidelity
-  layer, ``--md-steps`` load steps of the FE curve's increment (one period / ``--steps``): their
+  layer, loaded as the shell engine is (``--md-loading distributed``: the walls' relative centre-of-mass
+  displacement; ``ring``: one ring of each tube, the load of the first records, 2-10 times as many CG
+  iterations), ``--md-steps`` load steps of the FE curve's increment (one period / ``--steps``): their
   mean minimization time is what a curve costs per step (the first relaxation is reported apart);
 * ``fe-both`` and ``fe`` with the default (automatic) mesh over a full ``--steps`` curve, relaxation
   included;
@@ -51,6 +53,9 @@ def main() -> None:
     ap.add_argument("--md-steps", type=int, default=2, help="load steps of the atomistic run (timing)")
     ap.add_argument("--ref-level", type=int, default=2, help="ladder level of the cubic reference mesh")
     ap.add_argument("--no-md", action="store_true", help="skip LAMMPS (no ratio)")
+    ap.add_argument("--md-loading", choices=["distributed", "ring"], default="distributed",
+                    help="the statics' load: the walls' relative centre-of-mass displacement (the shell engine's "
+                         "load, default) or one ring of each tube (the first records)")
     ap.add_argument("--json", default="", help="append one JSON record per pair to this file")
     args = ap.parse_args()
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; compiled kernels: "
@@ -68,7 +73,8 @@ def main() -> None:
         if not args.no_md:
             # the same load increment as the FE curve (one period in --steps steps), a few steps of it
             du = float(sc.path_values()[1] - sc.path_values()[0])
-            md = sc.with_changes(loading={"stop": du * args.md_steps, "steps": args.md_steps})
+            md = sc.with_changes(loading={"stop": du * args.md_steps, "steps": args.md_steps},
+                                 atomistic={"options": {"loading": args.md_loading}})
             t0 = time.perf_counter()
             try:
                 ds = fidelity.run(md, "atomistic")
@@ -76,7 +82,7 @@ def main() -> None:
                 md_step = float(ds.attrs.get("wall_time_per_step_s", t / (args.md_steps + 1)))
                 md_relax = float(ds.attrs.get("wall_time_relax_s", float("nan")))
                 iters = ds["min_iterations"].values.tolist() if "min_iterations" in ds else []
-                rec["atomistic"] = {"atoms": int(ds.attrs["size"]), "s_per_step": md_step, "relax_s": md_relax,
+                rec["atomistic"] = {"loading": args.md_loading, "atoms": int(ds.attrs["size"]), "s_per_step": md_step, "relax_s": md_relax,
                                     "total_s": t, "cg_iterations": iters}
                 print(f"  {'atomistic (LAMMPS)':<22} {ds.attrs['size']:>8} {md_step:>9.3f} {t:>8.1f} {'1':>8} "
                       f"{'-':>11}   relax {md_relax:.1f} s, CG iterations {iters}")

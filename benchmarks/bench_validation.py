@@ -60,6 +60,11 @@ PAIRS = [
     ("c14.6-21.9", (14, 6), (21, 9), "chiral"),
 ]
 MD_FTOL = 1e-4          # eV/A, as the ladder benchmark's statics
+MD_FTOL_ARMCHAIR = 1e-6
+#: the statics' load: the walls' relative centre-of-mass displacement (every atom free), as the shell engine spreads
+#: it; the first records moved one ring of the inner tube and held one of the outer (``*--md_statics_ring.json``),
+#: which lets the tube lag elastically behind the ring (KC zigzag: -12 % in amplitude, LJ under 1 %)
+MD_LOADING = "distributed"
 TARGET_LENGTH = 10.0    # nm
 
 
@@ -88,6 +93,13 @@ def _write(path: Path, rec: dict[str, Any]) -> None:
     tmp.replace(path)
 
 
+def md_ftol(kind: str) -> float:
+    """The statics' force tolerance [eV/A] (LAMMPS: the 2-norm of the global force vector): armchair pairs, whose
+    force is a tenth of a nanonewton, 1e-6 (at 1e-4 the spring's pull and the interlayer force of a21-26 differed
+    by 12 %), the others 1e-4 (see docs/validation.md for the zigzag check)."""
+    return MD_FTOL_ARMCHAIR if kind == "armchair" else MD_FTOL
+
+
 def run_md(label: str, inner, outer) -> dict[str, Any]:
     """Flexible LAMMPS statics of one pair; its record (also written)."""
     import warnings
@@ -95,18 +107,21 @@ def run_md(label: str, inner, outer) -> dict[str, Any]:
     from cntatomistic.tubes import tube_statics
 
     geo = pair_geometry(inner, outer)
+    ftol = md_ftol(next(k for lab, _, _, k in PAIRS if lab == label))
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = tube_statics(inner=inner, outer=outer, cells=geo["cells"], steps=geo["u"], ftol=MD_FTOL, max_iter=3000,
-                          a_cc=POTENTIALS[POTENTIAL]["a_cc"], **POTENTIALS[POTENTIAL]["md"])
+        ds = tube_statics(inner=inner, outer=outer, cells=geo["cells"], steps=geo["u"], ftol=ftol, max_iter=20000,
+                          a_cc=POTENTIALS[POTENTIAL]["a_cc"], loading=MD_LOADING, **POTENTIALS[POTENTIAL]["md"])
     rec = {"label": label, "inner": list(inner), "outer": list(outer), "rung": "md statics", "potential": POTENTIAL,
            **geo, "pullout_force": ds.pullout_force.values.tolist(), "units": "nN",
            "reaction": ds.reaction.values.tolist() if "reaction" in ds else None,
            "relaxed_radii": ds.relaxed_radius.values.tolist(), "relaxed_gap": float(ds.attrs["relaxed_mean_gap_nm"]),
            "atoms": int(ds.attrs["atoms"]), "cg_iterations": ds.min_iterations.values.astype(int).tolist(),
            "wall_time_s": time.perf_counter() - t0, "wall_time_relax_s": float(ds.attrs["wall_time_relax_s"]),
-           "ftol_eV_per_A": MD_FTOL, "a_cc_nm": POTENTIALS[POTENTIAL]["a_cc"], "lammps": POTENTIALS[POTENTIAL]["md"],
+           "ftol_eV_per_A": ftol, "a_cc_nm": POTENTIALS[POTENTIAL]["a_cc"], "lammps": POTENTIALS[POTENTIAL]["md"],
+           "loading": MD_LOADING, "u_measured": ds.u_measured.values.tolist(),
+           "boundary_conditions": ds.attrs["boundary_conditions"],
            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     _write(_record_path(label, "md_statics"), rec)
     return rec

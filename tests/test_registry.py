@@ -245,7 +245,7 @@ def test_unknown_names_list_what_is_known():
     reg = Registry()
     with pytest.raises(RegistryError, match=r"unknown law 'mgs2042'; registered laws: .*mgs2024"):
         reg.build("mgs2042")
-    with pytest.raises(RegistryError, match=r"unknown parameter set 'LJJ' for law 'mgs2024'; known: KC, LJ, (.+, )?Lebedeva"):
+    with pytest.raises(RegistryError, match=r"unknown parameter set 'LJJ' for law 'mgs2024'; known: KC, (.+, )?LJ, (.+, )?Lebedeva"):
         reg.build("mgs2024", "LJJ")
     with pytest.raises(RegistryError, match=r"unknown variant 'curved'; registered variants: curvature, strain"):
         reg.build("mgs2024", "LJ", variants=("curved",))

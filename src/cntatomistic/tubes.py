@@ -208,7 +208,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
                  max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "auto", periodic: bool = True,
                  loading: str = "ring", outer_cells: int | None = None, spring: float = 1.0e4,
-                 **potential_options) -> xr.Dataset:
+                 line_search: str = "quadratic", **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
 
@@ -236,6 +236,9 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     measured after each minimization (it differs from the step by ``P / spring``). With ``periodic=False`` and
     ``outer_cells`` the outer tube is longer than the inner one (centred on it), so that the inner tube never
     reaches an end of the outer one: the finite scene of ``fe-both``, with the ends of the inner tube inside.
+
+    ``line_search``: LAMMPS's CG line search (``min_modify line``): "quadratic" (its default) or "forcezero",
+    which keeps reducing the forces where the energy no longer resolves the step (tiny armchair forces).
     """
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):
@@ -292,7 +295,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
               "group fixed union loaded held", *(() if distributed else ("fix hold fixed setforce 0.0 0.0 0.0",)),
               (f"compute eint all pair {interlayer}" if not pot.whole_system else "compute eint all pe"),
               "thermo_style custom step pe c_eint", "min_style cg",
-              "min_modify dmax 0.05")
+              f"min_modify dmax 0.05 line {line_search}")
         S.cmd("compute com_in inner com", "compute com_out outer com")     # unwrapped: periodic boxes too
 
         def com_separation() -> float:             # x of the inner tube's centre of mass minus the outer's [A]
