@@ -75,7 +75,10 @@ LJ_AIREBO = Reference("LJ-AIREBO", "LJ-AIREBO", "airebo", 3, (0.29, 0.38), (0.29
                       "LJ inside AIREBO")
 #: KC between REBO walls: KC's second shell changes sign at 0.345 nm, amid the tubes' gaps, so it takes two
 #: exponentials ("auto"); five shells follow the corrugation to 0.3 % of its largest value over 0.30-0.40 nm.
-KC_REBO = Reference("KC-REBO", "KC", "rebo", 5, (0.29, 0.45), (0.29, 1.0), "auto", "KC between REBO walls", True)
+#: Eq. (e:psi1)'s 10-4 form does not follow KC's registry average over a wide range: fitted over 0.29-1.0 nm its
+#: minimum sits at 0.3422 nm, the scan's at 0.3475 nm, and every relaxed gap comes out 0.005 nm too small; over
+#: the tubes' gaps, 0.33-0.38 nm, its minimum is at 0.3472 nm (curvature 10 % above the scan's)
+KC_REBO = Reference("KC-REBO", "KC", "rebo", 5, (0.29, 0.45), (0.33, 0.38), "auto", "KC between REBO walls", True)
 REFERENCES = {r.potential: r for r in (LJ_AIREBO, KC_REBO)}
 # the LJ-inside-AIREBO names of earlier versions
 SCAN, RIGID_TUBES, SHELLS = LJ_AIREBO.scan, LJ_AIREBO.rigid_tubes, LJ_AIREBO.shells

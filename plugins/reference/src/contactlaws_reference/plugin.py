@@ -9,9 +9,12 @@ from contactlaws.nanotube import ROLLING_KEYS
 #: what each calibration was measured against (docs/validation.md)
 ACCURACY = {
     "LJ-AIREBO": "calibrated on flat LJ-in-AIREBO scans, rigid LJ-in-AIREBO tubes and AIREBO shell constants; "
-                 "validated against flexible LAMMPS statics of 8 pairs: docs/validation.md",
+                 "against flexible LAMMPS statics of 8 pairs (docs/validation.md): gaps within 0.0004 nm, zigzag "
+                 "pull-out within 0.5 % (fe-both), armchair 14-34 % high",
     "KC-REBO": "calibrated on flat KC scans, rigid KC tubes (walls at REBO's own bond, 0.14203 nm) and REBO shell "
-               "constants at that lattice; validated against flexible LAMMPS statics of 8 pairs: docs/validation.md",
+               "constants at that lattice; against flexible LAMMPS statics of 8 pairs (docs/validation.md): gaps "
+               "within 0.0011 nm, zigzag pull-out within 2 % (cheap rung) and 1.7-6.9 % high (fe-both), armchair "
+               "40-74 % low",
 }
 
 
