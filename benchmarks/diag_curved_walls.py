@@ -2,8 +2,10 @@
 split between the two curved walls, in LAMMPS and in the continuum, per Fourier mode around the circumference.
 
     python benchmarks/diag_curved_walls.py [a15-20 ...]      # extra [md]; about 1 min per pair
+    python benchmarks/diag_curved_walls.py --potential KC-REBO a15-20 z26-35   # KC between REBO walls
 
-For each pair of the validation suite (rigid ideal tubes at the chirality radii, LJ inside AIREBO):
+For each pair of the validation suite (rigid ideal tubes at the chirality radii, LJ inside AIREBO or KC between
+REBO walls at REBO's bond):
 
 * the radial interlayer traction on each wall [nN/nm^2]: its mean and the amplitude of the modes of the registry
   pattern (:func:`pattern_modes`: 5, 10, 20 waves for armchair pairs, 9, 18 for zigzag ones), from the LAMMPS forces of the other wall (the whole system's forces minus each wall's
@@ -43,20 +45,29 @@ def _fit_modes(theta: np.ndarray, values: np.ndarray, modes: tuple[int, ...]) ->
 
 
 def lammps_walls(inner, outer, cells: int) -> dict:
-    """Rigid radial tractions and relaxed radius modes of each wall (LAMMPS, LJ inside AIREBO)."""
+    """Rigid radial tractions and relaxed radius modes of each wall (LAMMPS, the selected reference potential)."""
+    import bench_validation as bench
     from cntatomistic.adapter import shipped_potentials_dir
     from cntatomistic.potentials import interlayer_potential
     from cntatomistic.runner import LammpsSession
     from cntatomistic.structures import Structure, coaxial_tubes
 
-    s = coaxial_tubes([inner, outer], cells, periodic=True)
+    a_cc = bench.POTENTIALS[bench.POTENTIAL]["a_cc"]
+    s = coaxial_tubes([inner, outer], cells, periodic=True, a_cc=a_cc)
     modes = pattern_modes(inner, outer)
-    pot = interlayer_potential("LJ-AIREBO")
-    alone = ["pair_style airebo 3.0 1 1", f"pair_coeff * * {shipped_potentials_dir()}/CH.airebo C"]
+    if bench.POTENTIAL == "LJ-AIREBO":
+        pot = interlayer_potential("LJ-AIREBO")
+        both = lambda d: pot.commands(d, [(1, 2)])                                        # noqa: E731
+        alone = ["pair_style airebo 3.0 1 1", f"pair_coeff * * {shipped_potentials_dir()}/CH.airebo C"]
+    else:                                     # KC between REBO walls: REBO alone is each wall's own force
+        pot = interlayer_potential("KC")
+        rebo = str(shipped_potentials_dir() / "CH.rebo")
+        both = lambda d: pot.commands(d, [(1, 2)], rebo_file=rebo)                        # noqa: E731
+        alone = ["pair_style rebo", f"pair_coeff * * {rebo} C"]
     from contactlaws.nanotube import TubePair
 
-    quarter = TubePair.from_indices(inner, outer).axial_period / 8.0      # a quarter of the force period [nm]
-    with LammpsSession(s, lambda d: pot.commands(d, [(1, 2)])) as S:
+    quarter = TubePair.from_indices(inner, outer, a_cc).axial_period / 8.0   # a quarter of the force period [nm]
+    with LammpsSession(s, both) as S:
         S.evaluate()
         f_all, x = S.forces(), S.positions() / 10.0
         S.cmd("group inner type 1", f"displace_atoms inner move {quarter * 10.0:.12f} 0 0 units box")
@@ -99,7 +110,7 @@ def continuum_walls(label: str, inner, outer) -> dict:
 
     r = contactlaws.recommend(bench.POTENTIAL)
     law = contactlaws.get_law(r.law, r.parameter_set, variants=r.variants, below_limit="ignore")
-    pair = TubePair.from_indices(inner, outer)
+    pair = TubePair.from_indices(inner, outer, bench.POTENTIALS[bench.POTENTIAL]["a_cc"])
     geo = bench.pair_geometry(inner, outer)
     modes = pattern_modes(inner, outer)
     out = {}
@@ -129,7 +140,12 @@ def continuum_walls(label: str, inner, outer) -> dict:
 def main(argv: list[str] | None = None) -> int:
     import bench_validation as bench
 
-    labels = (argv if argv is not None else sys.argv[1:]) or ["a15-20"]
+    args = list(argv if argv is not None else sys.argv[1:])
+    if "--potential" in args:
+        k = args.index("--potential")
+        bench.use_potential(args[k + 1])
+        del args[k:k + 2]
+    labels = args or ["a15-20"]
     pairs = {lab: (i, o) for lab, i, o, _ in bench.PAIRS}
     for lab in labels:
         inner, outer = pairs[lab]
