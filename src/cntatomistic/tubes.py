@@ -208,7 +208,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
                  max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "auto", periodic: bool = True,
                  loading: str = "ring", outer_cells: int | None = None, spring: float = 1.0e4,
-                 line_search: str = "quadratic", **potential_options) -> xr.Dataset:
+                 line_search: str = "quadratic", rigid_inner: bool = False, **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
 
@@ -239,6 +239,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
 
     ``line_search``: LAMMPS's CG line search (``min_modify line``): "quadratic" (its default) or "forcezero",
     which keeps reducing the forces where the energy no longer resolves the step (tiny armchair forces).
+
+    ``rigid_inner`` (with ``loading="distributed"``): the inner tube is rigid, as built, and moved as a whole;
+    only the outer one relaxes (the atomistic counterpart of the rigid-master fidelity ``fe`` with the outer
+    tube as the slave).
     """
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):
@@ -262,6 +266,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     if outer_cells is not None and (periodic or loading != "distributed"):
         raise ValueError("outer_cells (a longer outer tube) needs periodic=False and loading='distributed'")
     distributed = loading == "distributed"
+    if rigid_inner and not distributed:
+        raise ValueError("rigid_inner needs loading='distributed' (the ring load moves one ring of the inner tube)")
     s = coaxial_tubes([inner, outer], [cells, outer_cells or cells], a_cc=a_cc, periodic=periodic,
                       centered=outer_cells is not None)
     steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode, 11))
@@ -306,6 +312,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             S.cmd(f"fix pull outer spring couple inner {spring} {d0 + u_nm * 10.0:.12f} NULL NULL 0.0",
                   "fix_modify pull energy yes")
         d0 = com_separation()
+        if rigid_inner:                  # before the spring: its pull then moves the rigid tube as a whole
+            S.cmd("fix frozen inner setforce 0.0 0.0 0.0")
         if distributed:
             hold_at(0.0)
         setup = list(S.log)
@@ -335,6 +343,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             log.info("LAMMPS %s step %d/%d to %.6g: %d CG iterations, %.1f s", mode, i + 1, len(steps_), v, iters[i],
                      time.perf_counter() - ts)
             S.lmp.command("unfix pull" if distributed else "unfix hold")     # the potential's forces alone
+            if rigid_inner:
+                S.lmp.command("unfix frozen")
             S.lmp.command("run 0 post no")
             energy[i] = float(S.lmp.extract_compute("eint", 0, 0))  # global scalar
             etot[i] = float(S.lmp.get_thermo("pe"))
@@ -344,6 +354,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                 d = com_separation()
                 R[i] = -spring * (d - d0 - v * 10.0) * EV_PER_A_TO_NN      # LAMMPS: F = -K (r - r0)
                 u_actual[i] = (d - d0) / 10.0
+                if rigid_inner:          # before the spring: its pull then moves the rigid tube as a whole
+                    S.cmd("fix frozen inner setforce 0.0 0.0 0.0")
                 hold_at(v)
             else:
                 fl, ml = _inner_loads(S, loaded)

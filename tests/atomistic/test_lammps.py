@@ -135,6 +135,22 @@ def test_distributed_loading_holds_the_centres_of_mass_of_a_short_tube_in_a_long
         tube_statics(inner=(10, 0), outer=(19, 0), cells=4, mode="twist", loading="distributed", steps=[0.0])
 
 
+def test_a_rigid_inner_tube_keeps_its_built_radius_while_the_outer_one_relaxes():
+    from cntatomistic.tubes import tube_statics
+    from contactlaws.nanotube import Nanotube
+
+    u = [0.0, 0.05]
+    ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=3, intralayer="airebo", steps=u, ftol=1e-5,
+                      loading="distributed", rigid_inner=True)
+    r_in, r_out = ds.relaxed_radius.values
+    assert r_in == pytest.approx(Nanotube(10, 0).radius, abs=1e-9)          # rigid, as built
+    assert abs(r_out - Nanotube(19, 0).radius) > 1e-4                       # relaxed
+    np.testing.assert_allclose(ds.u_measured.values, u, atol=1e-6)
+    assert abs(ds.pullout_force.values[1]) > 0.01
+    with pytest.raises(ValueError, match="rigid_inner needs"):
+        tube_statics(inner=(10, 0), outer=(19, 0), cells=3, steps=[0.0], rigid_inner=True)
+
+
 def test_lebedeva_is_refused_for_tubes():
     from cntatomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
 
