@@ -35,6 +35,11 @@ def test_the_walls_take_the_lattice_of_the_laws_set():
     assert walls.resolved()["radii"][0] > Nanotube(10, 0, a).radius > Nanotube(10, 0).radius
     assert fe_config(kc).pair() == kc.tubes.pair
     assert _scene("KC-REBO-K5C", a_cc=0.1397).tubes.pair == TubePair.from_indices((10, 0), (19, 0))
+    from cntstudies.errors import SceneError
+    from cntstudies.scene import Scene
+
+    with pytest.raises(SceneError, match="paper's lattice"):            # Table cnt_geo_after_relax is at 0.1397 nm
+        Scene.paper_case(1).with_changes(law={"name": "multishell", "parameters": "KC-REBO-K5C"})
     r_in, r_out = kc.resolved_radii                                        # the cheap rung relaxes them too
     assert abs(r_in - Nanotube(10, 0, a).radius) < 0.01 and abs(r_out - Nanotube(19, 0, a).radius) < 0.01
 

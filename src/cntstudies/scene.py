@@ -242,6 +242,10 @@ class Scene(_Model):
         if self.tubes is not None and self.tubes.a_cc is None:
             # the walls' lattice is the law's: a set calibrated at REBO's bond builds its tubes at REBO's bond
             self.tubes._law_a_cc = _law_a_cc(self.law)
+        if self.tubes is not None and self.tubes.radii == "relaxed" and self.tubes.paper_case(self.tubes.pair) is None:
+            raise ValueError(f"tubes.radii = 'relaxed' (Table cnt_geo_after_relax) holds for the paper's lattice, "
+                             f"a_cc = 0.1397 nm; the walls here are at {self.tubes.pair.inner.a_cc} nm (the law's): "
+                             "use 'predicted' or give [r_in, r_out] in nm")
         return self
 
     @property
