@@ -94,9 +94,11 @@ def _write(path: Path, rec: dict[str, Any]) -> None:
 
 
 def md_ftol(kind: str) -> float:
-    """The statics' force tolerance [eV/A] (LAMMPS: the 2-norm of the global force vector): armchair pairs, whose
-    force is a tenth of a nanonewton, 1e-6 (at 1e-4 the spring's pull and the interlayer force of a21-26 differed
-    by 12 %), the others 1e-4 (see docs/validation.md for the zigzag check)."""
+    """The statics' force tolerance [eV/A] (LAMMPS: the 2-norm of the global force vector): 1e-6 for armchair pairs,
+    whose force is a tenth of a nanonewton, 1e-4 for the others. Measured on the four LJ armchair pairs: 1e-6 gives
+    the same interlayer forces as 1e-4 to 1e-5 nN (CG stops on its line search first). The spring's pull differs
+    from the interlayer force by up to 12 % (a21-26) at either tolerance; the interlayer force is the one
+    compared."""
     return MD_FTOL_ARMCHAIR if kind == "armchair" else MD_FTOL
 
 

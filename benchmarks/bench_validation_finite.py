@@ -2,7 +2,7 @@
 
     python benchmarks/bench_validation_finite.py --md --jobs 2   # LAMMPS statics of the finite scenes (extra [md])
     python benchmarks/bench_validation_finite.py --run           # fe-both of the same scenes
-    python benchmarks/bench_validation_finite.py --markdown      # the table of docs/validation.md
+    python benchmarks/bench_validation_finite.py                 # the table of docs/validation.md (markdown)
 
 For each pair of :data:`FINITE_PAIRS` (the paper's Cases 1 and 2, LJ inside AIREBO) the scene of ``fe-both``'s
 finite tubes, built atom by atom: the inner tube of the periodic scene's length (about 10 nm) centred in an outer
@@ -148,7 +148,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--run", action="store_true", help="fe-both of the pairs without a record")
     ap.add_argument("--rerun", action="store_true", help="with --run: also the pairs that have a record")
-    ap.add_argument("--markdown", action="store_true", help="(the table is markdown either way)")
     args = ap.parse_args(argv)
     bench.RESULTS.mkdir(parents=True, exist_ok=True)
     if args.md:

@@ -302,8 +302,6 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
               (f"compute eint all pair {interlayer}" if not pot.whole_system else "compute eint all pe"),
               "thermo_style custom step pe c_eint", "min_style cg",
               f"min_modify dmax 0.05 line {line_search}")
-        S.cmd("compute com_in inner com", "compute com_out outer com")     # unwrapped: periodic boxes too
-
         def com_separation() -> float:             # x of the inner tube's centre of mass minus the outer's [A]
             S.lmp.command("run 0 post no")
             return float(S.lmp.extract_compute("com_in", 0, 1)[0] - S.lmp.extract_compute("com_out", 0, 1)[0])
@@ -311,7 +309,9 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         def hold_at(u_nm: float) -> None:          # the spring's rest separation: the relaxed one plus u
             S.cmd(f"fix pull outer spring couple inner {spring} {d0 + u_nm * 10.0:.12f} NULL NULL 0.0",
                   "fix_modify pull energy yes")
-        d0 = com_separation()
+        if distributed:
+            S.cmd("compute com_in inner com", "compute com_out outer com")     # unwrapped: periodic boxes too
+            d0 = com_separation()
         if rigid_inner:                  # before the spring: its pull then moves the rigid tube as a whole
             S.cmd("fix frozen inner setforce 0.0 0.0 0.0")
         if distributed:

@@ -62,6 +62,7 @@ import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from contactlaws import archive
+from contactlaws.nanotube import A_CC
 from shellfe.assemble import ShellModel
 from shellfe.bspline import BSplineBasis1D
 from shellfe.contact import CylinderContact
@@ -150,7 +151,7 @@ class SceneConfig(_Strict):
     inner: tuple[int, int] = (26, 0)
     outer: tuple[int, int] = (35, 0)
     slave: Literal["inner", "outer"] = "inner"
-    a_cc: float = Field(0.1397, gt=0, lt=1, description="C-C bond length of the walls' lattice [nm]: the radii "
+    a_cc: float = Field(A_CC, gt=0, lt=1, description="C-C bond length of the walls' lattice [nm]: the radii "
                         "and axial periods of the chiralities (the lattice the law was calibrated on)")
     length: float | None = Field(None, gt=0, lt=1e4, description="tube length [nm]; default Table cnt_geo "
                                  "(periodic: the cell length, a whole number of the pair's axial period; "

@@ -24,6 +24,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from contactlaws.nanotube import A_CC
 from shellfe.materials import get_material
 from shellfe.results import failure_record
 from shellfe.solve import NewtonOptions, solve_path
@@ -51,7 +52,7 @@ class WallsConfig(_Strict):
 
     name: str = ""
     walls: tuple[tuple[int, int], ...] = ((26, 0), (35, 0))
-    a_cc: float = Field(0.1397, gt=0, lt=1, description="C-C bond length of the walls' lattice [nm]: the radii "
+    a_cc: float = Field(A_CC, gt=0, lt=1, description="C-C bond length of the walls' lattice [nm]: the radii "
                         "and axial periods of the chiralities (the lattice the law was calibrated on)")
     periodic: bool = True
     length: float | None = Field(None, gt=0, lt=1e4, description="periodic cell or wall length [nm]; default the "
@@ -193,7 +194,7 @@ class WallsConfig(_Strict):
                 "common_axial_period": common_axial_period(self.walls, self.a_cc)}
 
 
-def common_axial_period(walls, a_cc: float = 0.1397) -> float | None:
+def common_axial_period(walls, a_cc: float = A_CC) -> float | None:
     """Least common multiple of the walls' axial unit cells [nm] (bond length ``a_cc`` [nm]); None if
     incommensurate."""
     from contactlaws.nanotube import Nanotube, common_axial_period as common
