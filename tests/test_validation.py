@@ -106,3 +106,39 @@ def test_the_error_versus_cost_figure_is_drawn_from_the_rows(tmp_path):
     pytest.importorskip("matplotlib")
     path = bench.figure(bench.summarize(), tmp_path / "v.png")
     assert path.stat().st_size > 5000
+
+
+def _diag_split():
+    spec3 = importlib.util.spec_from_file_location("diag_forcing_split", ROOT / "benchmarks" / "diag_forcing_split.py")
+    mod = importlib.util.module_from_spec(spec3)
+    spec3.loader.exec_module(mod)
+    return mod
+
+
+def test_the_split_constant_of_an_exponential_field():
+    diag = _diag_split()
+    b, g = 30.0, 0.34                           # V_b = exp(-b z): dV/dz = -b exp(-b z), c = 1 - 1/(b g)
+    assert diag.split_constant(lambda bb, z: np.exp(-bb * z), b, g) == pytest.approx(1.0 - 1.0 / (b * g), rel=1e-6)
+
+
+def test_the_lj_field_is_the_transform_of_the_pair_potential():
+    from scipy.integrate import quad
+    from scipy.special import j0
+
+    diag = _diag_split()
+    b, z, s = 12.0, 0.34, 0.34
+    phi = lambda r: 4.0 * ((s / r) ** 12 - (s / r) ** 6)            # noqa: E731
+    direct = 2.0 * np.pi * quad(lambda rho: phi(np.hypot(rho, z)) * j0(b * rho) * rho, 0.0, 40.0, limit=800)[0]
+    assert diag.lj_field(b, z, s) == pytest.approx(direct, rel=1e-5)
+
+
+def test_the_rigid_lj_tubes_split_their_pattern_forcing_as_the_curved_lattices_predict():
+    """docs/validation.md: the inner-over-outer forcing of the rigid LJ tubes (0.67 to 0.06) follows
+    exp(-c (b_theta G)^2 / (|b| Rbar)) with the c the flat LJ field gives (0.58), radial, within 10 %."""
+    diag = _diag_split()
+    c_lj = diag.split_constant(diag.lj_field, 4.0 * np.pi / (3.0 * 0.1397), 0.337)
+    assert 0.55 < c_lj < 0.61
+    rows = [r for r in diag.split_constants("LJ-AIREBO") if r["direction"] == "radial"]
+    assert len(rows) == 4 and max(r["inner_over_outer"] for r in rows) / min(r["inner_over_outer"] for r in rows) > 10
+    for r in rows:
+        assert r["c"] == pytest.approx(c_lj, rel=0.10), r
