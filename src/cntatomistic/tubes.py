@@ -28,6 +28,7 @@ import xarray as xr
 
 from contactlaws import archive
 from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM, lammps_version, shipped_potentials_dir
+from .holds import AxialHold, TwistHold, torsional_stiffness
 from .potentials import InterlayerPotential, interlayer_potential
 from .runner import LammpsSession
 from .structures import A_CC, coaxial_tubes
@@ -203,6 +204,13 @@ def structure_variables(ds: xr.Dataset, s, commands: Sequence[str]) -> xr.Datase
                              long_name="LAMMPS commands that set up the run")
 
 
+def _twist_note(hold) -> str:
+    if not isinstance(hold, TwistHold):
+        return ""
+    return (f" and their linearized relative rotation by a torsional spring of {hold.K:.4g} eV/rad^2 (fix addforce "
+            "with its energy)")
+
+
 def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
                  cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
@@ -229,11 +237,13 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     ``periodic=False``: finite tubes with open ends, as the paper's MD: the loaded ring is
     the inner tube's right end (x > L - ring_width), the held ring the outer tube's left end.
 
-    ``loading="distributed"`` (pull-out only): no ring is held or moved; a stiff spring ``spring`` [eV/A^2]
+    ``loading="distributed"``: no ring is held or moved; a stiff spring ``spring`` [eV/A^2]
     (``fix spring couple``) between the walls' centres of mass prescribes their relative axial displacement
     ``u``, so the load is spread over every atom in proportion to its mass, as the shell engine's frame
     motion (:mod:`shellfe.walls`) spreads it. ``u`` is then the relative displacement of the centres of mass
-    measured after each minimization (it differs from the step by ``P / spring``). With ``periodic=False`` and
+    measured after each minimization (it differs from the step by ``P / spring``). Twisting: a torsional spring
+    as stiff per atom (:func:`cntatomistic.holds.torsional_stiffness`) holds the walls' linearized relative
+    rotation ``phi`` (:class:`cntatomistic.holds.TwistHold`), and the axial spring their separation at 0. With ``periodic=False`` and
     ``outer_cells`` the outer tube is longer than the inner one (centred on it), so that the inner tube never
     reaches an end of the outer one: the finite scene of ``fe-both``, with the ends of the inner tube inside.
 
@@ -261,8 +271,6 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         pot = _potential(potential, **potential_options)
     if loading not in ("ring", "distributed"):
         raise ValueError(f"loading must be 'ring' or 'distributed', got {loading!r}")
-    if loading == "distributed" and mode != "pullout":
-        raise ValueError("loading='distributed' prescribes the axial pull-out; twisting takes loading='ring'")
     if outer_cells is not None and (periodic or loading != "distributed"):
         raise ValueError("outer_cells (a longer outer tube) needs periodic=False and loading='distributed'")
     distributed = loading == "distributed"
@@ -302,20 +310,14 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
               (f"compute eint all pair {interlayer}" if not pot.whole_system else "compute eint all pe"),
               "thermo_style custom step pe c_eint", "min_style cg",
               f"min_modify dmax 0.05 line {line_search}")
-        def com_separation() -> float:             # x of the inner tube's centre of mass minus the outer's [A]
-            S.lmp.command("run 0 post no")
-            return float(S.lmp.extract_compute("com_in", 0, 1)[0] - S.lmp.extract_compute("com_out", 0, 1)[0])
-
-        def hold_at(u_nm: float) -> None:          # the spring's rest separation: the relaxed one plus u
-            S.cmd(f"fix pull outer spring couple inner {spring} {d0 + u_nm * 10.0:.12f} NULL NULL 0.0",
-                  "fix_modify pull energy yes")
+        hold = None
         if distributed:
-            S.cmd("compute com_in inner com", "compute com_out outer com")     # unwrapped: periodic boxes too
-            d0 = com_separation()
+            hold = (AxialHold(S, spring) if mode == "pullout" else
+                    TwistHold(S, torsional_stiffness(S.positions(), spring), spring))
         if rigid_inner:                  # before the spring: its pull then moves the rigid tube as a whole
             S.cmd("fix frozen inner setforce 0.0 0.0 0.0")
         if distributed:
-            hold_at(0.0)
+            hold.apply(0.0)
         setup = list(S.log)
         S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
         t_relax = time.perf_counter() - t0
@@ -330,8 +332,9 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             ts = time.perf_counter()
             dv = v - cur
             if distributed:
-                S.cmd("unfix pull", f"displace_atoms inner move {dv * 10.0:.12f} 0 0 units box")
-                hold_at(v)
+                hold.release()
+                hold.step(dv)
+                hold.apply(v)
             elif mode == "pullout":
                 S.cmd(f"displace_atoms loaded move {dv * 10.0:.12f} 0 0 units box")
             else:
@@ -342,7 +345,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             iters[i] = float(S.lmp.get_thermo("step")) - step0
             log.info("LAMMPS %s step %d/%d to %.6g: %d CG iterations, %.1f s", mode, i + 1, len(steps_), v, iters[i],
                      time.perf_counter() - ts)
-            S.lmp.command("unfix pull" if distributed else "unfix hold")     # the potential's forces alone
+            hold.release() if distributed else S.lmp.command("unfix hold")     # the potential's forces alone
             if rigid_inner:
                 S.lmp.command("unfix frozen")
             S.lmp.command("run 0 post no")
@@ -351,12 +354,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             # interlayer load on the inner tube = total force on all its atoms (REBO forces sum to zero)
             Fx[i], Mx[i] = _inner_loads(S, ids_inner)
             if distributed:              # the spring's pull on the inner tube, and where the walls really are
-                d = com_separation()
-                R[i] = -spring * (d - d0 - v * 10.0) * EV_PER_A_TO_NN      # LAMMPS: F = -K (r - r0)
-                u_actual[i] = (d - d0) / 10.0
+                R[i], u_actual[i] = hold.measure(v)
                 if rigid_inner:          # before the spring: its pull then moves the rigid tube as a whole
                     S.cmd("fix frozen inner setforce 0.0 0.0 0.0")
-                hold_at(v)
+                hold.apply(v)
             else:
                 fl, ml = _inner_loads(S, loaded)
                 R[i] = -fl * EV_PER_A_TO_NN if mode == "pullout" else -ml * EV_TO_NN_NM
@@ -377,7 +378,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                           f"{'axially periodic box' if periodic else 'finite tubes, open ends'}"
                           f"{', outer tube longer and centred on the inner' if outer_cells else ''}; the walls' "
                           f"relative centre-of-mass displacement held by a spring of {spring} eV/A^2 (fix spring "
-                          "couple), every atom free" if distributed else
+                          f"couple){_twist_note(hold)}, every atom free" if distributed else
                           "axially periodic box; outer ring x < ring_width fixed; inner ring "
                           "x < ring_width prescribed rigidly (all 3 components); others free"
                           if periodic else
@@ -390,8 +391,13 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     ds["wall_length"] = ("wall", [float(x) for x in s.info["lengths"]], {"units": "nm", "long_name": "length of "
                                                                           "each wall (finite: centred on each other)"})
     ds["wall_time"] = (dim, t_steps, {"units": "s", "long_name": "wall time of the step"})
-    ds["u_measured"] = (dim, u_actual, {"units": "nm", "long_name": "relative axial displacement of the walls' centres "
-                                        "of mass after the step (loading='distributed'; the step otherwise)"})
+    if mode == "pullout":
+        ds["u_measured"] = (dim, u_actual, {"units": "nm", "long_name": "relative axial displacement of the walls' "
+                                            "centres of mass after the step (loading='distributed'; the step otherwise)"})
+    else:
+        ds["phi_measured"] = (dim, u_actual, {"units": "rad", "long_name": "relative rotation of the walls after the "
+                                              "step (loading='distributed': linearized, summed over the steps; the "
+                                              "step otherwise)"})
     et = (etot - etot[0]) * EV_TO_NN_NM
     ds["total_energy_change"] = (dim, et, {"units": "nN nm", "long_name": "total potential energy minus its first value"})
     ds["load_from_energy"] = (dim, _fd(steps_, et), {

@@ -131,8 +131,31 @@ def test_distributed_loading_holds_the_centres_of_mass_of_a_short_tube_in_a_long
     np.testing.assert_allclose(ds.total_energy_change.values, work, atol=0.03 * np.ptp(work))
     with pytest.raises(ValueError, match="outer_cells"):
         tube_statics(inner=(10, 0), outer=(19, 0), cells=4, outer_cells=8, steps=[0.0])
-    with pytest.raises(ValueError, match="pull-out"):
-        tube_statics(inner=(10, 0), outer=(19, 0), cells=4, mode="twist", loading="distributed", steps=[0.0])
+
+
+def test_distributed_twisting_holds_the_walls_relative_rotation():
+    """The engine's twisting load: a torsional spring on the walls' linearized relative rotation, every atom free.
+    (5,5) in (10,10) is rotationally commensurate (C5 in C10) and has a moment a ring load would bury in its noise.
+    The spring's moment equals the interlayer moment on the inner tube, the walls sit at the step, the energy's
+    slope is the moment, and the moment is odd about the mirror-symmetric rotation."""
+    from cntatomistic.tubes import tube_statics
+
+    phi = np.linspace(0.0, np.pi / 10, 7)            # the moment's period (the pattern's 20-fold harmonic)
+    ds = tube_statics(inner=(5, 5), outer=(10, 10), cells=4, intralayer="airebo", mode="twist", steps=phi,
+                      ftol=1e-6, loading="distributed")
+    M = ds.twisting_moment.values
+    assert ds.phi.attrs["units"] == "rad" and ds.attrs["loaded_atoms"] == 0 == ds.attrs["held_atoms"]
+    assert np.ptp(M) > 0.01                                                    # nN nm
+    np.testing.assert_allclose(ds.reaction.values, M, atol=1e-3 * np.ptp(M))
+    np.testing.assert_allclose(ds.phi_measured.values, phi, atol=1e-6)         # M / stiffness: 2e-7 rad
+    np.testing.assert_allclose(M[0], M[-1], atol=1e-3 * np.ptp(M))             # periodic
+    k = 20.0                                         # M = m0 + a cos(k phi) + b sin(k phi); work = its integral
+    A = np.stack([np.ones_like(phi), np.cos(k * phi), np.sin(k * phi)], -1)
+    (m0, a, b), *_ = np.linalg.lstsq(A, M, rcond=None)
+    assert np.abs(A @ [m0, a, b] - M).max() < 0.03 * np.ptp(M) and abs(m0) < 0.01 * np.ptp(M)
+    work = a * np.sin(k * phi) / k + b * (1.0 - np.cos(k * phi)) / k
+    np.testing.assert_allclose(ds.total_energy_change.values, work, atol=0.02 * np.ptp(work))
+    assert abs(ds.pullout_force.values).max() < 1e-5 * np.ptp(M)             # the axial hold: no pull [nN]
 
 
 def test_a_rigid_inner_tube_keeps_its_built_radius_while_the_outer_one_relaxes():

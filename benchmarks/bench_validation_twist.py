@@ -1,0 +1,147 @@
+"""Twisting moments of periodic tube pairs: flexible LAMMPS statics loaded as the shell engine is, against the
+rigid tubes and the continuum rungs (docs/validation.md).
+
+    python benchmarks/bench_validation_twist.py --md [--potential KC-REBO]   # statics and rigid tubes (extra [md])
+    python benchmarks/bench_validation_twist.py [--potential KC-REBO]        # the continuum and the table
+
+The statics hold the walls' linearized relative rotation with a torsional spring and their axial separation with
+the axial one (``tube_statics(mode="twist", loading="distributed")``), every atom free: a ring load, the first
+records' (``*--md_statics_twist.json``), left a noise of 1e-3 nN nm. Eight rotations over the moment's period
+``2 pi / lcm(d_in, d_out)`` (``d`` the walls' pure rotational symmetry orders); the amplitude is max - min of the
+samples. Pairs: a zigzag, an armchair and the chiral pair of the validation suite, and ``a5-10`` = (5,5)@(10,10),
+whose walls are rotationally commensurate (C5 in C10) and which has a moment even as rigid tubes. Records:
+``results/validation/<pair>--[KC--]twist_<rung>.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import bench_validation as bench  # noqa: E402
+
+#: (label, inner, outer, axial cells)
+PAIRS = [("z26-35", (26, 0), (35, 0), None), ("a15-20", (15, 15), (20, 20), None),
+         ("c14.6-21.9", (14, 6), (21, 9), None), ("a5-10", (5, 5), (10, 10), 40)]
+POINTS = 8
+FTOL = 1e-6          # eV/A: the moments are 1e-2 nN nm at most
+
+
+def geometry(inner, outer, cells) -> dict[str, Any]:
+    """Cells and the rotations [rad] of one pair: ``POINTS`` over ``2 pi / lcm(d_in, d_out)``."""
+    if cells is None:
+        cells = bench.pair_geometry(inner, outer)["cells"]
+    period = 2.0 * math.pi / math.lcm(math.gcd(*inner), math.gcd(*outer))
+    return {"cells": cells, "period": period, "phi": (period * np.arange(POINTS) / POINTS).tolist()}
+
+
+def _path(label: str, rung: str) -> Path:
+    return bench.RESULTS / f"{label}--{bench.POTENTIALS[bench.POTENTIAL]['tag']}twist_{rung}.json"
+
+
+def run_md(label: str, inner, outer, cells) -> dict[str, Any]:
+    """Flexible statics and rigid LAMMPS tubes of one pair; the statics' record (both written)."""
+    from cntatomistic.tubes import rigid_tube_scan, tube_statics
+
+    geo = geometry(inner, outer, cells)
+    md = bench.POTENTIALS[bench.POTENTIAL]["md"]
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = tube_statics(inner=inner, outer=outer, cells=geo["cells"], mode="twist", steps=geo["phi"], ftol=FTOL,
+                          max_iter=20000, a_cc=bench.POTENTIALS[bench.POTENTIAL]["a_cc"], loading="distributed", **md)
+    rec = {"label": label, "inner": list(inner), "outer": list(outer), "rung": "md statics (distributed twist)",
+           "potential": bench.POTENTIAL, **geo, "twisting_moment": ds.twisting_moment.values.tolist(),
+           "reaction": ds.reaction.values.tolist(), "phi_measured": ds.phi_measured.values.tolist(),
+           "pullout_force": ds.pullout_force.values.tolist(), "units": "nN nm (moment), nN (force)",
+           "atoms": int(ds.attrs["atoms"]), "ftol_eV_per_A": FTOL, "wall_time_s": time.perf_counter() - t0,
+           "boundary_conditions": ds.attrs["boundary_conditions"], "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    bench._write(_path(label, "md_statics"), rec)
+    pot = "LJ-AIREBO" if bench.POTENTIAL == "LJ-AIREBO" else md["potential"]
+    r = rigid_tube_scan(inner=inner, outer=outer, cells=geo["cells"], mode="twist", steps=geo["phi"], potential=pot,
+                        a_cc=bench.POTENTIALS[bench.POTENTIAL]["a_cc"])
+    bench._write(_path(label, "rigid_lammps"), {"label": label, "rung": "rigid LAMMPS tubes", **geo,
+                                                "twisting_moment": r.twisting_moment.values.tolist(), "units": "nN nm"})
+    return rec
+
+
+def run_continuum(label: str, inner, outer, cells, fid: str) -> dict[str, Any]:
+    """The twisting moments of one continuum rung (chirality radii, the recommended calibration)."""
+    from cntstudies import fidelity
+
+    geo = geometry(inner, outer, cells)
+    sc = bench.scene_for(label, inner, outer, "unrelaxed", None)
+    sc = sc.with_changes(tubes={"unit_cells": geo["cells"]}, loading={"mode": "twist", "points": geo["phi"]})
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = fidelity.run(sc, fid)
+    rec = {"label": label, "rung": fid, **geo, "twisting_moment": ds.twisting_moment.values.tolist(),
+           "units": "nN nm", "wall_time_s": time.perf_counter() - t0}
+    bench._write(_path(label, fid.replace("-", "_")), rec)
+    return rec
+
+
+def rows() -> list[dict[str, Any]]:
+    """One row per recorded pair: amplitudes (max - min) [nN nm] of every rung, and the statics' residual."""
+    out = []
+    for label, *_ in PAIRS:
+        recs = {r: json.loads(_path(label, r).read_text()) for r in ("md_statics", "rigid_lammps", "rigid", "fe_both")
+                if _path(label, r).exists()}
+        if "md_statics" not in recs:
+            continue
+        amp = {r: float(np.ptp(v["twisting_moment"])) for r, v in recs.items()}
+        md = recs["md_statics"]
+        out.append({"pair": label, "atoms": md["atoms"], **{f"amp_{r}": a for r, a in amp.items()},
+                    "spring_residual": float(np.abs(np.subtract(md["reaction"], md["twisting_moment"])).max()),
+                    "max_pullout": float(np.abs(md["pullout_force"]).max())})
+    return out
+
+
+def table(rs: list[dict[str, Any]]) -> str:
+    head = ("| pair | atoms | flexible statics | rigid LAMMPS | `rigid` | `fe-both` | spring - interlayer |\n"
+            "|---|---|---|---|---|---|---|")
+    def f(r, k):
+        return f"{r[k]:.2e}" if k in r else "-"
+    return "\n".join([head] + [f"| {r['pair']} | {r['atoms']} | {f(r, 'amp_md_statics')} | {f(r, 'amp_rigid_lammps')} | "
+                               f"{f(r, 'amp_rigid')} | {f(r, 'amp_fe_both')} | {r['spring_residual']:.1e} |" for r in rs])
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(bench.POTENTIALS))
+    ap.add_argument("--md", action="store_true", help="run the LAMMPS statics and rigid tubes of missing pairs")
+    ap.add_argument("--only", nargs="*", help="pair labels")
+    args = ap.parse_args(argv)
+    bench.use_potential(args.potential)
+    bench.RESULTS.mkdir(parents=True, exist_ok=True)
+    for label, i, o, cells in PAIRS:
+        if args.only and label not in args.only:
+            continue
+        if args.md and not _path(label, "md_statics").exists():
+            rec = run_md(label, i, o, cells)
+            print(f"{label}: statics {rec['atoms']} atoms, amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
+                  f"{rec['wall_time_s']:.0f} s", flush=True)
+        if not args.md:
+            for fid in ("rigid", "fe-both"):
+                rec = run_continuum(label, i, o, cells, fid)
+                print(f"{label}: {fid} amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
+                      f"{rec['wall_time_s']:.0f} s", flush=True)
+    if not args.md:
+        print(f"Twisting moments [nN nm], {bench.POTENTIALS[bench.POTENTIAL]['label']}, amplitude max - min over one "
+              "rotational period")
+        print(table(rows()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,123 @@
+"""Distributed loads of the tube statics: the walls' relative motion prescribed by stiff springs on whole-wall
+measures, every atom free (as the shell engine's frame motion spreads the load, :mod:`shellfe.walls`).
+
+* :class:`AxialHold`: the walls' relative centre-of-mass displacement along the axis ``x`` (``fix spring couple``).
+* :class:`TwistHold`: the walls' relative rotation about the axis, linearized about a reference configuration,
+  ``theta_w = sum_w (y0 z - z0 y) / sum_w (y0^2 + z0^2)`` per wall ``w``, held by the energy
+  ``1/2 K (theta_in - theta_out - target)^2`` (``fix addforce`` with per-atom variables and its energy, so the
+  minimizer sees a consistent energy); the reference is stored after each rigid step, so the linearization error is
+  second order in the relaxation's rotation only. The axial centre of mass is held too, as the engine's twisting
+  ties it.
+
+Units: LAMMPS metal (A, eV) inside; loads returned in nN (pull-out) and nN nm (twisting), displacements in nm and
+rad.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM
+
+
+class AxialHold:
+    """Spring ``spring`` [eV/A^2] between the walls' centres of mass along ``x`` (groups ``inner``, ``outer``)."""
+
+    mode = "pullout"
+
+    def __init__(self, S, spring: float, fix: str = "pull") -> None:
+        self.S, self.spring, self.fix = S, float(spring), fix
+        S.cmd("compute com_in inner com", "compute com_out outer com")     # unwrapped: periodic boxes too
+        self.d0 = self._separation()
+
+    def _separation(self) -> float:              # x of the inner tube's centre of mass minus the outer's [A]
+        self.S.lmp.command("run 0 post no")
+        return float(self.S.lmp.extract_compute("com_in", 0, 1)[0] - self.S.lmp.extract_compute("com_out", 0, 1)[0])
+
+    def apply(self, u_nm: float) -> None:
+        """Hold the separation at the relaxed one plus ``u_nm`` [nm]."""
+        self.S.cmd(f"fix {self.fix} outer spring couple inner {self.spring} {self.d0 + u_nm * 10.0:.12f} NULL NULL 0.0",
+                   f"fix_modify {self.fix} energy yes")
+
+    def release(self) -> None:
+        self.S.lmp.command(f"unfix {self.fix}")
+
+    def step(self, dv: float) -> None:
+        """Move the inner tube rigidly by ``dv`` [nm] (the hold released)."""
+        self.S.cmd(f"displace_atoms inner move {dv * 10.0:.12f} 0 0 units box")
+
+    def measure(self, v: float) -> tuple[float, float]:
+        """(the spring's pull on the inner tube [nN], the measured relative displacement [nm]) at step ``v``
+        (the hold released: positions only)."""
+        d = self._separation()
+        return -self.spring * (d - self.d0 - v * 10.0) * EV_PER_A_TO_NN, (d - self.d0) / 10.0
+
+
+class TwistHold:
+    """Torsional spring ``stiffness`` [eV/rad^2] on the walls' linearized relative rotation about ``x``, plus an
+    :class:`AxialHold` at ``u = 0`` (``axial_spring`` [eV/A^2])."""
+
+    mode = "twist"
+
+    def __init__(self, S, stiffness: float, axial_spring: float) -> None:
+        self.S, self.K = S, float(stiffness)
+        self.axial = AxialHold(S, axial_spring, fix="pull")
+        self.ref_phi = 0.0           # the relative rotation of the reference configuration [rad]
+        self.phi = 0.0               # the measured relative rotation after the last minimization [rad]
+        self.active = False
+        S.cmd("variable lin atom f_twref[1]*z-f_twref[2]*y", "compute lin_in inner reduce sum v_lin",
+              "compute lin_out outer reduce sum v_lin")
+        self._reference()
+
+    def _reference(self) -> None:
+        """Store the current positions as the linearization's reference and the walls' sums of y0^2 + z0^2."""
+        S = self.S
+        if getattr(self, "_has_ref", False):
+            S.lmp.command("unfix twref")
+        S.cmd("fix twref all store/state 0 y z")
+        self._has_ref = True
+        x = S.positions()
+        inner = S.types == 1
+        r2 = x[:, 1] ** 2 + x[:, 2] ** 2
+        self.s_in, self.s_out, self.n = float(r2[inner].sum()), float(r2[~inner].sum()), len(x)
+
+    def _delta(self) -> float:                   # theta_in - theta_out about the reference [rad]
+        self.S.lmp.command("run 0 post no")
+        return (float(self.S.lmp.extract_compute("lin_in", 0, 0)) / self.s_in
+                - float(self.S.lmp.extract_compute("lin_out", 0, 0)) / self.s_out)
+
+    def apply(self, phi: float) -> None:
+        """Hold the relative rotation at ``phi`` [rad] (and the axial separation at its relaxed value)."""
+        K, target = self.K, phi - self.ref_phi
+        self.S.cmd(f"variable dth equal c_lin_in/{self.s_in:.12e}-c_lin_out/{self.s_out:.12e}-({target:.15e})",
+                   f"variable twt atom gmask(inner)/{self.s_in:.12e}-gmask(outer)/{self.s_out:.12e}",
+                   f"variable tfy atom {K:.12e}*v_dth*f_twref[2]*v_twt",
+                   f"variable tfz atom -{K:.12e}*v_dth*f_twref[1]*v_twt",
+                   f"variable tfe atom 0.5*{K:.12e}*v_dth*v_dth/{self.n}",
+                   "fix twist all addforce 0.0 v_tfy v_tfz energy v_tfe", "fix_modify twist energy yes")
+        self.axial.apply(0.0)
+        self.target, self.active = target, True
+
+    def release(self) -> None:
+        self.S.lmp.command("unfix twist")
+        self.axial.release()
+        self.active = False
+
+    def step(self, dv: float) -> None:
+        """Rotate the inner tube rigidly by ``dv`` [rad] about ``x`` and re-store the reference (hold released)."""
+        import math
+
+        self.S.cmd(f"displace_atoms inner rotate 0 0 0 1 0 0 {math.degrees(dv):.12f} units box")
+        self.ref_phi = self.phi + dv
+        self._reference()
+
+    def measure(self, v: float) -> tuple[float, float]:
+        """(the spring's moment on the inner tube [nN nm], the measured relative rotation [rad]) at step ``v``."""
+        delta = self._delta()
+        self.phi = self.ref_phi + delta
+        return -self.K * (delta - self.target) * EV_TO_NN_NM, self.phi
+
+
+def torsional_stiffness(positions: np.ndarray, spring: float) -> float:
+    """The torsional spring [eV/rad^2] as stiff, per atom, as the axial one ``spring`` [eV/A^2]: ``spring`` times
+    the mean squared radius of the atoms [A^2]."""
+    return float(spring * np.mean(positions[:, 1] ** 2 + positions[:, 2] ** 2))
