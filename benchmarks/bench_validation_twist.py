@@ -85,8 +85,10 @@ def run_continuum(label: str, inner, outer, cells, fid: str) -> dict[str, Any]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ds = fidelity.run(sc, fid)
-    rec = {"label": label, "rung": fid, **geo, "twisting_moment": ds.twisting_moment.values.tolist(),
-           "units": "nN nm", "wall_time_s": time.perf_counter() - t0}
+    rec = {"label": label, "rung": fid, **geo, "phi": ds.phi.values.tolist(),
+           "twisting_moment": ds.twisting_moment.values.tolist(), "units": "nN nm",
+           "size": int(ds.attrs.get("size", -1)), "size_kind": str(ds.attrs.get("size_kind", "")),
+           "wall_time_s": time.perf_counter() - t0}
     bench._write(_path(label, fid.replace("-", "_")), rec)
     return rec
 

@@ -71,6 +71,7 @@ def test_the_first_level_that_meets_the_tolerance_is_chosen_with_the_first_order
     assert sel["error_estimate"] <= SCENE.fe.tolerance * amp and ds.attrs["mesh_tolerance_met"] == 1
     # what was chosen and why, recorded
     assert sel["mode"] == "auto" and sel["tolerance"] == SCENE.fe.tolerance and sel["reason"].startswith("level 1 ")
+    assert not sel["zero_curve"] and "<= tolerance" in sel["reason"]
     assert [(lv["level"], lv["path"]) for lv in sel["levels"]] == [(0, "full"), (1, "probe"), (1, "full"), (2, "probe")]
     for lv in sel["levels"]:
         assert lv["mesh"] == fidelity.auto_mesh_level(SCENE, "fe-both", lv["level"])
@@ -109,6 +110,9 @@ def test_a_zero_curve_is_accepted_within_its_convergence_noise(monkeypatch, full
     ds = _run(monkeypatch, engine)
     sel = json.loads(ds.attrs["mesh_selection"])
     assert sel["met"] and sel["level"] == 0 and calls == [(0, "full"), (1, "probe")]
+    # the reason names the criterion that accepted it: not the relative tolerance, which it does not meet
+    assert sel["zero_curve"] and "zero curve within convergence noise" in sel["reason"] and "floor" in sel["reason"]
+    assert sel["relative_error_estimate"] > SCENE.fe.tolerance
 
 
 def test_a_curve_above_its_noise_floor_or_one_that_changes_is_not_a_zero_curve(monkeypatch):

@@ -310,7 +310,8 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
         # agrees within that noise
         floor = max(1e-9, 10.0 * max(float(ds.attrs.get("force_resolution", 0.0)),
                                      float(probe.attrs.get("force_resolution", 0.0))))
-        ok = estimate <= tol * amp or (amp < floor and estimate < floor)
+        relative_ok = estimate <= tol * amp
+        ok = relative_ok or (amp < floor and estimate < floor)
         trail.append({"level": level + 1, "mesh": finer, "dofs": int(probe.attrs["size"]), "path": "probe",
                       "load_values": [float(v) for v in values], "difference": diff, "rate": rate,
                       "wall_time_s": time.perf_counter() - t0})
@@ -323,16 +324,21 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
         trail.append({"level": level, "mesh": mesh, "dofs": int(ds.attrs["size"]), "path": "full",
                       "amplitude": _amplitude(ds[out].values), "wall_time_s": time.perf_counter() - t0})
     rel = estimate / amp if amp > 0 else math.inf
-    if ok:
+    if ok and relative_ok:
         reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): estimated "
                   f"amplitude error {estimate:.3g} ({rel:.2%}) <= tolerance {tol:g} x amplitude {amp:.4g}")
+    elif ok:                    # accepted as a zero curve: say so, with the floor it was held to
+        reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): a zero curve "
+                  f"within convergence noise: amplitude {amp:.3g} and estimated error {estimate:.3g} both below the "
+                  f"floor {floor:.3g} (10 x the curves' force_resolution), not the relative tolerance {tol:g}")
     else:
         reason = (f"finest ladder level {level} reached without meeting the tolerance: estimated error "
                   f"{estimate:.3g} ({rel:.2%}) > {tol:g} x amplitude {amp:.4g}")
         warnings.warn(f"{fidelity} auto mesh: {reason}", MeshToleranceWarning, stacklevel=2)
     ds.attrs.update(mesh_selection=json.dumps({"mode": "auto", "tolerance": tol, "chosen": mesh, "level": level,
                                                "error_estimate": estimate, "relative_error_estimate": rel,
-                                               "met": bool(ok), "reason": reason, "levels": trail}),
+                                               "met": bool(ok), "zero_curve": bool(ok and not relative_ok),
+                                               "reason": reason, "levels": trail}),
                     mesh_error_estimate=estimate, mesh_tolerance_met=int(ok))
     simp = archive.list_of(ds, "simplifications") + [f"mesh chosen automatically: {reason}"]
     return archive.with_list(ds, "simplifications", simp, dim="simplification",
