@@ -74,8 +74,9 @@ def run_md(label: str, inner, outer, cells) -> dict[str, Any]:
     return rec
 
 
-def run_continuum(label: str, inner, outer, cells, fid: str) -> dict[str, Any]:
-    """The twisting moments of one continuum rung (chirality radii, the recommended calibration)."""
+def run_continuum(label: str, inner, outer, cells, fid: str, write: bool = True) -> dict[str, Any]:
+    """The twisting moments of one continuum rung (chirality radii, the recommended calibration); its record
+    (written unless ``write`` is False)."""
     from cntstudies import fidelity
 
     geo = geometry(inner, outer, cells)
@@ -89,7 +90,8 @@ def run_continuum(label: str, inner, outer, cells, fid: str) -> dict[str, Any]:
            "twisting_moment": ds.twisting_moment.values.tolist(), "units": "nN nm",
            "size": int(ds.attrs.get("size", -1)), "size_kind": str(ds.attrs.get("size_kind", "")),
            "wall_time_s": time.perf_counter() - t0}
-    bench._write(_path(label, fid.replace("-", "_")), rec)
+    if write:
+        bench._write(_path(label, fid.replace("-", "_")), rec)
     return rec
 
 

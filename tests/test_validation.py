@@ -142,3 +142,26 @@ def test_the_rigid_lj_tubes_split_their_pattern_forcing_as_the_curved_lattices_p
     assert len(rows) == 4 and max(r["inner_over_outer"] for r in rows) / min(r["inner_over_outer"] for r in rows) > 10
     for r in rows:
         assert r["c"] == pytest.approx(c_lj, rel=0.10), r
+
+
+def _twist():
+    spec4 = importlib.util.spec_from_file_location("bench_validation_twist",
+                                                   ROOT / "benchmarks" / "bench_validation_twist.py")
+    mod = importlib.util.module_from_spec(spec4)
+    spec4.loader.exec_module(mod)
+    return mod
+
+
+def test_only_the_rotationally_commensurate_pair_has_a_resolved_twisting_moment_and_no_registry_law_gives_it():
+    """docs/validation.md: (5,5)@(10,10) twists with 0.15 nN nm in the flexible statics, 100 times what the spring
+    and the interlayer moment disagree by; the other pairs' moments stay below 0.01 nN nm; the continuum gives
+    none (the rigid quadrature computed here, exactly 0 up to round-off)."""
+    tw = _twist()
+    rows = {r["pair"]: r for r in tw.rows()}
+    a5 = rows["a5-10"]
+    assert a5["amp_md_statics"] > 50 * a5["spring_residual"] and a5["amp_rigid_lammps"] > 0.05
+    assert all(r["amp_md_statics"] < 0.01 for p, r in rows.items() if p != "a5-10")
+    assert a5["amp_fe_both"] < 0.01 * a5["amp_md_statics"]
+    rec = tw.run_continuum("a5-10", (5, 5), (10, 10), 40, "rigid", write=False)
+    assert np.ptp(rec["twisting_moment"]) < 1e-12 and len(rec["twisting_moment"]) == tw.POINTS
+    assert tw.table(list(rows.values())).count("\n") == len(rows) + 1
