@@ -220,3 +220,20 @@ def test_the_atomistic_fidelity_keeps_the_references_diagnostics():
     assert np.allclose(ds.reaction.values, ds.pullout_force.values, atol=0.05 * np.abs(ds.pullout_force).max() + 1e-6)
     assert ds.attrs["atoms"] == 3 * 4 * (10 + 19) and ds["cells"].values.tolist() == [3, 3]   # inner, outer
     assert float(ds.attrs["wall_time_relax_s"]) > 0
+
+
+def test_an_atomistic_wall_is_as_compliant_as_the_kirchhoff_love_ring_at_long_waves_and_softer_at_short_ones():
+    """benchmarks/diag_wall_compliance.py (docs/validation.md): a radial load p cos(n theta) on a periodic
+    CNT(20,20) under AIREBO; n = 2 (wavelength 4.2 nm) follows R^4 / (c_b (n^2 - 1)^2) with the material set's
+    c_b, n = 10 (0.84 nm, 3.5 lattice constants) is markedly softer."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "diag_wall_compliance.py"
+    spec = importlib.util.spec_from_file_location("diag_wall_compliance", path)
+    diag = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(diag)
+    rows = {r["mode"]: r for r in diag.atomistic_compliance(20, 20, [2, 10], length=1.0, ftol=1e-7)}
+    assert rows[2]["ratio"] == pytest.approx(1.0, abs=0.04)
+    assert rows[10]["ratio"] > 1.15
+    assert abs(rows[2]["w"]) == pytest.approx(1e-3, rel=0.1)          # the load gives the intended amplitude
