@@ -2,7 +2,8 @@
 rigid tubes and the continuum rungs (docs/validation.md).
 
     python benchmarks/bench_validation_twist.py --md [--potential KC-REBO]   # statics and rigid tubes (extra [md])
-    python benchmarks/bench_validation_twist.py [--potential KC-REBO]        # the continuum and the table
+    python benchmarks/bench_validation_twist.py --run [--potential KC-REBO]  # the continuum rungs (~4 min)
+    python benchmarks/bench_validation_twist.py [--potential KC-REBO]        # the table from the records
 
 The statics hold the walls' linearized relative rotation with a torsional spring and their axial separation with
 the axial one (``tube_statics(mode="twist", loading="distributed")``), every atom free: a ring load, the first
@@ -124,6 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(bench.POTENTIALS))
     ap.add_argument("--md", action="store_true", help="run the LAMMPS statics and rigid tubes of missing pairs")
+    ap.add_argument("--run", action="store_true", help="run the continuum rungs (rigid, fe-both)")
     ap.add_argument("--only", nargs="*", help="pair labels")
     args = ap.parse_args(argv)
     bench.use_potential(args.potential)
@@ -135,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
             rec = run_md(label, i, o, cells)
             print(f"{label}: statics {rec['atoms']} atoms, amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
                   f"{rec['wall_time_s']:.0f} s", flush=True)
-        if not args.md:
+        if args.run:
             for fid in ("rigid", "fe-both"):
                 rec = run_continuum(label, i, o, cells, fid)
                 print(f"{label}: {fid} amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
