@@ -44,6 +44,9 @@ import bench_validation as bench  # noqa: E402
 #: the weights of the next WallSystem built: ``weights(b, |b|, G, Rbar, shell) -> (w_out, w_in)``, one value per
 #: Fourier term of the law (``b`` its (axial, circumferential) wavevector [1/nm]); set by :func:`amplitude`
 WEIGHTS: list = []
+#: softened ring modes of the next WallSystem built: ``{n: (ratio_inner, ratio_outer)}``, the atoms' radial compliance
+#: over the Kirchhoff-Love ring's (``diag_wall_compliance.py``); set by :func:`amplitude`
+SOFTEN: dict = {}
 
 
 def _core(law):
@@ -63,6 +66,9 @@ def _split_system():
         def __init__(self, spec):
             super().__init__(spec)
             self.extra = []
+            self.soften = [self._softening(k) for k in range(len(self.models))] if SOFTEN else []
+            if SOFTEN:
+                self.stream_tangent = False
             if not WEIGHTS:
                 return
             p = self.law.parameters.model_dump()
@@ -85,10 +91,48 @@ def _split_system():
                                (0, 1, WallPairContact(self.models[0], self.models[1], law, m_out, weight=-w_in))]
             self.stream_tangent = False
 
+        def _softening(self, k: int):
+            """``-1/2 q^T M q`` on wall ``k``: for each softened mode n, ``kappa_n (a_n^2 + b_n^2)`` with ``a_n, b_n``
+            the cos / sin coefficients of the radial displacement (area-weighted over the wall) and ``kappa_n =
+            (1 - 1/ratio) c_b (n^2 - 1)^2 pi L / R^3``, so that a radial n-wave has the atoms' compliance
+            (inextensional modes: bending only)."""
+            model = self.models[k]
+            nd = model.space.n_dofs
+            X = model.positions(np.zeros(nd))
+            er = np.zeros_like(X)
+            rho = np.hypot(X[:, 1], X[:, 2])
+            er[:, 1:] = X[:, 1:] / rho[:, None]
+            theta = np.arctan2(X[:, 2], X[:, 1])
+            L = np.empty((len(X), nd))
+            for j in range(nd):                               # the radial displacement is linear in q
+                e = np.zeros(nd)
+                e[j] = 1.0
+                L[:, j] = np.einsum("mi,mi->m", model.positions(e) - X, er)
+            w, R = model.w, float(rho.mean())
+            half_area = 0.5 * w.sum()                         # pi R L
+            c_b = float(self.materials[k].c_b)
+            M = np.zeros((nd, nd))
+            for n, ratios in SOFTEN.items():
+                kappa = (1.0 - 1.0 / ratios[0 if k == 0 else 1]) * c_b * (n * n - 1) ** 2 * half_area / R ** 4
+                for trig in (np.cos, np.sin):
+                    row = (w * trig(n * theta)) @ L / half_area
+                    M += kappa * np.outer(row, row)
+            return M
+
         def evaluate(self, q, s, order, *, shell=True, details=False):
             self._last = None                                 # the parent's cache holds its own terms only
             E, f, K, d = super().evaluate(q, s, order, shell=shell, details=True)
             self._last = None
+            for k, M in enumerate(self.soften):
+                qk = q[self.sl(k)]
+                E -= 0.5 * qk @ M @ qk
+                if order >= 1:
+                    f = f.copy()
+                    f[self.sl(k)] -= M @ qk
+                if order >= 2:
+                    idx = np.arange(self.sl(k).start, self.sl(k).stop)
+                    Ms = sps.coo_matrix((-M.ravel(), (np.repeat(idx, len(idx)), np.tile(idx, len(idx)))), shape=K.shape)
+                    K = (K + Ms).tocsr() if sps.issparse(K) else np.asarray(K) + Ms.toarray()
             frames, gen, d = self.frames(s), d["frame_forces"].copy(), dict(d)
             blocks = []
             for i, j, term in self.extra:
@@ -116,12 +160,15 @@ def _split_system():
     return SplitWalls
 
 
-def amplitude(label: str, weights=None) -> tuple[float, list]:
-    """``fe-both`` amplitude [nN] and force curve of one pair with the extra terms of ``weights`` (None: none)."""
+def amplitude(label: str, weights=None, soften: dict | None = None) -> tuple[float, list]:
+    """``fe-both`` amplitude [nN] and force curve of one pair with the extra terms of ``weights`` (None: none) and the
+    ring modes ``soften`` (``{n: (ratio_inner, ratio_outer)}``) softened to the atoms' compliance."""
     import cntstudies.walls as cw
     from cntstudies import fidelity
 
     WEIGHTS[:] = [weights] if weights is not None else []
+    SOFTEN.clear()
+    SOFTEN.update(soften or {})
     original = cw.WallSystem
     cw.WallSystem = _split_system()
     try:
@@ -132,6 +179,7 @@ def amplitude(label: str, weights=None) -> tuple[float, list]:
     finally:
         cw.WallSystem = original
         WEIGHTS[:] = []
+        SOFTEN.clear()
     return float(P.max() - P.min()), P.tolist()
 
 
@@ -197,6 +245,8 @@ def main(argv=None) -> int:
     ap.add_argument("--split", type=float, nargs="*", default=[], help="w_out = w_in = s on shell 1's terms")
     ap.add_argument("--modes", nargs="*", default=None, help="n:w_out:w_in by circumferential wave number")
     ap.add_argument("--theory", type=float, nargs="*", default=[], help="c of the curved-lattice estimate")
+    ap.add_argument("--soften", nargs="*", default=None,
+                    help="n:ratio_inner:ratio_outer: the walls' n-wave radial compliance over Kirchhoff-Love's (every run)")
     args = ap.parse_args(argv)
     if args.constants:
         b = 4.0 * np.pi / (3.0 * bench.POTENTIALS["LJ-AIREBO"]["a_cc"])
@@ -230,9 +280,13 @@ def main(argv=None) -> int:
         runs.append((f"curved-lattice estimate c = {c}", estimate))
 
     print(f"{args.potential} {args.pair}: flexible statics amplitude {np.ptp(md):.4f} nN, P(T/4) = {md[1]:+.4f} nN")
+    soften = ({int(n): (float(a), float(b)) for n, a, b in (m.split(":") for m in args.soften)}
+              if args.soften else None)
+    if soften:
+        print(f"  walls softened to the atoms' compliance: {soften}")
     for name, weights in runs:
         t = time.perf_counter()
-        a, P = amplitude(args.pair, weights)
+        a, P = amplitude(args.pair, weights, soften)
         print(f"  {name:42s} fe-both {a:.4f} nN ({100 * (a / np.ptp(md) - 1):+6.1f} %), P(T/4) = {P[len(P) // 4]:+.4f} nN"
               f"  [{time.perf_counter() - t:.0f} s]", flush=True)
     return 0
