@@ -35,6 +35,7 @@ PAIRS = [("z26-35", (26, 0), (35, 0), None), ("a15-20", (15, 15), (20, 20), None
          ("c14.6-21.9", (14, 6), (21, 9), None), ("a5-10", (5, 5), (10, 10), 40)]
 POINTS = 8
 FTOL = 1e-6          # eV/A: the moments are 1e-2 nN nm at most
+MAX_ITER = 20000     # CG iterations per step (KC pairs reach it: --max-iter bounds their cost)
 
 
 def geometry(inner, outer, cells) -> dict[str, Any]:
@@ -49,7 +50,7 @@ def _path(label: str, rung: str) -> Path:
     return bench.RESULTS / f"{label}--{bench.POTENTIALS[bench.POTENTIAL]['tag']}twist_{rung}.json"
 
 
-def run_md(label: str, inner, outer, cells) -> dict[str, Any]:
+def run_md(label: str, inner, outer, cells, max_iter: int = MAX_ITER) -> dict[str, Any]:
     """Flexible statics and rigid LAMMPS tubes of one pair; the statics' record (both written)."""
     from cntatomistic.tubes import rigid_tube_scan, tube_statics
 
@@ -59,12 +60,13 @@ def run_md(label: str, inner, outer, cells) -> dict[str, Any]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ds = tube_statics(inner=inner, outer=outer, cells=geo["cells"], mode="twist", steps=geo["phi"], ftol=FTOL,
-                          max_iter=20000, a_cc=bench.POTENTIALS[bench.POTENTIAL]["a_cc"], loading="distributed", **md)
+                          max_iter=max_iter, a_cc=bench.POTENTIALS[bench.POTENTIAL]["a_cc"], loading="distributed", **md)
     rec = {"label": label, "inner": list(inner), "outer": list(outer), "rung": "md statics (distributed twist)",
            "potential": bench.POTENTIAL, **geo, "twisting_moment": ds.twisting_moment.values.tolist(),
            "reaction": ds.reaction.values.tolist(), "phi_measured": ds.phi_measured.values.tolist(),
            "pullout_force": ds.pullout_force.values.tolist(), "units": "nN nm (moment), nN (force)",
-           "atoms": int(ds.attrs["atoms"]), "ftol_eV_per_A": FTOL, "wall_time_s": time.perf_counter() - t0,
+           "atoms": int(ds.attrs["atoms"]), "ftol_eV_per_A": FTOL, "max_iter": max_iter,
+           "cg_iterations": ds.min_iterations.values.astype(int).tolist(), "wall_time_s": time.perf_counter() - t0,
            "boundary_conditions": ds.attrs["boundary_conditions"], "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     bench._write(_path(label, "md_statics"), rec)
     pot = "LJ-AIREBO" if bench.POTENTIAL == "LJ-AIREBO" else md["potential"]
@@ -126,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(bench.POTENTIALS))
     ap.add_argument("--md", action="store_true", help="run the LAMMPS statics and rigid tubes of missing pairs")
     ap.add_argument("--run", action="store_true", help="run the continuum rungs (rigid, fe-both)")
+    ap.add_argument("--max-iter", type=int, default=MAX_ITER, help="CG iterations per step of the statics")
     ap.add_argument("--only", nargs="*", help="pair labels")
     args = ap.parse_args(argv)
     bench.use_potential(args.potential)
@@ -134,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.only and label not in args.only:
             continue
         if args.md and not _path(label, "md_statics").exists():
-            rec = run_md(label, i, o, cells)
+            rec = run_md(label, i, o, cells, args.max_iter)
             print(f"{label}: statics {rec['atoms']} atoms, amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
                   f"{rec['wall_time_s']:.0f} s", flush=True)
         if args.run:
