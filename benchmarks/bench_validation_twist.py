@@ -104,7 +104,7 @@ def rows() -> list[dict[str, Any]]:
     for label, *_ in PAIRS:
         recs = {r: json.loads(_path(label, r).read_text()) for r in ("md_statics", "rigid_lammps", "rigid", "fe_both")
                 if _path(label, r).exists()}
-        if "md_statics" not in recs:
+        if "md_statics" not in recs or recs["md_statics"].get("status", "ok") != "ok":     # failed runs: kept, not used
             continue
         amp = {r: float(np.ptp(v["twisting_moment"])) for r, v in recs.items()}
         md = recs["md_statics"]
