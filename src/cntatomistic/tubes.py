@@ -252,7 +252,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
 
     ``rigid_inner`` (with ``loading="distributed"``): the inner tube is rigid, as built, and moved as a whole;
     only the outer one relaxes (the atomistic counterpart of the rigid-master fidelity ``fe`` with the outer
-    tube as the slave).
+    tube as the slave). Pull-out or twisting; the frozen tube feels the spring alone, so ``reaction`` is then
+    not the balance of the interlayer load (use ``pullout_force`` / ``twisting_moment``).
     """
     inner, outer, cells = _scene(case, inner, outer, cells)
     if mode not in ("pullout", "twist"):

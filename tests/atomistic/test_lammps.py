@@ -174,6 +174,18 @@ def test_a_rigid_inner_tube_keeps_its_built_radius_while_the_outer_one_relaxes()
         tube_statics(inner=(10, 0), outer=(19, 0), cells=3, steps=[0.0], rigid_inner=True)
 
 
+def test_a_rigid_inner_tube_is_twisted_as_a_whole():
+    from cntatomistic.tubes import tube_statics
+    from contactlaws.nanotube import Nanotube
+
+    phi = [0.0, np.pi / 40]
+    ds = tube_statics(inner=(5, 5), outer=(10, 10), cells=4, intralayer="airebo", mode="twist", steps=phi,
+                      ftol=1e-6, loading="distributed", rigid_inner=True)
+    assert ds.relaxed_radius.values[0] == pytest.approx(Nanotube(5, 5).radius, abs=1e-9)      # rigid, as built
+    np.testing.assert_allclose(ds.phi_measured.values, phi, atol=1e-6)
+    assert abs(ds.twisting_moment.values[1]) > 1e-3                                          # nN nm
+
+
 def test_lebedeva_is_refused_for_tubes():
     from cntatomistic.tubes import UnsupportedPotential, rigid_tube_scan, tube_statics
 
