@@ -11,7 +11,8 @@ molecular statics with flexible walls, REBO inside them and AIREBO's LJ between 
 intralayer="airebo")``, ftol 1e-4 eV/A), the inner tube's ring pulled in prescribed steps. By the mirror
 symmetry of achiral pairs the force is odd in ``u`` with period ``T_f`` (half the common period), so its
 fundamental peaks at ``T_f/4`` and ``3 T_f/4``: the path samples ``0, T_f/4, T_f/2, 3 T_f/4`` and the amplitude is
-max - min of those samples, for every rung alike (the rungs are also run finely, see ``amplitude_fine``).
+max - min of those samples. The continuum rungs walk a finer path through the same points (24 steps to 3 T_f/4);
+their max - min over it is the value compared, and equals that of the four samples for every achiral pair.
 
 Continuum rungs, all from chirality radii and the law, set and material that ``contactlaws.recommend`` gives
 for the reference's potential (``LJ-AIREBO``): ``fe-both`` (both walls deformable shells, periodic cell),

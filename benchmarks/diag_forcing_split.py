@@ -160,8 +160,9 @@ def _split_system():
     return SplitWalls
 
 
-def amplitude(label: str, weights=None, soften: dict | None = None) -> tuple[float, list]:
-    """``fe-both`` amplitude [nN] and force curve of one pair with the extra terms of ``weights`` (None: none) and the
+def amplitude(label: str, weights=None, soften: dict | None = None) -> tuple[float, list, list]:
+    """``fe-both`` amplitude [nN], force curve [nN] and its ``u`` [nm] of one pair with the extra terms of ``weights``
+    (None: none) and the
     ring modes ``soften`` (``{n: (ratio_inner, ratio_outer)}``) softened to the atoms' compliance."""
     import cntstudies.walls as cw
     from cntstudies import fidelity
@@ -175,12 +176,13 @@ def amplitude(label: str, weights=None, soften: dict | None = None) -> tuple[flo
         i, o = next((i, o) for lab, i, o, _ in bench.PAIRS if lab == label)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            P = fidelity.run(bench.scene_for(label, i, o, "unrelaxed", None), "fe-both").pullout_force.values
+            ds = fidelity.run(bench.scene_for(label, i, o, "unrelaxed", None), "fe-both")
+            P, u = ds.pullout_force.values, ds.u.values
     finally:
         cw.WallSystem = original
         WEIGHTS[:] = []
         SOFTEN.clear()
-    return float(P.max() - P.min()), P.tolist()
+    return float(P.max() - P.min()), P.tolist(), u.tolist()
 
 
 def lj_field(b, z, sigma: float = 0.34):
@@ -260,7 +262,8 @@ def main(argv=None) -> int:
     if args.potential is None or args.pair is None:
         ap.error("potential and pair are required (or --constants)")
     bench.use_potential(args.potential)
-    md = np.array(json.loads(bench._record_path(args.pair, "md_statics").read_text())["pullout_force"])
+    rec = json.loads(bench._record_path(args.pair, "md_statics").read_text())
+    md, quarter = np.array(rec["pullout_force"]), float(rec["u"][1])          # the statics' T_f/4
 
     runs = [("local law", None)]
     for s_ in args.split:
@@ -286,8 +289,9 @@ def main(argv=None) -> int:
         print(f"  walls softened to the atoms' compliance: {soften}")
     for name, weights in runs:
         t = time.perf_counter()
-        a, P = amplitude(args.pair, weights, soften)
-        print(f"  {name:42s} fe-both {a:.4f} nN ({100 * (a / np.ptp(md) - 1):+6.1f} %), P(T/4) = {P[len(P) // 4]:+.4f} nN"
+        a, P, u = amplitude(args.pair, weights, soften)
+        print(f"  {name:42s} fe-both {a:.4f} nN ({100 * (a / np.ptp(md) - 1):+6.1f} %), "
+              f"P(T/4) = {np.interp(quarter, u, P):+.4f} nN"
               f"  [{time.perf_counter() - t:.0f} s]", flush=True)
     return 0
 
