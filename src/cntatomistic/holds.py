@@ -2,12 +2,13 @@
 measures, every atom free (as the shell engine's frame motion spreads the load, :mod:`shellfe.walls`).
 
 * :class:`AxialHold`: the walls' relative centre-of-mass displacement along the axis ``x`` (``fix spring couple``).
-* :class:`TwistHold`: the walls' relative rotation about the axis, linearized about a reference configuration,
-  ``theta_w = sum_w (y0 z - z0 y) / sum_w (y0^2 + z0^2)`` per wall ``w``, held by the energy
-  ``1/2 K (theta_in - theta_out - target)^2`` (``fix addforce`` with per-atom variables and its energy, so the
-  minimizer sees a consistent energy); the reference is stored after each rigid step, so the linearization error is
-  second order in the relaxation's rotation only. The axial centre of mass is held too, as the engine's twisting
-  ties it.
+* :class:`TwistHold`: each wall's rotation about the axis, linearized about a reference configuration,
+  ``theta_w = sum_w (y0 z - z0 y) / sum_w (y0^2 + z0^2)``, held by the energy
+  ``1/2 K [(theta_in - target)^2 + theta_out^2]`` (``fix addforce`` with per-atom variables and its energy, so the
+  minimizer sees a consistent energy). The reference is stored after each rigid step. Holding each wall, as the
+  engine ties each wall's mean circumferential displacement, and not only their difference, keeps the joint
+  rotation (no energy) from drifting: a drift of a radian made the linearization meaningless with KC. The axial
+  centre of mass is held too, as the engine's twisting ties it.
 
 Units: LAMMPS metal (A, eV) inside; loads returned in nN (pull-out) and nN nm (twisting), displacements in nm and
 rad.
@@ -53,8 +54,9 @@ class AxialHold:
 
 
 class TwistHold:
-    """Torsional spring ``stiffness`` [eV/rad^2] on the walls' linearized relative rotation about ``x``, plus an
-    :class:`AxialHold` at ``u = 0`` (``axial_spring`` [eV/A^2])."""
+    """Torsional springs ``stiffness`` [eV/rad^2] on each wall's linearized rotation about ``x`` (the inner one at
+    the prescribed relative rotation, the outer one at its reference), plus an :class:`AxialHold` at ``u = 0``
+    (``axial_spring`` [eV/A^2])."""
 
     mode = "twist"
 
@@ -80,19 +82,21 @@ class TwistHold:
         r2 = x[:, 1] ** 2 + x[:, 2] ** 2
         self.s_in, self.s_out, self.n = float(r2[inner].sum()), float(r2[~inner].sum()), len(x)
 
-    def _delta(self) -> float:                   # theta_in - theta_out about the reference [rad]
+    def _rotations(self) -> tuple[float, float]:   # (theta_in, theta_out) about the reference [rad]
         self.S.lmp.command("run 0 post no")
-        return (float(self.S.lmp.extract_compute("lin_in", 0, 0)) / self.s_in
-                - float(self.S.lmp.extract_compute("lin_out", 0, 0)) / self.s_out)
+        return (float(self.S.lmp.extract_compute("lin_in", 0, 0)) / self.s_in,
+                float(self.S.lmp.extract_compute("lin_out", 0, 0)) / self.s_out)
 
     def apply(self, phi: float) -> None:
-        """Hold the relative rotation at ``phi`` [rad] (and the axial separation at its relaxed value)."""
+        """Hold the relative rotation at ``phi`` [rad]: the inner wall at ``phi`` minus the reference's, the outer at
+        its reference (and the axial separation at its relaxed value)."""
         K, target = self.K, phi - self.ref_phi
-        self.S.cmd(f"variable dth equal c_lin_in/{self.s_in:.12e}-c_lin_out/{self.s_out:.12e}-({target:.15e})",
-                   f"variable twt atom gmask(inner)/{self.s_in:.12e}-gmask(outer)/{self.s_out:.12e}",
-                   f"variable tfy atom {K:.12e}*v_dth*f_twref[2]*v_twt",
-                   f"variable tfz atom -{K:.12e}*v_dth*f_twref[1]*v_twt",
-                   f"variable tfe atom 0.5*{K:.12e}*v_dth*v_dth/{self.n}",
+        self.S.cmd(f"variable dthi equal c_lin_in/{self.s_in:.12e}-({target:.15e})",
+                   f"variable dtho equal c_lin_out/{self.s_out:.12e}",
+                   f"variable twt atom gmask(inner)*v_dthi/{self.s_in:.12e}+gmask(outer)*v_dtho/{self.s_out:.12e}",
+                   f"variable tfy atom {K:.12e}*f_twref[2]*v_twt",
+                   f"variable tfz atom -{K:.12e}*f_twref[1]*v_twt",
+                   f"variable tfe atom 0.5*{K:.12e}*(v_dthi*v_dthi+v_dtho*v_dtho)/{self.n}",
                    "fix twist all addforce 0.0 v_tfy v_tfz energy v_tfe", "fix_modify twist energy yes")
         self.axial.apply(0.0)
         self.target, self.active = target, True
@@ -112,9 +116,9 @@ class TwistHold:
 
     def measure(self, v: float) -> tuple[float, float]:
         """(the spring's moment on the inner tube [nN nm], the measured relative rotation [rad]) at step ``v``."""
-        delta = self._delta()
-        self.phi = self.ref_phi + delta
-        return -self.K * (delta - self.target) * EV_TO_NN_NM, self.phi
+        th_in, th_out = self._rotations()
+        self.phi = self.ref_phi + th_in - th_out
+        return -self.K * (th_in - self.target) * EV_TO_NN_NM, self.phi
 
 
 def torsional_stiffness(positions: np.ndarray, spring: float) -> float:
