@@ -31,18 +31,15 @@ def atomistic_compliance(n: int, m: int, modes, intralayer: str = "airebo", a_cc
     ``modes``, against the Kirchhoff-Love ring's (``c_b`` [nN nm]) or the membrane's (``mu`` [N/m])."""
     if direction not in ("radial", "axial"):
         raise ValueError(f"direction must be 'radial' or 'axial', got {direction!r}")
-    from cntatomistic.materials import _pair
+    from cntatomistic.materials import _pair, single_tube
     from cntatomistic.runner import LammpsSession
-    from cntatomistic.structures import Structure, nanotube
 
     from contactlaws.nanotube import Nanotube
 
-    cells = max(1, math.ceil(length / Nanotube(n, m, a_cc).axial_period))
-    x, geo = nanotube(n, m, cells, a_cc)
-    L = cells * geo.axial_period
-    r = geo.radius + 1.5
-    ones = np.ones(len(x), int)
-    s = Structure(x, ones, ones.copy(), np.array([[0.0, L], [-r, r], [-r, r]]), (True, False, False), {})
+    period = Nanotube(n, m, a_cc).axial_period
+    cells = max(1, math.ceil(length / period))
+    L = cells * period
+    s = single_tube(n, m, cells, a_cc)
     area = 3.0 * math.sqrt(3.0) / 4.0 * a_cc ** 2                   # nm^2 per atom
     out = []
     with LammpsSession(s, _pair(intralayer)) as S:
@@ -55,10 +52,10 @@ def atomistic_compliance(n: int, m: int, modes, intralayer: str = "airebo", a_cc
         S.cmd("fix refx all store/state 0 xu", "compute xu all property/atom xu")
         for k in modes:
             if direction == "radial":
-                w_ring = R ** 4 / (c_b * (k * k - 1) ** 2)         # nm^3/nN
+                w_cont = R ** 4 / (c_b * (k * k - 1) ** 2)         # nm^3/nN
             else:
-                w_ring = R ** 2 / (mu * k * k)
-            p = amplitude / w_ring                                 # nN/nm^2
+                w_cont = R ** 2 / (mu * k * k)
+            p = amplitude / w_cont                                 # nN/nm^2
             F = p * area * NN_TO_EV_PER_A                          # eV/A per atom (peak)
             if direction == "radial":
                 S.cmd("variable fx atom 0.0", f"variable fy atom {F:.12e}*cos({k}*v_th0)*f_ref[1]/v_r0",
@@ -75,8 +72,8 @@ def atomistic_compliance(n: int, m: int, modes, intralayer: str = "airebo", a_cc
                 ux = (pk[:, 0] - p0[:, 0] + 0.5 * L * 10.0) % (L * 10.0) - 0.5 * L * 10.0
                 dr = (ux - ux.mean()) / 10.0                          # nm; the mean is the free rigid mode
             w = 2.0 * float(np.mean(dr * np.cos(k * th0)))          # the n-th Fourier coefficient [nm]
-            out.append({"mode": k, "radius": R, "load": p, "w": w, "compliance": w / p, "ring": w_ring,
-                        "ratio": (w / p) / w_ring})
+            out.append({"mode": k, "radius": R, "load": p, "w": w, "compliance": w / p, "continuum": w_cont,
+                        "ratio": (w / p) / w_cont})
             S.cmd("unfix load", f"minimize 0.0 {ftol} 20000 200000")
     return out
 
@@ -103,7 +100,7 @@ def main(argv=None) -> int:
     print(" n  wavelength [nm]  atoms        continuum            atoms / continuum")
     for r in rows:
         print(f"{r['mode']:2d}  {2 * math.pi * r['radius'] / r['mode']:8.3f}        {r['compliance']:.4e}   "
-              f"{r['ring']:.4e}           {r['ratio']:.3f}")
+              f"{r['continuum']:.4e}           {r['ratio']:.3f}")
     return 0
 
 

@@ -15,6 +15,8 @@ rad.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM
@@ -22,8 +24,6 @@ from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM
 
 class AxialHold:
     """Spring ``spring`` [eV/A^2] between the walls' centres of mass along ``x`` (groups ``inner``, ``outer``)."""
-
-    mode = "pullout"
 
     def __init__(self, S, spring: float, fix: str = "pull") -> None:
         self.S, self.spring, self.fix = S, float(spring), fix
@@ -58,14 +58,13 @@ class TwistHold:
     the prescribed relative rotation, the outer one at its reference), plus an :class:`AxialHold` at ``u = 0``
     (``axial_spring`` [eV/A^2])."""
 
-    mode = "twist"
-
     def __init__(self, S, stiffness: float, axial_spring: float) -> None:
         self.S, self.K = S, float(stiffness)
         self.axial = AxialHold(S, axial_spring, fix="pull")
         self.ref_phi = 0.0           # the relative rotation of the reference configuration [rad]
         self.phi = 0.0               # the measured relative rotation after the last minimization [rad]
-        self.active = False
+        self.target = 0.0            # the inner wall's rotation about the reference that apply() holds [rad]
+        self._has_ref = False
         S.cmd("variable lin atom f_twref[1]*z-f_twref[2]*y", "compute lin_in inner reduce sum v_lin",
               "compute lin_out outer reduce sum v_lin")
         self._reference()
@@ -73,7 +72,7 @@ class TwistHold:
     def _reference(self) -> None:
         """Store the current positions as the linearization's reference and the walls' sums of y0^2 + z0^2."""
         S = self.S
-        if getattr(self, "_has_ref", False):
+        if self._has_ref:
             S.lmp.command("unfix twref")
         S.cmd("fix twref all store/state 0 y z")
         self._has_ref = True
@@ -99,17 +98,14 @@ class TwistHold:
                    f"variable tfe atom 0.5*{K:.12e}*(v_dthi*v_dthi+v_dtho*v_dtho)/{self.n}",
                    "fix twist all addforce 0.0 v_tfy v_tfz energy v_tfe", "fix_modify twist energy yes")
         self.axial.apply(0.0)
-        self.target, self.active = target, True
+        self.target = target
 
     def release(self) -> None:
         self.S.lmp.command("unfix twist")
         self.axial.release()
-        self.active = False
 
     def step(self, dv: float) -> None:
         """Rotate the inner tube rigidly by ``dv`` [rad] about ``x`` and re-store the reference (hold released)."""
-        import math
-
         self.S.cmd(f"displace_atoms inner rotate 0 0 0 1 0 0 {math.degrees(dv):.12f} units box")
         self.ref_phi = self.phi + dv
         self._reference()

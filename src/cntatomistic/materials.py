@@ -120,6 +120,15 @@ def membrane_constants(intralayer: str = "airebo", strain: float = 0.002, na: in
             "free_energy_per_atom_eV": e_free / s.n_atoms}
 
 
+def single_tube(n: int, m: int, cells: int, a_cc: float = A_CC) -> Structure:
+    """One CNT(n, m) of ``cells`` axial periods in a box periodic along its axis ``x`` (1.5 nm of space around)."""
+    x, geo = nanotube(n, m, cells, a_cc)
+    L = cells * geo.axial_period
+    r = geo.radius + 1.5
+    ones = np.ones(len(x), int)
+    return Structure(x, ones, ones.copy(), np.array([[0.0, L], [-r, r], [-r, r]]), (True, False, False), {})
+
+
 def tube_strain_energy(n: int, m: int, intralayer: str = "airebo", cells: int | None = None, a_cc: float = A_CC,
                        ftol: float = 1e-8) -> dict[str, float]:
     """A relaxed periodic CNT(n, m) (axial box relaxed too): its mean radius [nm] and energy per atom [eV]."""
@@ -128,11 +137,8 @@ def tube_strain_energy(n: int, m: int, intralayer: str = "airebo", cells: int | 
         from contactlaws.nanotube import Nanotube
 
         geo_cells = max(1, math.ceil(1.2 / Nanotube(n, m, a_cc).axial_period))     # >= 1.2 nm: beyond REBO's reach
-    x, geo = nanotube(n, m, geo_cells, a_cc)
-    L = geo_cells * geo.axial_period
-    r = geo.radius + 1.5
-    ones = np.ones(len(x), int)
-    s = Structure(x, ones, ones.copy(), np.array([[0.0, L], [-r, r], [-r, r]]), (True, False, False), {})
+    s = single_tube(n, m, geo_cells, a_cc)
+    x = s.positions
     with LammpsSession(s, _pair(intralayer)) as S:
         S.cmd("min_style cg", f"minimize 0.0 {ftol} 5000 50000", "fix relax all box/relax x 0.0 vmax 0.001",
               f"minimize 0.0 {ftol} 5000 50000", "unfix relax", f"minimize 0.0 {ftol} 5000 50000")

@@ -207,8 +207,8 @@ def structure_variables(ds: xr.Dataset, s, commands: Sequence[str]) -> xr.Datase
 def _twist_note(hold) -> str:
     if not isinstance(hold, TwistHold):
         return ""
-    return (f" and their linearized relative rotation by a torsional spring of {hold.K:.4g} eV/rad^2 (fix addforce "
-            "with its energy)")
+    return (f" and each wall's linearized rotation (the inner at the step, the outer at rest) by torsional springs of "
+            f"{hold.K:.4g} eV/rad^2 (fix addforce with its energy)")
 
 
 def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
@@ -241,9 +241,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     (``fix spring couple``) between the walls' centres of mass prescribes their relative axial displacement
     ``u``, so the load is spread over every atom in proportion to its mass, as the shell engine's frame
     motion (:mod:`shellfe.walls`) spreads it. ``u`` is then the relative displacement of the centres of mass
-    measured after each minimization (it differs from the step by ``P / spring``). Twisting: a torsional spring
-    as stiff per atom (:func:`cntatomistic.holds.torsional_stiffness`) holds the walls' linearized relative
-    rotation ``phi`` (:class:`cntatomistic.holds.TwistHold`), and the axial spring their separation at 0. With ``periodic=False`` and
+    measured after each minimization (it differs from the step by ``P / spring``). Twisting: torsional springs as
+    stiff per atom (:func:`cntatomistic.holds.torsional_stiffness`) hold each wall's linearized rotation, the inner
+    at the step ``phi`` and the outer at rest (:class:`cntatomistic.holds.TwistHold`), and the axial spring their
+    separation at 0. With ``periodic=False`` and
     ``outer_cells`` the outer tube is longer than the inner one (centred on it), so that the inner tube never
     reaches an end of the outer one: the finite scene of ``fe-both``, with the ends of the inner tube inside.
 
@@ -346,7 +347,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             iters[i] = float(S.lmp.get_thermo("step")) - step0
             log.info("LAMMPS %s step %d/%d to %.6g: %d CG iterations, %.1f s", mode, i + 1, len(steps_), v, iters[i],
                      time.perf_counter() - ts)
-            hold.release() if distributed else S.lmp.command("unfix hold")     # the potential's forces alone
+            if distributed:                                                   # the potential's forces alone
+                hold.release()
+            else:
+                S.lmp.command("unfix hold")
             if rigid_inner:
                 S.lmp.command("unfix frozen")
             S.lmp.command("run 0 post no")
