@@ -19,6 +19,28 @@ LJ104_SRC = REPO / "examples" / "plugin-lj104" / "src"
 
 
 @pytest.fixture
+def same_shells():
+    """``same_shells(committed, refit, rel=1e-3)``: each shell's corrugation ``Psi_2k(g_n)`` of two multi-shell
+    parameter sets agrees over the tubes' gaps (0.29-0.45 nm) to ``rel`` of the shell's largest value. A refit of a
+    committed scan need not give the same parameters: steep or nearly cancelling exponentials move by 1e-7 to 3 %
+    between LAPACK / scipy builds while the functions they sum to move by 1e-5 at most."""
+    import numpy as np
+
+    import contactlaws as cl
+
+    gaps = np.linspace(0.29, 0.45, 33)
+
+    def law(p):
+        return cl.get_law("multishell", p.model_dump() if hasattr(p, "model_dump") else p, below_limit="ignore")
+
+    def check(committed, refit, rel=1e-3):
+        a, b = law(committed).psi2(gaps)[0], law(refit).psi2(gaps)[0]
+        np.testing.assert_array_less(np.abs(a - b).max(axis=0), rel * np.abs(b).max(axis=0) + 1e-300)
+
+    return check
+
+
+@pytest.fixture
 def fake_dist(tmp_path, monkeypatch):
     created_modules: list[str] = []
 

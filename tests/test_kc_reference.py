@@ -83,7 +83,7 @@ def test_a_per_shell_curvature_needs_one_value_per_shell_below_one():
             cl.get_law("multishell", {**p, "corrugation_curvature": bad})
 
 
-def test_the_per_shell_fit_recovers_known_curvatures_and_fits_the_kc_tubes():
+def test_the_per_shell_fit_recovers_known_curvatures_and_fits_the_kc_tubes(same_shells):
     """On synthetic rigid forces made with known b_k and f_k the amplitude fit returns them; on the committed KC
     tubes it brings every pair within 0.5 % (a single b for all shells leaves 9 %: the armchair pairs' shell 2
     needs b 3.4 times the zigzag pairs' shell 1)."""
@@ -100,18 +100,17 @@ def test_the_per_shell_fit_recovers_known_curvatures_and_fits_the_kc_tubes():
     assert calibrate.curvature_fit(many, cols, calibrate.KC_REBO)[2] > 0.05
     committed = cl.get_law("multishell", "KC-REBO-K5C").parameters
     np.testing.assert_allclose(committed.corrugation_curvature, b, rtol=1e-6, atol=1e-12)
-    for a, want in zip(committed.shells, calibrate.corrected(many, f, b)["shells"]):
-        assert a.amplitude == pytest.approx(want["amplitude"], rel=1e-6)
+    same_shells(committed, {**committed.model_dump(), "shells": calibrate.corrected(many, f, b)["shells"]})
 
 
-def test_the_kc_sets_are_the_fits_of_the_committed_kc_scan():
+def test_the_kc_sets_are_the_fits_of_the_committed_kc_scan(same_shells):
     """KC's second shell changes sign near 0.345 nm (amid the tubes' gaps): the "auto" fit gives it two
     exponentials and keeps one for the shells of one sign; five shells follow the corrugation to 1 %."""
     one, many = calibrate.fits(calibrate.KC_REBO)
     k5 = cl.get_law("multishell", "KC-REBO-K5").parameters
     assert k5.a_cc == calibrate.BOND_LENGTH["rebo"] and len(k5.shells) == 5
-    for a, b in zip(k5.shells, many.parameters.shells):
-        assert a.amplitude == pytest.approx(b.amplitude, rel=1e-10) and a.amplitude2 == pytest.approx(b.amplitude2)
+    same_shells(k5, many.parameters)
+    assert k5.p01 == pytest.approx(many.parameters.p01, rel=1e-8)
     c2 = many.coefficients[:, 2]
     assert c2.max() > 0 > c2.min() and k5.shells[1].amplitude2 != 0.0 and k5.shells[0].amplitude2 == 0.0
     assert many.corrugation_max_rel < 0.01 < one.corrugation_max_rel

@@ -27,15 +27,16 @@ def test_the_reference_plugin_registers_its_sets_materials_and_recommendations()
         cl.recommend("Tersoff")
 
 
-def test_the_committed_sets_are_the_fits_of_the_committed_scan():
+def test_the_committed_sets_are_the_fits_of_the_committed_scan(same_shells):
     one, many = calibrate.fits()
     got = cl.get_law("mgs2024", "LJ-AIREBO").parameters.model_dump()
+    # the refit's last digits follow the LAPACK / scipy build (3e-11 between builds): 1e-8 is far below the scan's
+    # own precision and far above that noise
     for k, v in calibrate.mgs2024_values(one).items():
-        assert got[k] == pytest.approx(v, rel=1e-12)
+        assert got[k] == pytest.approx(v, rel=1e-8)
     k3 = cl.get_law("multishell", "LJ-AIREBO-K3").parameters
-    assert k3.p01 == pytest.approx(many.parameters.p01, rel=1e-12) and len(k3.shells) == calibrate.SHELLS
-    for a, b in zip(k3.shells, many.parameters.shells):
-        assert a.amplitude == pytest.approx(b.amplitude, rel=1e-10) and a.decay == pytest.approx(b.decay, rel=1e-10)
+    assert k3.p01 == pytest.approx(many.parameters.p01, rel=1e-8) and len(k3.shells) == calibrate.SHELLS
+    same_shells(k3, many.parameters)
 
 
 def test_the_one_shell_set_is_the_papers_law():
@@ -43,7 +44,7 @@ def test_the_one_shell_set_is_the_papers_law():
     g = np.column_stack([np.linspace(0.3, 0.5, 9), np.linspace(0, 0.3, 9), np.linspace(0, 0.2, 9)])
     a = cl.get_law("mgs2024", "LJ-AIREBO", below_limit="ignore").evaluate(g, 1)
     b = one.law(below_limit="ignore").evaluate(g, 1)
-    np.testing.assert_allclose(a.energy, b.energy, rtol=1e-10, atol=1e-14)
+    np.testing.assert_allclose(a.energy, b.energy, rtol=1e-8, atol=1e-14)         # the fit's digits: see above
     np.testing.assert_allclose(a.traction, b.traction, rtol=1e-8, atol=1e-12)
 
 
@@ -127,7 +128,7 @@ def test_the_rigid_force_is_linear_in_the_shells():
     np.testing.assert_allclose(cols.sum(axis=0), full, rtol=1e-10, atol=1e-12)
 
 
-def test_the_tube_correction_matches_the_rigid_lammps_tubes():
+def test_the_tube_correction_matches_the_rigid_lammps_tubes(same_shells):
     """Shell 1 (along the zigzag tubes' axis) and shell 2 (along the armchair tubes' axis) are scaled to the rigid
     LAMMPS tubes; the flat fit underestimates the armchair force of curved bilayers by a fifth (factor 1.26) and
     is right to 1.5 % for zigzag ones; shell 3 makes under 1 % of any force and keeps its flat value."""
@@ -136,8 +137,7 @@ def test_the_tube_correction_matches_the_rigid_lammps_tubes():
     assert 0.97 < f[0] < 1.0 and 1.2 < f[1] < 1.3 and f[2] == 1.0 and worst < 0.03
     committed = cl.get_law("multishell", "LJ-AIREBO-K3T").parameters.model_dump()
     want = calibrate.corrected(many, f)
-    for a, b in zip(committed["shells"], want["shells"]):
-        assert a["amplitude"] == pytest.approx(b["amplitude"], rel=1e-12)
+    same_shells(committed, {**committed, "shells": want["shells"]})
     import importlib.util
     from pathlib import Path
 
