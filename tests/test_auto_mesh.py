@@ -18,13 +18,13 @@ from cntstudies.scene import Scene
 SCENE = Scene.paper_case(1).with_changes(fe={"periodic": True}, loading={"steps": 8})
 
 
-def _fake_engine(amplitude, errors, resolution=0.0, probe_resolution=None, fidelity_name="fe-both"):
+def _fake_engine(amplitude, errors, resolution=0.0, probe_resolution=None, fidelity_name="fe-both", scene=None):
     """A fixed-mesh runner: the curve ``amplitude sin(phase) + errors[level] (1 + sin(phase)) / 2`` (the error
     sits at the curve's maximum, none at its minimum) on the ladder's level, identified from the scene's
     mesh; records every call. ``resolution`` (None: not recorded) is the full runs' and, unless
     ``probe_resolution`` is given, the probes' ``force_resolution``."""
     calls = []
-    levels = [fidelity.auto_mesh_level(SCENE, fidelity_name, k) for k in range(len(errors))]
+    levels = [fidelity.auto_mesh_level(scene or SCENE, fidelity_name, k) for k in range(len(errors))]
 
     def run(scene):
         mesh = scene.fe.fixed_mesh()
@@ -147,3 +147,23 @@ def test_force_resolution_and_cell_scale():
     assert fidelity._cell_scale(Scene.paper_case(1), 2.0) == (1.0, "")             # a finite tube: no scaling
     f, note = fidelity._cell_scale(SCENE, 2.0955)
     assert f == pytest.approx(SCENE.tubes.resolved_length / 2.0955, rel=1e-12) and "periodic cell" in note
+
+
+def test_walls_interacting_through_their_atoms_take_the_finest_level_their_model_allows(monkeypatch):
+    """fe.interaction = "atoms": the ladder stops at AUTO_MESH_MAX_LEVEL_ATOMS (0.2 nm elements) and, the
+    tolerance unmet there, takes that level's full curve with a warning that says so; met earlier, it stops
+    as for the law."""
+    scene = SCENE.with_changes(fe={"interaction": "atoms"})
+    cap = fidelity.AUTO_MESH_MAX_LEVEL_ATOMS
+    engine, calls = _fake_engine(0.4, [0.5, 0.3, 0.2, 0.14, 0.09], scene=scene)
+    monkeypatch.setattr(fidelity, "_run_fe_both_fixed", engine)
+    with pytest.warns(fidelity.MeshToleranceWarning, match="finest the walls' model allows"):
+        ds = fidelity.run_auto_mesh(scene, "fe-both")
+    sel = json.loads(ds.attrs["mesh_selection"])
+    assert sel["level"] == cap and sel["finest_allowed"] and not sel["met"]
+    assert calls == [(0, "full"), (1, "probe"), (1, "full"), (2, "probe"), (2, "full")]
+    assert float(ds.pullout_force.max() - ds.pullout_force.min()) == pytest.approx(0.8 + 0.2, rel=1e-9)
+    engine, calls = _fake_engine(2.0, [0.1, 0.025, 0.01, 0.004, 0.0016], scene=scene)
+    monkeypatch.setattr(fidelity, "_run_fe_both_fixed", engine)
+    sel = json.loads(fidelity.run_auto_mesh(scene, "fe-both").attrs["mesh_selection"])
+    assert sel["met"] and sel["level"] == 1 and not sel["finest_allowed"]

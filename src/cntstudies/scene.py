@@ -196,6 +196,12 @@ class FEConfig(_Model):
                                       "whole number of common axial periods >= 2 nm")
     integration: Literal["inner", "outer", "both"] = Field(default="both", description="fe-both: which wall of a pair "
                                                            "is integrated; both = symmetric two-half-pass")
+    interaction: Literal["law", "atoms"] = Field(default="law", description="fe-both: how the walls interact: 'law' "
+                                                 "(the scene's contact law) or 'atoms' (each wall carries its "
+                                                 "lattice's atoms, which interact through fe.pair_potential; "
+                                                 "periodic cells; cntstudies.lattice_walls)")
+    pair_potential: str = Field(default="LJ-AIREBO", description="interaction = 'atoms': the atoms' pair potential "
+                                "(LJ-AIREBO: AIREBO's LJ)")
     options: dict[str, Any] = Field(default_factory=dict, description="engine options passed through")
 
     @model_validator(mode="before")

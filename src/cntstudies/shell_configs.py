@@ -62,6 +62,9 @@ def fe_config(scene: Scene, **overrides: Any):
     """The :class:`cntstudies.shell_scene.SceneConfig` view of a scene (slave deformable, master rigid at
     ``tubes.radii``): :func:`_shared` plus the pair, the slave, the master radius and the mesh."""
     _check_fe_scene(scene, "fe")
+    if scene.fe.interaction != "law":
+        raise FidelityUnavailable("fe (rigid master) interacts through the law only; fe.interaction = "
+                                  f"{scene.fe.interaction!r} is for fe-both")
     from cntstudies.shell_scene import SceneConfig
 
     fe = scene.fe
@@ -96,7 +99,8 @@ def fe_both_config(scene: Scene, **overrides: Any):
 
     fe = scene.fe
     data = _shared(scene)
-    data.update(walls=(scene.tubes.inner, scene.tubes.outer), mesh=fe.fixed_mesh(), integration=fe.integration)
+    data.update(walls=(scene.tubes.inner, scene.tubes.outer), mesh=fe.fixed_mesh(), integration=fe.integration,
+                interaction=fe.interaction, pair_potential=fe.pair_potential)
     if fe.periodic:
         data.update(periodic=True, length=fe.cell_length)
     else:

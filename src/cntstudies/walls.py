@@ -75,6 +75,11 @@ class WallsConfig(_Strict):
                                                        "at an interlayer energy maximum, which long finite tubes "
                                                        "leave by slipping locally; offsets of l_a/4 on every other "
                                                        "wall put each pair at its minimum")
+    interaction: Literal["law", "atoms"] = Field("law", description="how neighbouring walls interact: 'law' (the "
+                                                 "contact law) or 'atoms' (each wall carries its lattice's atoms "
+                                                 "and the walls interact through pair_potential; periodic cells)")
+    pair_potential: str = Field("LJ-AIREBO", description="interaction = 'atoms': the atoms' pair potential "
+                                "(cntstudies.lattice_walls.PAIR_POTENTIALS)")
     mesh: WallMesh = WallMesh()
     loading: LoadingConfig = LoadingConfig(n_steps=12)   # max default: one period of walls 0 and 1
     newton: NewtonConfig = NewtonConfig()
@@ -114,6 +119,18 @@ class WallsConfig(_Strict):
                 math.isfinite(x) and abs(x) < 1e3 for x in self.registry_offsets)):
             raise ValueError(f"registry_offsets needs one finite offset [nm] per wall ({len(self.walls)}), got "
                              f"{self.registry_offsets}")
+        if self.interaction == "atoms":
+            from .lattice_walls import PAIR_POTENTIALS
+
+            if not self.periodic:
+                raise ValueError("interaction = 'atoms' needs periodic walls (the embedded atoms of finite tubes "
+                                 "are not built); use interaction = 'law' for finite tubes")
+            if self.fields_at:
+                raise ValueError("interaction = 'atoms' has no contact fields (they are the law's tractions on "
+                                 "the quadrature grid); leave fields_at empty")
+            if self.pair_potential not in PAIR_POTENTIALS:
+                raise ValueError(f"pair_potential must be one of {sorted(PAIR_POTENTIALS)} (got "
+                                 f"{self.pair_potential!r})")
         if self.cell_periods is not None and (self.length is not None or not self.periodic):
             raise ValueError("cell_periods sets the length of a periodic cell: give it instead of length, with "
                              "periodic = true")
@@ -152,9 +169,17 @@ class WallsConfig(_Strict):
             return RigidCylinder(radius=geo["radii"][j], side=side, chirality=(tubes[j].n, tubes[j].m),
                                  reference_gap=chirality_gap)
 
+        embedded = None
+        if self.interaction == "atoms":
+            from shellfe.walls import EmbeddedInteraction
+
+            from .lattice_walls import pair_potential, wall_points
+
+            L = geo["lengths"][0]
+            embedded = EmbeddedInteraction(wall_points(self.walls, self.a_cc, L), pair_potential(self.pair_potential), L)
         return WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
                           materials=materials, law=law, master_surface=master_surface, integration=self.integration,
-                          loading=self.loading.kind, registry_offsets=self.registry_offsets)
+                          loading=self.loading.kind, registry_offsets=self.registry_offsets, embedded=embedded)
 
     def tubes(self):
         from contactlaws.nanotube import Nanotube

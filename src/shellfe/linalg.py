@@ -108,6 +108,7 @@ class _PardisoFactors:
 
         self.U = U
         self.solver = pypardiso.PyPardisoSolver(mtype=-2)      # matrices above its size limit are hashed, not copied
+        _remember_mkl(self.solver)
         self.solver.factorize(U)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
@@ -120,6 +121,17 @@ class _PardisoFactors:
             self.solver.free_memory(everything=True)
         except Exception:                               # noqa: BLE001  (interpreter shutdown)
             pass
+
+
+def _remember_mkl(solver) -> None:
+    """Tell later PyPardisoSolvers where MKL's runtime is (``PYPARDISO_MKL_RT``): where ``find_library`` does not
+    find it (a virtual environment), each new solver searches the whole ``sys.prefix`` tree for it, 0.6 s per
+    factorization here."""
+    import os
+
+    path = getattr(getattr(solver, "libmkl", None), "_name", None)
+    if path and "PYPARDISO_MKL_RT" not in os.environ and os.path.isabs(str(path)):
+        os.environ["PYPARDISO_MKL_RT"] = str(path)
 
 
 def _pardiso_factor(A: sp.csc_matrix):

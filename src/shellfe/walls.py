@@ -28,11 +28,13 @@ from typing import Any, Literal
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sps
 
 from .assemble import ShellModel
 from .assembly import BlockAssembler
 from .bspline import BSplineBasis1D
 from .constraints import Constraints
+from .embedded import EmbeddedCloud, EmbeddedPairTerm, PairPotential
 from .geometry import Cylinder
 from .space import ShellSpace
 from .wallcontact import WallPairContact
@@ -47,7 +49,9 @@ class WallsModel:
     ``materials`` one :class:`~shellfe.materials.ShellMaterial` per wall; ``law`` a contact law object;
     ``master_surface(j, side, reference_gap)`` the kinematics of wall ``j`` as the master of a pair
     (``side`` "outside" when the integrated wall lies inside it, else "inside"; ``reference_gap`` [nm]);
-    ``loading`` "pullout" or "twist"; ``registry_offsets`` the rigid axial offset of each wall's frame [nm]."""
+    ``loading`` "pullout" or "twist"; ``registry_offsets`` the rigid axial offset of each wall's frame [nm];
+    ``embedded`` (:class:`EmbeddedInteraction`): neighbouring walls interact through pair sums between points
+    embedded in them instead of the law (``law`` then only names the scene's law in the provenance)."""
 
     radii: Sequence[float]
     lengths: Sequence[float]
@@ -59,6 +63,7 @@ class WallsModel:
     integration: Literal["inner", "outer", "both"] = "inner"
     loading: Literal["pullout", "twist"] = "pullout"
     registry_offsets: Sequence[float] | None = None
+    embedded: "EmbeddedInteraction | None" = None
 
     def __post_init__(self) -> None:
         n = len(self.radii)
@@ -75,6 +80,19 @@ class WallsModel:
             raise ValueError(f"loading must be 'pullout' or 'twist' (got {self.loading!r})")
         if self.registry_offsets is not None and len(self.registry_offsets) != n:
             raise ValueError(f"registry_offsets needs one offset per wall ({n}), got {len(self.registry_offsets)}")
+        if self.embedded is not None and len(self.embedded.points) != n:
+            raise ValueError(f"embedded.points needs one point set per wall ({n}), got {len(self.embedded.points)}")
+
+
+@dataclass(frozen=True)
+class EmbeddedInteraction:
+    """Walls interacting through embedded points (:mod:`shellfe.embedded`): ``points`` one array (m, 2) of
+    reference coordinates (theta1 [nm], theta2 [rad]) per wall, ``potential`` a
+    :class:`~shellfe.embedded.PairPotential`, ``period`` [nm] the axial cell of periodic walls (None: finite)."""
+
+    points: Sequence[np.ndarray]
+    potential: PairPotential
+    period: float | None = None
 
 
 def _tie_rows(c: Constraints, rows: np.ndarray, dofs: np.ndarray) -> None:
@@ -115,7 +133,14 @@ class WallSystem:
         self.law = spec.law
         R = list(spec.radii)
         self.terms: list[tuple[int, int, WallPairContact]] = []
-        for k in range(len(R) - 1):
+        #: the embedded pair terms (wall i, wall j, term) when ``spec.embedded`` is given (then no law terms)
+        self.embedded: list[tuple[int, int, EmbeddedPairTerm]] = []
+        emb = spec.embedded
+        if emb is not None:
+            clouds = [EmbeddedCloud(m.space, t) for m, t in zip(self.models, emb.points)]
+            self.embedded = [(k, k + 1, EmbeddedPairTerm(clouds[k], clouds[k + 1], emb.potential, emb.period))
+                             for k in range(len(clouds) - 1)]
+        for k in range(len(R) - 1 if emb is None else 0):
             G = R[k + 1] - R[k]
             halves = {"inner": [(k, k + 1, 1.0)], "outer": [(k + 1, k, 1.0)],
                       "both": [(k, k + 1, 0.5), (k + 1, k, 0.5)]}[spec.integration]
@@ -223,6 +248,19 @@ class WallSystem:
                 rd, cd, V = out["coupling"]
                 coupling.append((rd + self.offsets[i], cd + self.offsets[j], V))
                 key.append(out["coupling_key"])
+        pair_K: list = []
+        for i, j, term in self.embedded:
+            out = term.evaluate(q[self.sl(i)], q[self.sl(j)], frames[i], frames[j], order)
+            e_c += out["energy"]
+            if order >= 1:
+                f[self.sl(i)] += out["grad_a"]
+                f[self.sl(j)] += out["grad_b"]
+                gen[i] += out["frame_a"]
+                gen[j] += out["frame_b"]
+            if order >= 2:
+                idx = np.r_[np.arange(self.sl(i).start, self.sl(i).stop), np.arange(self.sl(j).start, self.sl(j).stop)]
+                T = out["tangent"].tocoo()
+                pair_K.append(sps.csr_matrix((T.data, (idx[T.row], idx[T.col])), shape=(self.n_dofs, self.n_dofs)))
         E = e_c
         if stream:                  # the tangent's structure first, then every block straight into the CSR data
             if self._element_index is None:      # the walls' own element dofs in the system: fixed per mesh
@@ -247,6 +285,8 @@ class WallSystem:
         if order >= 2:
             # one matrix for all walls; its pattern changes only when other element pairs come into contact
             K = self._assembler.assemble(blocks, coupling, pattern_key=tuple(key))
+            for Kp in pair_K:
+                K = (K + Kp).tocsr() if sps.issparse(K) else K + Kp.toarray()
         return self._finish(s, q, E, f, K, e_c, gen, order, shell, details)
 
     def _streams(self) -> bool:
@@ -254,7 +294,7 @@ class WallSystem:
         from . import compiled as cmp
 
         return (self.stream_tangent and not self._assembler.dense and self._assembler.scatter and cmp.enabled()
-                and all(t.compiled is not False for _, _, t in self.terms)
+                and not self.embedded and all(t.compiled is not False for _, _, t in self.terms)
                 and all(m.compiled is not False for m in self.models))
 
     def _finish(self, s, q, E, f, K, e_c, gen, order, shell, details):

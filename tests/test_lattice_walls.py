@@ -1,0 +1,89 @@
+"""fe-both with walls that interact through their own atoms (fe.interaction = "atoms", cntstudies.lattice_walls),
+against the committed LAMMPS records of the validation suite (benchmarks/results/validation)."""
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cntstudies.lattice_walls import pair_potential, wall_points
+from cntstudies.runners_base import FidelityUnavailable
+from cntstudies.scene import Scene
+from contactlaws.nanotube import TubePair
+
+RECORDS = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "validation"
+A_CC = 0.1397                                     # AIREBO's bond, as the LJ-inside-AIREBO statics
+
+
+def _record(name):
+    return json.loads((RECORDS / name).read_text())
+
+
+def _scene(label, inner, outer, **fe):
+    md = _record(f"{label}--md_statics.json")
+    return Scene.from_dict({"name": label, "tubes": {"inner": inner, "outer": outer, "unit_cells": md["cells"],
+                                                     "radii": "unrelaxed"},
+                            "law": {"name": "multishell", "parameters": "LJ-AIREBO-K3C", "below_limit": "ignore"},
+                            "loading": {"mode": "pullout", "points": md["u"]},
+                            "fe": {"material": "AIREBO", "periodic": True, "interaction": "atoms", **fe}}), md
+
+
+@pytest.mark.parametrize("label, inner, outer", [("z26-35", (26, 0), (35, 0)), ("a15-20", (15, 15), (20, 20))])
+def test_rigid_pair_sums_are_the_rigid_lammps_tubes(label, inner, outer):
+    """Ideal tubes at their chirality radii: the embedded atoms' pull-out force is LAMMPS' (AIREBO's LJ) on the same
+    rigid tubes, at the four load points."""
+    from shellfe.bspline import BSplineBasis1D
+    from shellfe.embedded import EmbeddedCloud, EmbeddedPairTerm
+    from shellfe.geometry import Cylinder
+    from shellfe.space import ShellSpace
+
+    rec = _record(f"{label}--rigid_lammps.json")
+    L = rec["lengths"][0]
+    pair = TubePair.from_indices(inner, outer, A_CC)
+    clouds = []
+    for t, R in zip(wall_points([inner, outer], A_CC, L), (pair.inner.radius, pair.outer.radius)):
+        space = ShellSpace(BSplineBasis1D(3, 4, 0.0, L, "periodic"), BSplineBasis1D(3, 8, 0.0, 2 * math.pi, "periodic"),
+                           Cylinder(R))
+        clouds.append(EmbeddedCloud(space, t))
+    term = EmbeddedPairTerm(*clouds, pair_potential("LJ-AIREBO"), L)
+    q = [np.zeros(c.space.n_dofs) for c in clouds]
+    P = [term.evaluate(*q, (u, 0.0), (0.0, 0.0), 1)["frame_a"][0] for u in rec["u"]]
+    amp = max(rec["pullout_force"]) - min(rec["pullout_force"])
+    assert np.allclose(P, rec["pullout_force"], atol=2e-4 * amp)
+
+
+def test_zigzag_pair_predicts_the_flexible_statics():
+    """z10-19 (inner radius 0.39 nm): amplitude within 3 % and relaxed gap within 0.0005 nm of the LAMMPS statics
+    (measured: -2.2 %, +0.0001 nm on this mesh)."""
+    from cntstudies import fidelity
+
+    sc, md = _scene("z10-19", (10, 0), (19, 0), n_axial=6, n_circ=20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = fidelity.run(sc, "fe-both")
+    u, P = ds.u.values, ds.pullout_force.values
+    at = [P[np.argmin(abs(u - x))] for x in md["u"]]
+    amp, amp_md = max(at) - min(at), max(md["pullout_force"]) - min(md["pullout_force"])
+    assert abs(amp / amp_md - 1) < 0.03
+    assert np.sign(at[1]) == np.sign(md["pullout_force"][1])
+    gap = float(ds.attrs["r_outer_relaxed"]) - float(ds.attrs["r_inner_relaxed"])
+    assert gap == pytest.approx(md["relaxed_gap"], abs=5e-4)
+    assert any("no contact law" in str(x) for x in ds["simplifications"].values)
+
+
+def test_what_the_atoms_interaction_refuses():
+    from cntstudies import fidelity
+
+    sc, _ = _scene("z10-19", (10, 0), (19, 0), n_axial=6, n_circ=20)
+    with pytest.raises(FidelityUnavailable, match="rigid master"):
+        fidelity.run(sc, "fe")
+    with pytest.raises(FidelityUnavailable, match="periodic"):
+        fidelity.run(sc.with_changes(fe={"periodic": False}), "fe-both")
+    with pytest.raises(FidelityUnavailable, match="contact fields"):
+        fidelity.run(sc.with_changes(outputs={"fields": True, "field_steps": [0]}), "fe-both")
+    with pytest.raises(ValueError, match="pair_potential must be one of"):
+        pair_potential("KC-REBO")
+    with pytest.raises(ValueError, match="whole number"):
+        wall_points([(10, 0)], A_CC, 1.0)
