@@ -158,12 +158,18 @@ def md_main(jobs: int, only: list[str] | None) -> int:
 RUNGS = [("fe-both", "fe-both", "unrelaxed", None), ("fe", "fe", "predicted", None),
          ("rigid (predicted radii)", "rigid", "predicted", None),
          ("rigid (chirality radii)", "rigid", "unrelaxed", None),
-         ("fe-both, paper LJ + REBO+LJ", "fe-both", "unrelaxed", ("mgs2024", "LJ", "REBO+LJ"))]
+         ("fe-both, paper LJ + REBO+LJ", "fe-both", "unrelaxed", ("mgs2024", "LJ", "REBO+LJ")),
+         ("fe-both, atoms", "fe-both", "unrelaxed", None)]
+#: rungs that change the scene's FE settings (fe.interaction = "atoms": the walls interact through their atoms'
+#: pair potential, AIREBO's LJ; :mod:`cntstudies.lattice_walls`)
+RUNG_FE = {"fe-both, atoms": {"interaction": "atoms", "pair_potential": "LJ-AIREBO"}}
+#: the rungs of LJ inside AIREBO only (the paper's LJ set; the atoms' pair potential is AIREBO's LJ)
+LJ_ONLY = ("fe-both, paper LJ + REBO+LJ", "fe-both, atoms")
 
 
 def rungs() -> list[tuple]:
-    """The rungs of the selected potential: the paper's LJ rung only against LJ inside AIREBO."""
-    return RUNGS if POTENTIAL == "LJ-AIREBO" else [r for r in RUNGS if r[3] is None]
+    """The rungs of the selected potential: the paper's LJ rung and the atoms' LJ only against LJ inside AIREBO."""
+    return RUNGS if POTENTIAL == "LJ-AIREBO" else [r for r in RUNGS if r[0] not in LJ_ONLY]
 
 
 def scene_for(label: str, inner, outer, radii: str, calibration) -> Any:
@@ -191,6 +197,8 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
 
     name, fid, radii, calibration = rung
     sc = scene_for(label, inner, outer, radii, calibration)
+    if name in RUNG_FE:
+        sc = sc.with_changes(fe=RUNG_FE[name])
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -260,7 +268,7 @@ def summarize() -> list[dict[str, Any]]:
             if rec["status"] == "ok":
                 u, y = np.asarray(rec["u"]), np.asarray(rec["pullout_force"])
                 at_quarter = float(np.interp(quarter, u, y))
-                amp = rec["amplitude"]
+                amp = amplitude_at(rec, md["u"])
                 row.update(amplitude=amp, error=amp / amp_md - 1.0 if amp_md > 0 else math.nan,
                            phase=("right" if np.sign(at_quarter) == sign_md else "antiphase") if not md["chiral"] and
                            abs(at_quarter) > 1e-9 else "-",
@@ -270,6 +278,15 @@ def summarize() -> list[dict[str, Any]]:
                            size=f"{rec['size']} {rec['size_kind']}".strip())
             rows.append(row)
     return rows
+
+
+def amplitude_at(rec: dict[str, Any], points) -> float:
+    """A rung's amplitude [nN] as the statics measure theirs: max - min at the statics' load points ``points``
+    [nm] (every rung's path passes through them). Where a force curve is not a sinusoid (armchair pairs: the
+    extremum moves off ``T_f/4``), max - min over the finer path would be larger than the statics can see."""
+    u, y = np.asarray(rec["u"]), np.asarray(rec["pullout_force"])
+    at = np.interp(np.asarray(points, float), u, y)
+    return float(at.max() - at.min())
 
 
 def _fmt(v: Any, spec: str, none: str = "-") -> str:
