@@ -93,22 +93,27 @@ def run_rigid(label: str) -> dict[str, Any]:
     return out
 
 
-def run_fe_both(label: str) -> dict[str, Any]:
+#: the finite rungs of fe-both: record name -> scene FE changes ("fe-both, atoms": the walls interact through
+#: their atoms, AIREBO's LJ as a pair potential; ``docs/fe-both.md``)
+FE_RUNGS = {"fe-both": {}, "fe-both, atoms": {"interaction": "atoms", "pair_potential": "LJ-AIREBO"}}
+
+
+def run_fe_both(label: str, rung: str = "fe-both") -> dict[str, Any]:
     from cntstudies import fidelity
 
     g = finite_geometry(label)
     sc = bench.scene_for(label, g["inner"], g["outer"], "unrelaxed", None).with_changes(
-        fe={"periodic": False, "options": {"lengths": g["lengths"]}})
+        fe={"periodic": False, "options": {"lengths": g["lengths"]}, **FE_RUNGS[rung]})
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ds = fidelity.run(sc, "fe-both")
     P = ds.pullout_force.values
-    rec = {"label": label, "rung": "fe-both, finite tubes (centred)", "lengths": g["lengths"], "u": ds.u.values.tolist(),
+    rec = {"label": label, "rung": f"{rung}, finite tubes (centred)", "lengths": g["lengths"], "u": ds.u.values.tolist(),
            "pullout_force": P.tolist(), "amplitude": float(P.max() - P.min()), "wall_time_s": time.perf_counter() - t0,
            "size": int(ds.attrs.get("size", -1)), "mesh": json.loads(ds.attrs["mesh_selection"])["chosen"]
            if "mesh_selection" in ds.attrs else None, "status": "ok"}
-    bench._write(_path(label, "fe-both"), rec)
+    bench._write(_path(label, bench._slug(rung)), rec)
     return rec
 
 
@@ -118,11 +123,13 @@ def rows() -> list[dict[str, Any]]:
     for label in FINITE_PAIRS:
         for fid, periodic_rung, finite_rung in (("md statics", "md_statics", "md_statics"),
                                                 ("rigid LAMMPS", "rigid_lammps", "rigid_lammps"),
-                                                ("fe-both", "fe-both", "fe-both")):
+                                                ("fe-both", "fe-both", "fe-both"),
+                                                ("fe-both, atoms", "fe-both__atoms", "fe-both__atoms")):
             per, fin = bench._record_path(label, periodic_rung), _path(label, finite_rung)
             if not (per.exists() and fin.exists()):
                 continue
-            a_per, a_fin = (float(np.ptp(json.loads(p.read_text())["pullout_force"])) for p in (per, fin))
+            md_u = json.loads(bench._record_path(label, "md_statics").read_text())["u"]
+            a_per, a_fin = (bench.amplitude_at(json.loads(p.read_text()), md_u) for p in (per, fin))
             rec = json.loads(fin.read_text())
             out.append({"pair": label, "fidelity": fid, "periodic": a_per, "finite": a_fin,
                         "end_effect": a_fin / a_per - 1.0, "lengths": rec["lengths"], "wall_time_s": rec["wall_time_s"]})
@@ -134,7 +141,7 @@ def table(rs: list[dict[str, Any]]) -> str:
              "| lengths [nm] | time [s] |", "|---|---|---|---|---|---|---|---|"]
     md = {r["pair"]: r["finite"] for r in rs if r["fidelity"] == "md statics"}
     for r in rs:
-        vs = ("-" if r["fidelity"] != "fe-both" or r["pair"] not in md else
+        vs = ("-" if not r["fidelity"].startswith("fe-both") or r["pair"] not in md else
               f"{100 * (r['finite'] / md[r['pair']] - 1):+.1f} %")
         lines.append(f"| {r['pair']} | {r['fidelity']} | {r['periodic']:.4f} | {r['finite']:.4f} | "
                      f"{100 * r['end_effect']:+.1f} % | {vs} | {r['lengths'][0]:.2f} in {r['lengths'][1]:.2f} | "
@@ -162,10 +169,11 @@ def main(argv: list[str] | None = None) -> int:
                 run_rigid(lab)
     if args.run:
         for lab in FINITE_PAIRS:
-            if args.rerun or not _path(lab, "fe-both").exists():
-                rec = run_fe_both(lab)
-                print(f"{lab}: fe-both finite, amplitude {rec['amplitude']:.4f} nN, {rec['wall_time_s']:.1f} s",
-                      flush=True)
+            for rung in FE_RUNGS:
+                if args.rerun or not _path(lab, bench._slug(rung)).exists():
+                    rec = run_fe_both(lab, rung)
+                    print(f"{lab}: {rung} finite, amplitude {rec['amplitude']:.4f} nN, {rec['wall_time_s']:.1f} s",
+                          flush=True)
     print(table(rows()))
     return 0
 

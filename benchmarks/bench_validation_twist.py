@@ -77,14 +77,23 @@ def run_md(label: str, inner, outer, cells, max_iter: int = MAX_ITER) -> dict[st
     return rec
 
 
-def run_continuum(label: str, inner, outer, cells, fid: str, write: bool = True) -> dict[str, Any]:
+#: continuum rungs: record name -> (fidelity, scene FE changes); "fe_both_atoms": the walls interact through their
+#: atoms (AIREBO's LJ), which couples harmonics a registry law cannot
+RUNGS = {"rigid": ("rigid", {}), "fe_both": ("fe-both", {}),
+         "fe_both_atoms": ("fe-both", {"interaction": "atoms", "pair_potential": "LJ-AIREBO"})}
+
+
+def run_continuum(label: str, inner, outer, cells, fid: str, write: bool = True, rung: str | None = None
+                  ) -> dict[str, Any]:
     """The twisting moments of one continuum rung (chirality radii, the recommended calibration); its record
-    (written unless ``write`` is False)."""
+    (written unless ``write`` is False). ``rung`` names a :data:`RUNGS` entry (default: the fidelity's own)."""
     from cntstudies import fidelity
 
+    rung = rung or fid.replace("-", "_")
     geo = geometry(inner, outer, cells)
     sc = bench.scene_for(label, inner, outer, "unrelaxed", None)
-    sc = sc.with_changes(tubes={"unit_cells": geo["cells"]}, loading={"mode": "twist", "points": geo["phi"]})
+    sc = sc.with_changes(tubes={"unit_cells": geo["cells"]}, loading={"mode": "twist", "points": geo["phi"]},
+                         fe=RUNGS[rung][1])
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -94,7 +103,7 @@ def run_continuum(label: str, inner, outer, cells, fid: str, write: bool = True)
            "size": int(ds.attrs.get("size", -1)), "size_kind": str(ds.attrs.get("size_kind", "")),
            "wall_time_s": time.perf_counter() - t0}
     if write:
-        bench._write(_path(label, fid.replace("-", "_")), rec)
+        bench._write(_path(label, rung), rec)
     return rec
 
 
@@ -102,12 +111,14 @@ def rows() -> list[dict[str, Any]]:
     """One row per recorded pair: amplitudes (max - min) [nN nm] of every rung, and the statics' residual."""
     out = []
     for label, *_ in PAIRS:
-        recs = {r: json.loads(_path(label, r).read_text()) for r in ("md_statics", "rigid_lammps", "rigid", "fe_both")
+        recs = {r: json.loads(_path(label, r).read_text()) for r in ("md_statics", "rigid_lammps", *RUNGS)
                 if _path(label, r).exists()}
         if "md_statics" not in recs or recs["md_statics"].get("status", "ok") != "ok":     # failed runs: kept, not used
             continue
-        amp = {r: float(np.ptp(v["twisting_moment"])) for r, v in recs.items()}
         md = recs["md_statics"]
+        # as the statics measure theirs: max - min at their rotations (the continuum's paths pass through them)
+        amp = {r: float(np.ptp(np.interp(md["phi"], v.get("phi", md["phi"]), v["twisting_moment"])))
+               for r, v in recs.items()}
         out.append({"pair": label, "atoms": md["atoms"], **{f"amp_{r}": a for r, a in amp.items()},
                     "spring_residual": float(np.abs(np.subtract(md["reaction"], md["twisting_moment"])).max()),
                     "max_pullout": float(np.abs(md["pullout_force"]).max())})
@@ -115,12 +126,13 @@ def rows() -> list[dict[str, Any]]:
 
 
 def table(rs: list[dict[str, Any]]) -> str:
-    head = ("| pair | atoms | flexible statics | rigid LAMMPS | `rigid` | `fe-both` | spring - interlayer |\n"
-            "|---|---|---|---|---|---|---|")
+    head = ("| pair | atoms | flexible statics | rigid LAMMPS | `rigid` | `fe-both` | `fe-both`, atoms | "
+            "spring - interlayer |\n|---|---|---|---|---|---|---|---|")
     def f(r, k):
         return f"{r[k]:.2e}" if k in r else "-"
     return "\n".join([head] + [f"| {r['pair']} | {r['atoms']} | {f(r, 'amp_md_statics')} | {f(r, 'amp_rigid_lammps')} | "
-                               f"{f(r, 'amp_rigid')} | {f(r, 'amp_fe_both')} | {r['spring_residual']:.1e} |" for r in rs])
+                               f"{f(r, 'amp_rigid')} | {f(r, 'amp_fe_both')} | {f(r, 'amp_fe_both_atoms')} | "
+                               f"{r['spring_residual']:.1e} |" for r in rs])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -130,6 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--run", action="store_true", help="run the continuum rungs (rigid, fe-both)")
     ap.add_argument("--max-iter", type=int, default=MAX_ITER, help="CG iterations per step of the statics")
     ap.add_argument("--only", nargs="*", help="pair labels")
+    ap.add_argument("--rungs", nargs="*", help=f"continuum rungs of --run (default all: {', '.join(RUNGS)})")
     args = ap.parse_args(argv)
     bench.use_potential(args.potential)
     bench.RESULTS.mkdir(parents=True, exist_ok=True)
@@ -141,9 +154,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{label}: statics {rec['atoms']} atoms, amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
                   f"{rec['wall_time_s']:.0f} s", flush=True)
         if args.run:
-            for fid in ("rigid", "fe-both"):
-                rec = run_continuum(label, i, o, cells, fid)
-                print(f"{label}: {fid} amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
+            for rung, (fid, _) in RUNGS.items():
+                if args.rungs and rung not in args.rungs:
+                    continue
+                if rung == "fe_both_atoms" and bench.POTENTIAL != "LJ-AIREBO":
+                    continue                                      # the atoms' pair potential is AIREBO's LJ
+                rec = run_continuum(label, i, o, cells, fid, rung=rung)
+                print(f"{label}: {rung} amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
                       f"{rec['wall_time_s']:.0f} s", flush=True)
     if not args.md:
         print(f"Twisting moments [nN nm], {bench.POTENTIALS[bench.POTENTIAL]['label']}, amplitude max - min over one "

@@ -54,6 +54,35 @@ def test_rigid_pair_sums_are_the_rigid_lammps_tubes(label, inner, outer):
     assert np.allclose(P, rec["pullout_force"], atol=2e-4 * amp)
 
 
+@pytest.mark.parametrize("label, inner, outer", [("z26-35", (26, 0), (35, 0)), ("a15-20", (15, 15), (20, 20))])
+def test_finite_rigid_pair_sums_have_no_end_effect_and_airebo_has_one(label, inner, outer):
+    """Finite ideal tubes (the inner one centred in a longer outer one): the atoms' pair sums give the periodic
+    force at every load point, to 1e-6 of it; LAMMPS' AIREBO on the same rigid tubes adds +64 % (a15-20) and
+    +1.1 % (z26-35) at the ends: AIREBO's LJ is not a pair potential at the open ends (with lj/smooth/linear the
+    same rigid tubes' end effect is +1.2 %; docs/validation.md)."""
+    from shellfe.bspline import BSplineBasis1D
+    from shellfe.embedded import EmbeddedCloud, EmbeddedPairTerm
+    from shellfe.geometry import Cylinder
+    from shellfe.space import ShellSpace
+
+    fin = _record(f"{label}--rigid_lammps_finite_centred.json")
+    per = _record(f"{label}--rigid_lammps.json")
+    pair = TubePair.from_indices(inner, outer, A_CC)
+    clouds = []
+    for t, R, L in zip(wall_points([inner, outer], A_CC, fin["lengths"], periodic=False),
+                       (pair.inner.radius, pair.outer.radius), fin["lengths"]):
+        assert -L / 2 - 1e-9 <= t[:, 0].min() and t[:, 0].max() < L / 2          # centred on the open wall
+        space = ShellSpace(BSplineBasis1D(3, 8, -L / 2, L / 2, "open"),
+                           BSplineBasis1D(3, 8, 0.0, 2 * math.pi, "periodic"), Cylinder(R))
+        clouds.append(EmbeddedCloud(space, t))
+    term = EmbeddedPairTerm(*clouds, pair_potential("LJ-AIREBO"), None)
+    q = [np.zeros(c.space.n_dofs) for c in clouds]
+    P = np.array([term.evaluate(*q, (u, 0.0), (0.0, 0.0), 1)["frame_a"][0] for u in fin["u"]])
+    amp = np.ptp(per["pullout_force"])
+    assert np.allclose(P, per["pullout_force"], atol=1e-6 * amp + 1e-9)
+    assert np.ptp(fin["pullout_force"]) / amp - 1 > 0.01                      # AIREBO's ends
+
+
 def test_zigzag_pair_predicts_the_flexible_statics():
     """z10-19 (inner radius 0.39 nm): amplitude within 3 % and relaxed gap within 0.0005 nm of the LAMMPS statics
     (measured: -2.2 %, +0.0001 nm on this mesh)."""
@@ -79,11 +108,13 @@ def test_what_the_atoms_interaction_refuses():
     sc, _ = _scene("z10-19", (10, 0), (19, 0), n_axial=6, n_circ=20)
     with pytest.raises(FidelityUnavailable, match="rigid master"):
         fidelity.run(sc, "fe")
-    with pytest.raises(FidelityUnavailable, match="periodic"):
-        fidelity.run(sc.with_changes(fe={"periodic": False}), "fe-both")
+    with pytest.raises(FidelityUnavailable, match="whole axial periods"):  # finite: the default outer length is not
+        fidelity.run(sc.with_changes(fe={"periodic": False}), "fe-both")  # whole periods (give fe.options.lengths)
     with pytest.raises(FidelityUnavailable, match="contact fields"):
         fidelity.run(sc.with_changes(outputs={"fields": True, "field_steps": [0]}), "fe-both")
     with pytest.raises(ValueError, match="pair_potential must be one of"):
         pair_potential("KC-REBO")
     with pytest.raises(ValueError, match="whole number"):
         wall_points([(10, 0)], A_CC, 1.0)
+    with pytest.raises(ValueError, match="one length per wall"):
+        wall_points([(10, 0), (19, 0)], A_CC, [1.0])

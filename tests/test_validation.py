@@ -78,7 +78,8 @@ def test_the_finite_tube_table_compares_each_fidelity_with_its_own_periodic_scen
     spec3.loader.exec_module(fin)
     rows = fin.rows()
     assert {(r["pair"], r["fidelity"]) for r in rows} == {(p, f) for p in fin.FINITE_PAIRS
-                                                          for f in ("md statics", "rigid LAMMPS", "fe-both")}
+                                                          for f in ("md statics", "rigid LAMMPS", "fe-both",
+                                                                    "fe-both, atoms")}
     for r in rows:
         assert r["lengths"][1] - r["lengths"][0] >= 2 * fin.END_MARGIN       # the inner ends stay inside
     for label in fin.FINITE_PAIRS:             # every finite record follows the periodic scene's load points
@@ -86,8 +87,9 @@ def test_the_finite_tube_table_compares_each_fidelity_with_its_own_periodic_scen
         for rung in ("md_statics", "rigid_lammps"):
             got = np.asarray(json.loads(fin._path(label, rung).read_text())["u"])
             np.testing.assert_allclose(got, want, atol=1e-4)    # MD: the measured u, 1e-5 nm off the step
-        fe = np.asarray(json.loads(fin._path(label, "fe-both").read_text())["u"])    # finer, through the same points
-        assert all(np.abs(fe - w).min() < 1e-9 for w in want)
+        for rung in fin.FE_RUNGS:                                                   # finer, through the same points
+            fe = np.asarray(json.loads(fin._path(label, bench._slug(rung)).read_text())["u"])
+            assert all(np.abs(fe - w).min() < 1e-9 for w in want)
     assert fin.table(rows).count("\n") == len(rows) + 1
 
 

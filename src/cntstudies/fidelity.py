@@ -172,14 +172,12 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
     scale, cell_note = _cell_scale(scene, geo["lengths"][0])
     simp = ["both walls deformable shells at their chirality radii, relaxed together (no rigid master)"]
     if cfg.interaction == "atoms":
-        simp += [f"no contact law: each wall carries its ideal lattice's atoms at their reference coordinates and "
-                 f"the walls interact through the pair potential {cfg.pair_potential} between them "
-                 f"(cntstudies.lattice_walls); each atom moves with its wall (no relaxation below the mesh)",
-                 "exact tangent of the pair sums (pair Hessians mapped to the walls' dofs)"]
+        simp += [f"no contact law: each wall carries its ideal lattice's atoms, which interact through the pair potential "
+                 f"{cfg.pair_potential} (cntstudies.lattice_walls; exact tangent); each moves with its wall"]
     else:
-        simp += [f"integration over the {cfg.integration} wall" + (" (symmetric two-half-pass)" if cfg.integration
-                                                                    == "both" else ""),
-                 "exact contact tangent (law tangent and the curvature terms Psi_,g d2g/dy2 of the radial pairing)"]
+        two = " (symmetric two-half-pass)" if cfg.integration == "both" else ""
+        simp += [f"integration over the {cfg.integration} wall{two}", "exact contact tangent (law tangent and the "
+                 "curvature terms Psi_,g d2g/dy2 of the radial pairing)"]
     simp += [f"Newton residual tolerance rtol = {newton_for(scene)['rtol']:.2g} (0.01 x fe.tolerance)",
              "surface fields on the integrated wall's quadrature grid at the requested steps" if scene.outputs.fields
              else "no field output (not requested)"]
@@ -209,11 +207,9 @@ AUTO_MESH_MAX_LEVEL = 4
 #: and 20 the ladder sees the change and stops at 20. Zigzag pairs, whose force is the rigid term, stay at level 0
 #: (Case 1: 4 x 9, 0.3 % from 4 x 18)
 AUTO_MESH_ELEMENTS_PER_WAVE = 1
-#: finest level of the ladder when the walls interact through their atoms (``fe.interaction = "atoms"``): elements
-#: of 0.2 nm resolve the walls' waves down to about 0.8 nm, where the Kirchhoff-Love wall is already 28 % stiffer
-#: than the lattice (``docs/validation.md``, wall compliance); finer elements would let the embedded atoms follow
-#: patterns of the lattice's own scale with a wall model that is wrong there (a10-15: 0.1178 nN at level 2, 0.1150
-#: at level 3 in 8x the time; the statics 0.1173), and the pair sums' tangent fills as the mesh refines
+#: finest level when the walls interact through their atoms (``fe.interaction = "atoms"``): 0.2 nm elements resolve
+#: waves down to 0.8 nm, where the Kirchhoff-Love wall is already 28 % stiffer than the lattice; finer ones would
+#: follow the lattice's own scale with a wall model wrong there (``docs/fidelity.md``)
 AUTO_MESH_MAX_LEVEL_ATOMS = 2
 
 
@@ -297,8 +293,7 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     diffs: list[float] = []
     level = 0
     atoms = fidelity == "fe-both" and scene.fe.interaction == "atoms"
-    max_level = AUTO_MESH_MAX_LEVEL_ATOMS if atoms else AUTO_MESH_MAX_LEVEL
-    capped = False
+    max_level, capped = (AUTO_MESH_MAX_LEVEL_ATOMS if atoms else AUTO_MESH_MAX_LEVEL), False
     mesh = auto_mesh_level(scene, fidelity, level)
     t0 = time.perf_counter()
     ds = fixed(scene.with_changes(fe={"mesh": "fixed", **mesh}))
@@ -347,10 +342,9 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
         reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): estimated "
                   f"amplitude error {estimate:.3g} ({rel:.2%}) <= tolerance {tol:g} x amplitude {amp:.4g}")
     elif capped:
-        reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): the finest the "
-                  f"walls' model allows when they interact through their atoms (elements of {AUTO_MESH_H0 / 2 ** level:g}"
-                  f" nm; AUTO_MESH_MAX_LEVEL_ATOMS); the coarser level differed from it by {diff:.3g}, so the tolerance "
-                  f"{tol:g} is not verified")
+        reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): the finest the walls' "
+                  f"model allows when they interact through their atoms ({AUTO_MESH_H0 / 2 ** level:g} nm elements); the "
+                  f"coarser level differed from it by {diff:.3g}, so the tolerance {tol:g} is not verified")
         warnings.warn(f"{fidelity} auto mesh: {reason}", MeshToleranceWarning, stacklevel=2)
     elif ok:                    # accepted as a zero curve: say so, with the floor it was held to
         reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): a zero curve "

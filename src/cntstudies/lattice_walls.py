@@ -10,7 +10,9 @@ registry law cannot couple (the twisting of rotationally commensurate pairs). Wh
 own relaxation below the mesh (each atom moves with its wall).
 
 Cost: the pair sums grow with the atoms (about 100 partners per atom within 3 sigma) but not with the mesh;
-the periodic cell of whole common periods keeps them small (``docs/validation.md`` measures the trade).
+the periodic cell of whole common periods keeps them small (``docs/validation.md`` measures the trade). Finite
+walls carry whole unit cells, so their lengths must be whole numbers of their axial periods; the atoms of the
+ends interact as any other (no edge chemistry: an open end's dangling bonds are not modelled).
 """
 from __future__ import annotations
 
@@ -44,20 +46,26 @@ def pair_potential(name: str) -> PairPotential:
     return lennard_jones(p["epsilon_eV"] * EV_TO_NN_NM, s, p["cutoff_sigma"] * s, p["switch_on_sigma"] * s)
 
 
-def wall_points(walls: Sequence[tuple[int, int]], a_cc: float, cell_length: float) -> list[np.ndarray]:
-    """Reference coordinates (theta1 [nm] in [0, cell_length), theta2 [rad] in [0, 2 pi)) of the atoms of each
-    wall of a periodic cell ``cell_length`` [nm] long, which must hold a whole number of each wall's axial
-    periods (bond length ``a_cc`` [nm])."""
+def wall_points(walls: Sequence[tuple[int, int]], a_cc: float, lengths: Sequence[float] | float,
+                periodic: bool = True) -> list[np.ndarray]:
+    """Reference coordinates (theta1 [nm], theta2 [rad] in [0, 2 pi)) of the atoms of each wall (bond length
+    ``a_cc`` [nm]); each wall's length [nm] (one for all or one per wall) must hold a whole number of its axial
+    periods. Periodic cells: theta1 in [0, L). Finite walls: each centred on theta1 = 0, as the engine's open walls
+    (and as the statics' coaxial tubes, whose shorter inner tube is centred in the outer one)."""
     from cntatomistic.structures import nanotube
     from contactlaws.nanotube import Nanotube
 
+    lengths = [float(lengths)] * len(walls) if np.isscalar(lengths) else [float(x) for x in lengths]
+    if len(lengths) != len(walls):
+        raise ValueError(f"lengths needs one length per wall ({len(walls)}), got {len(lengths)}")
     out = []
-    for n, m in walls:
+    for (n, m), L in zip(walls, lengths):
         T = Nanotube(n, m, a_cc).axial_period
-        cells = round(cell_length / T)
-        if cells < 1 or abs(cells * T - cell_length) > 1e-6 * cell_length:
-            raise ValueError(f"the cell of {cell_length} nm is not a whole number of CNT({n},{m})'s axial period "
-                             f"{T:.6f} nm: the embedded atoms need a periodic lattice")
+        cells = round(L / T)
+        if cells < 1 or abs(cells * T - L) > 1e-6 * L:
+            raise ValueError(f"the wall of {L} nm is not a whole number of CNT({n},{m})'s axial period {T:.6f} nm: "
+                             f"the embedded atoms need whole unit cells (give lengths of whole periods)")
         x, _ = nanotube(n, m, cells, a_cc)
-        out.append(np.stack([x[:, 0], np.mod(np.arctan2(x[:, 2], x[:, 1]), 2 * math.pi)], 1))
+        axial = x[:, 0] if periodic else x[:, 0] - 0.5 * cells * T
+        out.append(np.stack([axial, np.mod(np.arctan2(x[:, 2], x[:, 1]), 2 * math.pi)], 1))
     return out

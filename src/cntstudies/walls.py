@@ -77,7 +77,8 @@ class WallsConfig(_Strict):
                                                        "wall put each pair at its minimum")
     interaction: Literal["law", "atoms"] = Field("law", description="how neighbouring walls interact: 'law' (the "
                                                  "contact law) or 'atoms' (each wall carries its lattice's atoms "
-                                                 "and the walls interact through pair_potential; periodic cells)")
+                                                 "and the walls interact through pair_potential; finite walls: "
+                                                 "lengths of whole axial periods)")
     pair_potential: str = Field("LJ-AIREBO", description="interaction = 'atoms': the atoms' pair potential "
                                 "(cntstudies.lattice_walls.PAIR_POTENTIALS)")
     mesh: WallMesh = WallMesh()
@@ -122,12 +123,16 @@ class WallsConfig(_Strict):
         if self.interaction == "atoms":
             from .lattice_walls import PAIR_POTENTIALS
 
-            if not self.periodic:
-                raise ValueError("interaction = 'atoms' needs periodic walls (the embedded atoms of finite tubes "
-                                 "are not built); use interaction = 'law' for finite tubes")
             if self.fields_at:
                 raise ValueError("interaction = 'atoms' has no contact fields (they are the law's tractions on "
                                  "the quadrature grid); leave fields_at empty")
+            if not self.periodic and self.lengths is not None:
+                for (n, m), L in zip(self.walls, self.lengths):
+                    T = Nanotube(n, m, a_cc=self.a_cc).axial_period
+                    if abs(L / T - round(L / T)) > 1e-6 * max(1.0, L / T) or round(L / T) < 1:
+                        raise ValueError(f"interaction = 'atoms' on finite walls needs lengths of whole axial periods "
+                                         f"(the atoms are whole unit cells): CNT({n},{m})'s {L} nm is "
+                                         f"{L / T:.4f} periods of {T:.6f} nm")
             if self.pair_potential not in PAIR_POTENTIALS:
                 raise ValueError(f"pair_potential must be one of {sorted(PAIR_POTENTIALS)} (got "
                                  f"{self.pair_potential!r})")
@@ -175,8 +180,9 @@ class WallsConfig(_Strict):
 
             from .lattice_walls import pair_potential, wall_points
 
-            L = geo["lengths"][0]
-            embedded = EmbeddedInteraction(wall_points(self.walls, self.a_cc, L), pair_potential(self.pair_potential), L)
+            L = geo["lengths"]
+            embedded = EmbeddedInteraction(wall_points(self.walls, self.a_cc, L, self.periodic),
+                                           pair_potential(self.pair_potential), L[0] if self.periodic else None)
         return WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
                           materials=materials, law=law, master_surface=master_surface, integration=self.integration,
                           loading=self.loading.kind, registry_offsets=self.registry_offsets, embedded=embedded)
