@@ -113,8 +113,42 @@ def test_what_the_atoms_interaction_refuses():
     with pytest.raises(FidelityUnavailable, match="contact fields"):
         fidelity.run(sc.with_changes(outputs={"fields": True, "field_steps": [0]}), "fe-both")
     with pytest.raises(ValueError, match="pair_potential must be one of"):
-        pair_potential("KC-REBO")
+        pair_potential("Tersoff")
+    with pytest.raises(FidelityUnavailable, match="KC's normals"):
+        fidelity.run(sc.with_changes(fe={"periodic": False, "pair_potential": "KC-REBO"}), "fe-both")
     with pytest.raises(ValueError, match="whole number"):
         wall_points([(10, 0)], A_CC, 1.0)
     with pytest.raises(ValueError, match="one length per wall"):
         wall_points([(10, 0), (19, 0)], A_CC, [1.0])
+
+
+@pytest.mark.parametrize("inner, outer", [((12, 0), (21, 0)), ((12, 12), (17, 17))])
+def test_kc_pair_sums_with_normals_are_the_rigid_lammps_kc_tubes(inner, outer):
+    """KC (kolmogorov/crespi/full, the paper's constants) between ideal REBO-lattice tubes at their chirality radii,
+    each atom's normal the plane through its three neighbours, as LAMMPS takes it: the committed rigid LAMMPS KC
+    tubes of the calibration (plugins/reference .../rigid_tubes_KC-REBO.json) at their nine load points, to 1e-4
+    of the amplitude."""
+    from cntstudies.lattice_walls import kc_potentials, wall_neighbours
+    from shellfe.bspline import BSplineBasis1D
+    from shellfe.embedded import EmbeddedCloud, EmbeddedPairTerm
+    from shellfe.embedded_normals import NormalPairTerm
+    from shellfe.geometry import Cylinder
+    from shellfe.space import ShellSpace
+
+    data = Path(__file__).resolve().parents[1] / "plugins" / "reference" / "src" / "contactlaws_reference" / "data"
+    rec = next(r for r in json.loads((data / "rigid_tubes_KC-REBO.json").read_text())
+               if tuple(r["inner"]) == inner and tuple(r["outer"]) == outer)
+    a, L = rec["a_cc_nm"], rec["length_nm"]
+    pair = TubePair.from_indices(inner, outer, a)
+    clouds, nbs = [], []
+    for t, R in zip(wall_points([inner, outer], a, L), (pair.inner.radius, pair.outer.radius)):
+        space = ShellSpace(BSplineBasis1D(3, 4, 0.0, L, "periodic"), BSplineBasis1D(3, 8, 0.0, 2 * math.pi, "periodic"),
+                           Cylinder(R))
+        clouds.append(EmbeddedCloud(space, t))
+        nbs.append(wall_neighbours(clouds[-1].X, L))
+    rep, disp = kc_potentials()
+    terms = [NormalPairTerm(*clouds, *nbs, rep, L), EmbeddedPairTerm(*clouds, disp, L)]
+    q = [np.zeros(c.space.n_dofs) for c in clouds]
+    P = [sum(t.evaluate(*q, (u, 0.0), (0.0, 0.0), 1)["frame_a"][0] for t in terms) for u in rec["u_nm"]]
+    want = rec["pullout_force_nN"]
+    assert np.allclose(P, want, atol=1e-4 * np.ptp(want))

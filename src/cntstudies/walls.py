@@ -80,7 +80,7 @@ class WallsConfig(_Strict):
                                                  "and the walls interact through pair_potential; finite walls: "
                                                  "lengths of whole axial periods)")
     pair_potential: str = Field("LJ-AIREBO", description="interaction = 'atoms': the atoms' pair potential "
-                                "(cntstudies.lattice_walls.PAIR_POTENTIALS)")
+                                "(cntstudies.lattice_walls.INTERACTIONS: LJ-AIREBO, KC-REBO)")
     mesh: WallMesh = WallMesh()
     loading: LoadingConfig = LoadingConfig(n_steps=12)   # max default: one period of walls 0 and 1
     newton: NewtonConfig = NewtonConfig()
@@ -121,8 +121,13 @@ class WallsConfig(_Strict):
             raise ValueError(f"registry_offsets needs one finite offset [nm] per wall ({len(self.walls)}), got "
                              f"{self.registry_offsets}")
         if self.interaction == "atoms":
-            from .lattice_walls import PAIR_POTENTIALS
+            from .lattice_walls import INTERACTIONS
 
+            if self.pair_potential not in INTERACTIONS:
+                raise ValueError(f"pair_potential must be one of {list(INTERACTIONS)} (got {self.pair_potential!r})")
+            if self.pair_potential == "KC-REBO" and not self.periodic:
+                raise ValueError("KC's normals need three neighbours per atom, which the open ends' atoms lack: "
+                                 "interaction = 'atoms' with KC-REBO needs periodic walls")
             if self.fields_at:
                 raise ValueError("interaction = 'atoms' has no contact fields (they are the law's tractions on "
                                  "the quadrature grid); leave fields_at empty")
@@ -133,9 +138,6 @@ class WallsConfig(_Strict):
                         raise ValueError(f"interaction = 'atoms' on finite walls needs lengths of whole axial periods "
                                          f"(the atoms are whole unit cells): CNT({n},{m})'s {L} nm is "
                                          f"{L / T:.4f} periods of {T:.6f} nm")
-            if self.pair_potential not in PAIR_POTENTIALS:
-                raise ValueError(f"pair_potential must be one of {sorted(PAIR_POTENTIALS)} (got "
-                                 f"{self.pair_potential!r})")
         if self.cell_periods is not None and (self.length is not None or not self.periodic):
             raise ValueError("cell_periods sets the length of a periodic cell: give it instead of length, with "
                              "periodic = true")
@@ -178,11 +180,16 @@ class WallsConfig(_Strict):
         if self.interaction == "atoms":
             from shellfe.walls import EmbeddedInteraction
 
-            from .lattice_walls import pair_potential, wall_points
+            from .lattice_walls import normal_potential, pair_potential, wall_neighbours, wall_points
 
             L = geo["lengths"]
-            embedded = EmbeddedInteraction(wall_points(self.walls, self.a_cc, L, self.periodic),
-                                           pair_potential(self.pair_potential), L[0] if self.periodic else None)
+            period = L[0] if self.periodic else None
+            points = wall_points(self.walls, self.a_cc, L, self.periodic)
+            normal = normal_potential(self.pair_potential)
+            neighbours = None if normal is None else [
+                wall_neighbours(np.stack([t[:, 0], R * np.cos(t[:, 1]), R * np.sin(t[:, 1])], 1), period)
+                for t, R in zip(points, geo["radii"])]
+            embedded = EmbeddedInteraction(points, pair_potential(self.pair_potential), period, normal, neighbours)
         return WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
                           materials=materials, law=law, master_surface=master_surface, integration=self.integration,
                           loading=self.loading.kind, registry_offsets=self.registry_offsets, embedded=embedded)
@@ -207,7 +214,12 @@ class WallsConfig(_Strict):
             if self.cell_periods is not None:
                 L = self.cell_periods * per
             else:
-                L = self.length or per * max(1, math.ceil(PERIODIC_MIN_LENGTH / per - 1e-9))
+                shortest = PERIODIC_MIN_LENGTH
+                if self.interaction == "atoms":      # the pair sums' minimum image needs a cell over twice the cutoff
+                    from .lattice_walls import cutoff
+
+                    shortest = max(shortest, 2.0 * cutoff(self.pair_potential) * (1 + 1e-6))
+                L = self.length or per * max(1, math.ceil(shortest / per - 1e-9))
             lengths = [L] * len(tubes)
         elif self.lengths is not None:
             lengths = list(self.lengths)

@@ -125,26 +125,7 @@ class EmbeddedPairTerm:
 
     def pairs(self, xa: np.ndarray, xb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Indices (i in a, j in b) of the pairs within the cutoff and their vectors ``x_b - x_a`` [nm]."""
-        rc = self.potential.cutoff
-        if self.period is None:
-            i, j = _sparse_pairs(cKDTree(xa), cKDTree(xb), rc)
-            return i, j, xb[j] - xa[i]
-        L = self.period
-        lo = np.minimum(xa[:, 1:].min(0), xb[:, 1:].min(0)) - rc
-        span = float(max(np.maximum(xa[:, 1:].max(0), xb[:, 1:].max(0)).max() - lo.min(), 0)) + 2 * rc
-        box = np.array([L, 2 * span, 2 * span])
-
-        def wrap(x):
-            y = x.copy()
-            y[:, 0] = np.mod(y[:, 0], L)
-            y[y[:, 0] >= L, 0] = 0.0                     # mod of a tiny negative number can round to L
-            y[:, 1:] -= lo.min()
-            return y
-
-        i, j = _sparse_pairs(cKDTree(wrap(xa), boxsize=box), cKDTree(wrap(xb), boxsize=box), rc)
-        d = xb[j] - xa[i]
-        d[:, 0] -= L * np.round(d[:, 0] / L)
-        return i, j, d
+        return pair_search(xa, xb, self.potential.cutoff, self.period)
 
     def evaluate(self, qa: np.ndarray, qb: np.ndarray, frame_a: tuple[float, float], frame_b: tuple[float, float],
                  order: int = 2) -> dict:
@@ -186,6 +167,31 @@ class EmbeddedPairTerm:
         Bfull = sps.block_diag([sps.kron(sps.eye(ma), Ra) @ A.B, sps.kron(sps.eye(len(Bc)), Rb) @ Bc.B], "csr")
         out["tangent"] = (Bfull.T @ Hx @ Bfull).tocsr()
         return out
+
+
+def pair_search(xa: np.ndarray, xb: np.ndarray, rc: float, period: float | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Indices (i in a, j in b) of the pairs of points closer than ``rc`` [nm] and their vectors ``x_b - x_a``;
+    with an axial ``period`` [nm], by the minimum image along ``e1``."""
+    if period is None:
+        i, j = _sparse_pairs(cKDTree(xa), cKDTree(xb), rc)
+        return i, j, xb[j] - xa[i]
+    L = period
+    lo = np.minimum(xa[:, 1:].min(0), xb[:, 1:].min(0)) - rc
+    span = float(max(np.maximum(xa[:, 1:].max(0), xb[:, 1:].max(0)).max() - lo.min(), 0)) + 2 * rc
+    box = np.array([L, 2 * span, 2 * span])
+
+    def wrap(x):
+        y = x.copy()
+        y[:, 0] = np.mod(y[:, 0], L)
+        y[y[:, 0] >= L, 0] = 0.0                     # mod of a tiny negative number can round to L
+        y[:, 1:] -= lo.min()
+        return y
+
+    i, j = _sparse_pairs(cKDTree(wrap(xa), boxsize=box), cKDTree(wrap(xb), boxsize=box), rc)
+    d = xb[j] - xa[i]
+    d[:, 0] -= L * np.round(d[:, 0] / L)
+    return i, j, d
 
 
 def _sparse_pairs(ta: cKDTree, tb: cKDTree, rc: float) -> tuple[np.ndarray, np.ndarray]:

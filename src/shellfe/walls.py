@@ -35,6 +35,7 @@ from .assembly import BlockAssembler
 from .bspline import BSplineBasis1D
 from .constraints import Constraints
 from .embedded import EmbeddedCloud, EmbeddedPairTerm, PairPotential
+from .embedded_normals import NormalPairPotential, NormalPairTerm
 from .geometry import Cylinder
 from .space import ShellSpace
 from .wallcontact import WallPairContact
@@ -88,11 +89,21 @@ class WallsModel:
 class EmbeddedInteraction:
     """Walls interacting through embedded points (:mod:`shellfe.embedded`): ``points`` one array (m, 2) of
     reference coordinates (theta1 [nm], theta2 [rad]) per wall, ``potential`` a
-    :class:`~shellfe.embedded.PairPotential`, ``period`` [nm] the axial cell of periodic walls (None: finite)."""
+    :class:`~shellfe.embedded.PairPotential` (or None), ``period`` [nm] the axial cell of periodic walls (None:
+    finite); ``normal_potential`` (:class:`~shellfe.embedded_normals.NormalPairPotential`) a part that depends on
+    each point's normal, the plane through its three ``neighbours`` (one (m, 3) index array per wall)."""
 
     points: Sequence[np.ndarray]
-    potential: PairPotential
+    potential: PairPotential | None
     period: float | None = None
+    normal_potential: NormalPairPotential | None = None
+    neighbours: Sequence[np.ndarray] | None = None
+
+    def __post_init__(self) -> None:
+        if self.potential is None and self.normal_potential is None:
+            raise ValueError("EmbeddedInteraction needs a potential, a normal_potential or both")
+        if self.normal_potential is not None and (self.neighbours is None or len(self.neighbours) != len(self.points)):
+            raise ValueError("a normal_potential needs neighbours: three per point, one array per wall")
 
 
 def _tie_rows(c: Constraints, rows: np.ndarray, dofs: np.ndarray) -> None:
@@ -134,12 +145,18 @@ class WallSystem:
         R = list(spec.radii)
         self.terms: list[tuple[int, int, WallPairContact]] = []
         #: the embedded pair terms (wall i, wall j, term) when ``spec.embedded`` is given (then no law terms)
-        self.embedded: list[tuple[int, int, EmbeddedPairTerm]] = []
+        self.embedded: list[tuple[int, int, EmbeddedPairTerm | NormalPairTerm]] = []
         emb = spec.embedded
         if emb is not None:
             clouds = [EmbeddedCloud(m.space, t) for m, t in zip(self.models, emb.points)]
-            self.embedded = [(k, k + 1, EmbeddedPairTerm(clouds[k], clouds[k + 1], emb.potential, emb.period))
-                             for k in range(len(clouds) - 1)]
+            for k in range(len(clouds) - 1):
+                if emb.potential is not None:
+                    self.embedded.append((k, k + 1, EmbeddedPairTerm(clouds[k], clouds[k + 1], emb.potential,
+                                                                     emb.period)))
+                if emb.normal_potential is not None:
+                    self.embedded.append((k, k + 1, NormalPairTerm(clouds[k], clouds[k + 1], emb.neighbours[k],
+                                                                   emb.neighbours[k + 1], emb.normal_potential,
+                                                                   emb.period)))
         for k in range(len(R) - 1 if emb is None else 0):
             G = R[k + 1] - R[k]
             halves = {"inner": [(k, k + 1, 1.0)], "outer": [(k + 1, k, 1.0)],
