@@ -160,15 +160,15 @@ RUNGS = [("fe-both", "fe-both", "unrelaxed", None), ("fe", "fe", "predicted", No
          ("rigid (chirality radii)", "rigid", "unrelaxed", None),
          ("fe-both, paper LJ + REBO+LJ", "fe-both", "unrelaxed", ("mgs2024", "LJ", "REBO+LJ")),
          ("fe-both, atoms", "fe-both", "unrelaxed", None)]
-#: rungs that change the scene's FE settings (fe.interaction = "atoms": the walls interact through their atoms'
-#: pair potential, AIREBO's LJ; :mod:`cntstudies.lattice_walls`)
-RUNG_FE = {"fe-both, atoms": {"interaction": "atoms", "pair_potential": "LJ-AIREBO"}}
-#: the rungs of LJ inside AIREBO only (the paper's LJ set; the atoms' pair potential is AIREBO's LJ)
-LJ_ONLY = ("fe-both, paper LJ + REBO+LJ", "fe-both, atoms")
+#: rungs that change the scene's FE settings (fe.interaction = "atoms": the walls interact through their atoms
+#: with the reference's own interlayer potential, AIREBO's LJ or KC; :mod:`cntstudies.lattice_walls`)
+RUNG_FE = {"fe-both, atoms": lambda: {"interaction": "atoms", "pair_potential": POTENTIAL}}
+#: the rungs of LJ inside AIREBO only (the paper's LJ set)
+LJ_ONLY = ("fe-both, paper LJ + REBO+LJ",)
 
 
 def rungs() -> list[tuple]:
-    """The rungs of the selected potential: the paper's LJ rung and the atoms' LJ only against LJ inside AIREBO."""
+    """The rungs of the selected potential: the paper's LJ rung only against LJ inside AIREBO."""
     return RUNGS if POTENTIAL == "LJ-AIREBO" else [r for r in RUNGS if r[0] not in LJ_ONLY]
 
 
@@ -198,7 +198,7 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
     name, fid, radii, calibration = rung
     sc = scene_for(label, inner, outer, radii, calibration)
     if name in RUNG_FE:
-        sc = sc.with_changes(fe=RUNG_FE[name])
+        sc = sc.with_changes(fe=RUNG_FE[name]())
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -95,7 +95,7 @@ def run_rigid(label: str) -> dict[str, Any]:
 
 #: the finite rungs of fe-both: record name -> scene FE changes ("fe-both, atoms": the walls interact through
 #: their atoms, AIREBO's LJ as a pair potential; ``docs/fe-both.md``)
-FE_RUNGS = {"fe-both": {}, "fe-both, atoms": {"interaction": "atoms", "pair_potential": "LJ-AIREBO"}}
+FE_RUNGS = {"fe-both": {}, "fe-both, atoms": {"interaction": "atoms", "pair_potential": "LJ-AIREBO"}}   # LJ only
 
 
 def run_fe_both(label: str, rung: str = "fe-both") -> dict[str, Any]:

@@ -78,9 +78,9 @@ def run_md(label: str, inner, outer, cells, max_iter: int = MAX_ITER) -> dict[st
 
 
 #: continuum rungs: record name -> (fidelity, scene FE changes); "fe_both_atoms": the walls interact through their
-#: atoms (AIREBO's LJ), which couples harmonics a registry law cannot
-RUNGS = {"rigid": ("rigid", {}), "fe_both": ("fe-both", {}),
-         "fe_both_atoms": ("fe-both", {"interaction": "atoms", "pair_potential": "LJ-AIREBO"})}
+#: atoms with the reference's interlayer potential, which couples harmonics a registry law cannot
+RUNGS = {"rigid": ("rigid", lambda: {}), "fe_both": ("fe-both", lambda: {}),
+         "fe_both_atoms": ("fe-both", lambda: {"interaction": "atoms", "pair_potential": bench.POTENTIAL})}
 
 
 def run_continuum(label: str, inner, outer, cells, fid: str, write: bool = True, rung: str | None = None
@@ -93,7 +93,7 @@ def run_continuum(label: str, inner, outer, cells, fid: str, write: bool = True,
     geo = geometry(inner, outer, cells)
     sc = bench.scene_for(label, inner, outer, "unrelaxed", None)
     sc = sc.with_changes(tubes={"unit_cells": geo["cells"]}, loading={"mode": "twist", "points": geo["phi"]},
-                         fe=RUNGS[rung][1])
+                         fe=RUNGS[rung][1]())
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -157,8 +157,6 @@ def main(argv: list[str] | None = None) -> int:
             for rung, (fid, _) in RUNGS.items():
                 if args.rungs and rung not in args.rungs:
                     continue
-                if rung == "fe_both_atoms" and bench.POTENTIAL != "LJ-AIREBO":
-                    continue                                      # the atoms' pair potential is AIREBO's LJ
                 rec = run_continuum(label, i, o, cells, fid, rung=rung)
                 print(f"{label}: {rung} amplitude {np.ptp(rec['twisting_moment']):.3e} nN nm, "
                       f"{rec['wall_time_s']:.0f} s", flush=True)

@@ -201,7 +201,7 @@ class FEConfig(_Model):
                                                  "lattice's atoms, which interact through fe.pair_potential; "
                                                  "periodic cells; cntstudies.lattice_walls)")
     pair_potential: str = Field(default="LJ-AIREBO", description="interaction = 'atoms': the atoms' pair potential "
-                                "(LJ-AIREBO: AIREBO's LJ)")
+                                "(LJ-AIREBO: AIREBO's LJ; KC-REBO: KC with the paper's constants, periodic only)")
     options: dict[str, Any] = Field(default_factory=dict, description="engine options passed through")
 
     @model_validator(mode="before")

@@ -4,7 +4,7 @@ Each wall carries a cloud of material points at fixed reference coordinates ``t 
 of its surface; they move with the wall: ``x = Rot(alpha) (X(t) + d(t; q)) + u e1``, with the wall's
 displacement ``d`` linear in its dofs (``x = x0 + B q``, :meth:`shellfe.space.ShellSpace.point_operator`) and the
 wall's frame ``(u [nm], alpha [rad])`` about ``+e1`` as in :mod:`shellfe.wallcontact`. Every pair of points,
-one on each wall, closer than the potential's cutoff interacts through a central pair potential ``phi(r)``:
+one on each wall, closer than the potential's cutoff interacts through a central pair potential ``phi(r)``::
 
     Pi = sum_(a, b) w_a w_b phi(|x_b - x_a|)        [nN nm]
 
