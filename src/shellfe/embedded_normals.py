@@ -68,13 +68,14 @@ def normal_curvature(geo: dict, g: np.ndarray) -> np.ndarray:
     a = np.einsum("mki,mk->mi", C, h)                          # C^T P g
     b = np.einsum("mki,mk->mi", C, n)                          # C^T n
     gn = np.einsum("mi,mi->m", g, n)
-    CPC = np.einsum("mki,mkl,mlj->mij", C, P, C)
+    Ct = C.transpose(0, 2, 1)
+    CPC = Ct @ P @ C
     M = -(a[:, :, None] * b[:, None, :] + b[:, :, None] * a[:, None, :]) / s[:, None, None]
     M -= (gn / s)[:, None, None] * CPC
     eye = np.eye(3)
     Du = np.concatenate([-eye, eye, 0 * eye], 1)               # du = Du dx (3 x 9)
     Dw = np.concatenate([-eye, 0 * eye, eye], 1)
-    Q = -np.einsum("ki,mkl,lj->mij", Du, _cross_matrix(h), Dw)  # h . (du x dw) = dx^T Q dx
+    Q = -(Du.T @ _cross_matrix(h) @ Dw)                       # h . (du x dw) = dx^T Q dx
     return M + Q + Q.transpose(0, 2, 1)
 
 
@@ -124,7 +125,7 @@ class NormalPairTerm:
             gn[1][:, c] += np.bincount(j, gy[:, 6 + c], mb)
         gpos = []
         for k, (geo, nbk, m) in enumerate(((ga_, self.nb[0], ma), (gb_, self.nb[1], mb))):
-            Jt = np.einsum("mki,mkl,ml->mi", geo["C"], geo["P"], gn[k]).reshape(m, 3, 3)   # dn/dx_nbr^T g_n
+            Jt = (geo["C"].transpose(0, 2, 1) @ (geo["P"] @ gn[k][:, :, None]))[:, :, 0].reshape(m, 3, 3)  # J^T g_n
             g = gx[k].copy()
             for c in range(3):
                 np.add.at(g, nbk[:, c], Jt[:, c])
@@ -139,7 +140,7 @@ class NormalPairTerm:
         if order < 2:
             return out
         # Hessian in y per pair: sum_kl d2e_kl S_k S_l^T + de_r d2r + de_pa d2pa + de_pb d2pb
-        Hy = np.einsum("pkl,pki,plj->pij", d2e, S, S)
+        Hy = S.transpose(0, 2, 1) @ (d2e @ S)
         Hy[:, :3, :3] += (de[:, 0] / r)[:, None, None] * (np.eye(3) - dhat[:, :, None] * dhat[:, None, :])
         Hy[:, 0:3, 3:6] += de[:, 1, None, None] * np.eye(3)
         Hy[:, 3:6, 0:3] += de[:, 1, None, None] * np.eye(3)
@@ -148,7 +149,7 @@ class NormalPairTerm:
         # to the points' (x, n) variables: v = (x_a, n_a, x_b, n_b), d = x_b - x_a
         T = np.zeros((9, 12))
         T[0:3, 0:3], T[0:3, 6:9], T[3:6, 3:6], T[6:9, 9:12] = -np.eye(3), np.eye(3), np.eye(3), np.eye(3)
-        Hv = np.einsum("ki,pkl,lj->pij", T, Hy, T)             # (p, 12, 12)
+        Hv = T.T @ Hy @ T                                       # (p, 12, 12)
         # (x, n) variables of a point: 6 per point, wall a first
         base = np.concatenate([6 * i[:, None] + np.arange(6), 6 * (ma + j)[:, None] + np.arange(6)], 1)
         rows = np.broadcast_to(base[:, :, None], Hv.shape).ravel()
@@ -176,7 +177,7 @@ class NormalPairTerm:
     @staticmethod
     def _xn_operator(geo: dict, nbk: np.ndarray, m: int, offset: int, total: int) -> sps.csr_matrix:
         """Rows (x, n) of each of the ``m`` points (6 per point) as a linear map of all positions (3 per point)."""
-        Jn = np.einsum("mkl,mlj->mkj", geo["P"], geo["C"])        # (m, 3, 9): dn / d(x1, x2, x3)
+        Jn = geo["P"] @ geo["C"]                                  # (m, 3, 9): dn / d(x1, x2, x3)
         pts = np.arange(m)
         rx = (6 * pts[:, None] + np.arange(3)).ravel()
         cx = (3 * (offset + pts)[:, None] + np.arange(3)).ravel()
