@@ -3,14 +3,17 @@
 Each wall of the shell engine carries the atoms of its ideal lattice (the chirality's, as
 :func:`cntatomistic.structures.nanotube` builds them for the molecular statics), embedded at their reference
 coordinates on the wall's reference cylinder (:mod:`shellfe.embedded`); neighbouring walls interact through the
-atomistic pair potential between those atoms instead of a contact law. The walls' elasticity stays the
+reference's interlayer potential between those atoms instead of a contact law: AIREBO's LJ (``LJ-AIREBO``), or KC
+with each atom's normal from its three neighbours (``KC-REBO``, :mod:`shellfe.embedded_normals`). The walls'
+elasticity stays the
 Kirchhoff-Love shell's. What the law approximates is then exact: how the registry pattern's forcing splits
 between two curved walls, the pattern's shorter waves, and coincidences of the two lattices' harmonics that a
 registry law cannot couple (the twisting of rotationally commensurate pairs). What it cannot have is the atoms'
 own relaxation below the mesh (each atom moves with its wall).
 
-Cost: the pair sums grow with the atoms (about 100 partners per atom within 3 sigma) but not with the mesh;
-the periodic cell of whole common periods keeps them small (``docs/validation.md`` measures the trade). Finite
+Cost: the pair sums grow with the atoms (about 100 partners per atom within LJ's 3 sigma, 300 within KC's 1.6 nm)
+but not with the mesh; the periodic cell of whole common periods, at least twice the cutoff, keeps them small
+(``docs/validation.md`` measures the trade). Finite
 walls carry whole unit cells, so their lengths must be whole numbers of their axial periods; the atoms of the
 ends interact as any other (no edge chemistry: an open end's dangling bonds are not modelled).
 """

@@ -155,13 +155,11 @@ class EmbeddedPairTerm:
         nn = n[:, :, None] * n[:, None, :]
         H = (w * d2e)[:, None, None] * nn + (w * de / r)[:, None, None] * (np.eye(3) - nn)     # (p,3,3)
         ma = len(A)
-        ia, jb = 3 * i[:, None] + np.arange(3), 3 * (ma + j)[:, None] + np.arange(3)
-        rr = lambda p, q: np.broadcast_to(p[:, :, None], H.shape).ravel()     # noqa: E731
-        cc = lambda p, q: np.broadcast_to(q[:, None, :], H.shape).ravel()     # noqa: E731
-        rows = np.concatenate([rr(ia, ia), rr(jb, jb), rr(ia, jb), rr(jb, ia)])
-        cols = np.concatenate([cc(ia, ia), cc(jb, jb), cc(ia, jb), cc(jb, ia)])
-        Ht = H.transpose(0, 2, 1).ravel()
-        vals = np.concatenate([H.ravel(), H.ravel(), -H.ravel(), -Ht])
+        ia, jb = 3 * i[:, None] + np.arange(3), 3 * (ma + j)[:, None] + np.arange(3)   # the pair's position rows
+        blocks = [(ia, ia, 1.0), (jb, jb, 1.0), (ia, jb, -1.0), (jb, ia, -1.0)]        # [H, -H; -H, H]
+        rows = np.concatenate([np.broadcast_to(r_[:, :, None], H.shape).ravel() for r_, _, _ in blocks])
+        cols = np.concatenate([np.broadcast_to(c_[:, None, :], H.shape).ravel() for _, c_, _ in blocks])
+        vals = np.concatenate([sign * H.ravel() for _, _, sign in blocks])              # H is symmetric
         m = 3 * (ma + len(Bc))
         Hx = sps.csr_matrix((vals, (rows, cols)), shape=(m, m))
         Bfull = sps.block_diag([sps.kron(sps.eye(ma), Ra) @ A.B, sps.kron(sps.eye(len(Bc)), Rb) @ Bc.B], "csr")
