@@ -1,0 +1,144 @@
+"""Diagnosis: the atoms rung's walls replaced by the lattice itself, harmonically.
+
+The atoms rung (``fe.interaction = "atoms"``) keeps two things of the continuum: Kirchhoff-Love walls, and atoms
+that move with them. Here both go: each wall is its own relaxed lattice (AIREBO or REBO, relaxed alone in the
+periodic cell) with the harmonic energy ``1/2 delta^T H delta`` of its Hessian there (central differences of LAMMPS
+forces), every atom has its own displacement ``delta``, and the walls interact through the exact pair sums
+(AIREBO's LJ), nonlinearly. Newton on all atoms at each load point; the walls' mean axial displacement and
+rotation, and the outer wall's lateral translation, are held by penalties (the frame carries the load, as in the
+engine). If this reproduces the flexible statics, what the atoms rung misses is the lattice's response (below the
+mesh and at short waves); if not, it is the walls' nonlinearity or something else.
+
+    python benchmarks/diag_harmonic_walls.py a15-20          # LJ inside AIREBO, about 2 min
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import bench_validation as bench  # noqa: E402
+from diag_submesh_relaxation import wall_hessian  # noqa: E402
+
+
+def relaxed(x: np.ndarray, length: float, intralayer: str = "airebo") -> np.ndarray:
+    """One periodic wall relaxed alone (CG, the cell held) [nm]."""
+    from cntatomistic.materials import _pair
+    from cntatomistic.runner import LammpsSession
+    from cntatomistic.structures import Structure
+
+    n = len(x)
+    r = float(np.hypot(x[:, 1], x[:, 2]).max()) + 1.5
+    ones = np.ones(n, int)
+    s = Structure(x, ones, ones.copy(), np.array([[0.0, length], [-r, r], [-r, r]]), (True, False, False), {})
+    with LammpsSession(s, _pair(intralayer)) as S:
+        S.cmd("min_style cg", "minimize 0.0 1e-10 10000 100000")
+        p = S.positions() / 10.0
+    p[:, 0] = np.mod(p[:, 0], length)
+    return p
+
+
+def run(label: str, penalty: float = 1e4) -> dict:
+    from cntatomistic.structures import nanotube
+    from cntstudies.lattice_walls import pair_potential
+    from contactlaws.nanotube import TubePair
+    from shellfe.embedded import pair_search
+
+    i, o = next((i, o) for lab, i, o, _ in bench.PAIRS if lab == label)
+    md = json.loads((bench.RESULTS / f"{label}--md_statics.json").read_text())
+    a_cc = bench.POTENTIALS[bench.POTENTIAL]["a_cc"]
+    pair = TubePair.from_indices(i, o, a_cc)
+    T = pair.axial_period
+    L = T * max(1, math.ceil(2.1 / T - 1e-9))
+    t0 = time.perf_counter()
+    X = [relaxed(nanotube(n, m, round(L / Tk), a_cc)[0], L)
+         for (n, m), Tk in ((i, pair.inner.axial_period), (o, pair.outer.axial_period))]
+    H = [wall_hessian(x, L) for x in X]
+    t_h = time.perf_counter() - t0
+    m0, m1 = len(X[0]), len(X[1])
+    N = 3 * (m0 + m1)
+    Hw = np.zeros((N, N))
+    Hw[:3 * m0, :3 * m0], Hw[3 * m0:, 3 * m0:] = H
+    # penalty rows: each wall's mean axial displacement and rotation about e1, the outer wall's lateral mean
+    rows = []
+    for k, (x, off, m) in enumerate(((X[0], 0, m0), (X[1], 3 * m0, m1))):
+        r = np.zeros(N)
+        r[off:off + 3 * m:3] = 1.0 / m
+        rows.append(r)
+        rho2 = x[:, 1] ** 2 + x[:, 2] ** 2
+        r = np.zeros(N)
+        r[off + 1:off + 3 * m:3], r[off + 2:off + 3 * m:3] = -x[:, 2] / rho2.sum(), x[:, 1] / rho2.sum()
+        rows.append(r)
+        if k == 1:
+            for c in (1, 2):
+                r = np.zeros(N)
+                r[off + c:off + 3 * m:3] = 1.0 / m
+                rows.append(r)
+    Rp = np.array(rows)
+    Kp = penalty * (Rp.T @ Rp) * (m0 + m1)
+    pot = pair_potential("LJ-AIREBO")
+    X0 = np.concatenate(X)
+
+    def state(delta, u):
+        x = X0 + delta.reshape(-1, 3)
+        xa = x[:m0] + np.array([u, 0.0, 0.0])
+        ii, jj, d = pair_search(xa, x[m0:], pot.cutoff, L)
+        r = np.linalg.norm(d, axis=1)
+        e, de, d2e = pot.function(r)
+        n = d / r[:, None]
+        fb = de[:, None] * n
+        g = np.zeros((m0 + m1, 3))
+        for c in range(3):
+            g[:m0, c] = -np.bincount(ii, fb[:, c], m0)
+            g[m0:, c] = np.bincount(jj, fb[:, c], m1)
+        nn = n[:, :, None] * n[:, None, :]
+        Hp = d2e[:, None, None] * nn + (de / r)[:, None, None] * (np.eye(3) - nn)
+        K = np.zeros((N, N))
+        ia, jb = 3 * ii[:, None] + np.arange(3), 3 * (m0 + jj)[:, None] + np.arange(3)
+        for p_, q_, sg in ((ia, ia, 1), (jb, jb, 1), (ia, jb, -1), (jb, ia, -1)):
+            np.add.at(K, (p_[:, :, None], q_[:, None, :]), sg * Hp)
+        E = 0.5 * delta @ Hw @ delta + 0.5 * delta @ Kp @ delta + e.sum()
+        grad = Hw @ delta + Kp @ delta + g.ravel()
+        return E, grad, Hw + Kp + K, float(g[:m0, 0].sum())
+
+    delta = np.zeros(N)
+    out = []
+    for u in [0.0] + list(md["u"][1:]):
+        for it in range(30):
+            E, grad, K, P = state(delta, u)
+            if np.linalg.norm(grad) < 1e-9 * max(1.0, N):
+                break
+            step = np.linalg.solve(K + 1e-10 * np.abs(K).max() * np.eye(N), -grad)
+            alpha = 1.0
+            for _ in range(20):                           # backtracking on the energy
+                if state(delta + alpha * step, u)[0] <= E + 1e-4 * alpha * grad @ step:
+                    break
+                alpha *= 0.5
+            delta = delta + alpha * step
+        out.append({"u": u, "P": P * md["length"] / L, "iterations": it, "residual": float(np.linalg.norm(grad))})
+    R = [float(np.hypot((X0 + delta.reshape(-1, 3))[sl, 1], (X0 + delta.reshape(-1, 3))[sl, 2]).mean())
+         for sl in (slice(0, m0), slice(m0, None))]
+    P = [r["P"] for r in out]
+    return {"label": label, "cell_nm": L, "atoms": m0 + m1, "hessian_time_s": t_h, "points": out,
+            "amplitude": float(max(P) - min(P)), "statics_amplitude": float(np.ptp(md["pullout_force"])),
+            "gap_last": R[1] - R[0], "statics_gap": md["relaxed_gap"]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("pairs", nargs="+")
+    a = ap.parse_args(argv)
+    for label in a.pairs:
+        print(json.dumps(run(label)), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
