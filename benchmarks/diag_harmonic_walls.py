@@ -4,12 +4,13 @@ The atoms rung (``fe.interaction = "atoms"``) keeps two things of the continuum:
 that move with them. Here both go: each wall is its own relaxed lattice (AIREBO or REBO, relaxed alone in the
 periodic cell) with the harmonic energy ``1/2 delta^T H delta`` of its Hessian there (central differences of LAMMPS
 forces), every atom has its own displacement ``delta``, and the walls interact through the exact pair sums
-(AIREBO's LJ), nonlinearly. Newton on all atoms at each load point; the walls' mean axial displacement and
+(AIREBO's LJ or KC, the engine's own terms on the atoms' dofs), nonlinearly. Newton on all atoms at each load point; the walls' mean axial displacement and
 rotation, and the outer wall's lateral translation, are held by penalties (the frame carries the load, as in the
 engine). If this reproduces the flexible statics, what the atoms rung misses is the lattice's response (below the
 mesh and at short waves); if not, it is the walls' nonlinearity or something else.
 
     python benchmarks/diag_harmonic_walls.py a15-20          # LJ inside AIREBO, about 2 min
+    python benchmarks/diag_harmonic_walls.py --potential KC-REBO a6-11     # KC between REBO walls
 """
 from __future__ import annotations
 
@@ -45,22 +46,41 @@ def relaxed(x: np.ndarray, length: float, intralayer: str = "airebo") -> np.ndar
     return p
 
 
+class AtomCloud:
+    """Atoms with their own displacements (``B`` the identity): the engine's pair terms on a lattice's own dofs."""
+
+    def __init__(self, x: np.ndarray) -> None:
+        import scipy.sparse as sps
+
+        self.X, self.B, self.weights = x, sps.identity(3 * len(x), format="csr"), np.ones(len(x))
+
+    def __len__(self) -> int:
+        return len(self.X)
+
+    def positions(self, q: np.ndarray, frame: tuple[float, float]) -> np.ndarray:
+        x = self.X + np.asarray(q).reshape(-1, 3)
+        x[:, 0] += frame[0]
+        return x
+
+
 def run(label: str, penalty: float = 1e4) -> dict:
     from cntatomistic.structures import nanotube
-    from cntstudies.lattice_walls import pair_potential
+    from cntstudies.lattice_walls import cutoff, normal_potential, pair_potential, wall_neighbours
     from contactlaws.nanotube import TubePair
-    from shellfe.embedded import pair_search
+    from shellfe.embedded import EmbeddedPairTerm
+    from shellfe.embedded_normals import NormalPairTerm
 
     i, o = next((i, o) for lab, i, o, _ in bench.PAIRS if lab == label)
-    md = json.loads((bench.RESULTS / f"{label}--md_statics.json").read_text())
+    md = json.loads((bench.RESULTS / f"{label}--{bench.POTENTIALS[bench.POTENTIAL]['tag']}md_statics.json").read_text())
     a_cc = bench.POTENTIALS[bench.POTENTIAL]["a_cc"]
+    intralayer = bench.POTENTIALS[bench.POTENTIAL]["md"].get("intralayer", "airebo")
     pair = TubePair.from_indices(i, o, a_cc)
     T = pair.axial_period
-    L = T * max(1, math.ceil(2.1 / T - 1e-9))
+    L = T * max(1, math.ceil(max(2.1, 2 * cutoff(bench.POTENTIAL) * 1.001) / T - 1e-9))
     t0 = time.perf_counter()
-    X = [relaxed(nanotube(n, m, round(L / Tk), a_cc)[0], L)
+    X = [relaxed(nanotube(n, m, round(L / Tk), a_cc)[0], L, intralayer)
          for (n, m), Tk in ((i, pair.inner.axial_period), (o, pair.outer.axial_period))]
-    H = [wall_hessian(x, L) for x in X]
+    H = [wall_hessian(x, L, intralayer) for x in X]
     t_h = time.perf_counter() - t0
     m0, m1 = len(X[0]), len(X[1])
     N = 3 * (m0 + m1)
@@ -83,30 +103,23 @@ def run(label: str, penalty: float = 1e4) -> dict:
                 rows.append(r)
     Rp = np.array(rows)
     Kp = penalty * (Rp.T @ Rp) * (m0 + m1)
-    pot = pair_potential("LJ-AIREBO")
-    X0 = np.concatenate(X)
+    clouds = [AtomCloud(x) for x in X]
+    terms = [EmbeddedPairTerm(*clouds, pair_potential(bench.POTENTIAL), L)]
+    normal = normal_potential(bench.POTENTIAL)
+    if normal is not None:                               # KC: each atom's normal from its three neighbours
+        terms.append(NormalPairTerm(*clouds, *(wall_neighbours(x, L) for x in X), normal, L))
 
-    def state(delta, u):
-        x = X0 + delta.reshape(-1, 3)
-        xa = x[:m0] + np.array([u, 0.0, 0.0])
-        ii, jj, d = pair_search(xa, x[m0:], pot.cutoff, L)
-        r = np.linalg.norm(d, axis=1)
-        e, de, d2e = pot.function(r)
-        n = d / r[:, None]
-        fb = de[:, None] * n
-        g = np.zeros((m0 + m1, 3))
-        for c in range(3):
-            g[:m0, c] = -np.bincount(ii, fb[:, c], m0)
-            g[m0:, c] = np.bincount(jj, fb[:, c], m1)
-        nn = n[:, :, None] * n[:, None, :]
-        Hp = d2e[:, None, None] * nn + (de / r)[:, None, None] * (np.eye(3) - nn)
-        K = np.zeros((N, N))
-        ia, jb = 3 * ii[:, None] + np.arange(3), 3 * (m0 + jj)[:, None] + np.arange(3)
-        for p_, q_, sg in ((ia, ia, 1), (jb, jb, 1), (ia, jb, -1), (jb, ia, -1)):
-            np.add.at(K, (p_[:, :, None], q_[:, None, :]), sg * Hp)
-        E = 0.5 * delta @ Hw @ delta + 0.5 * delta @ Kp @ delta + e.sum()
-        grad = Hw @ delta + Kp @ delta + g.ravel()
-        return E, grad, Hw + Kp + K, float(g[:m0, 0].sum())
+    def state(delta, u, order=2):
+        E = 0.5 * delta @ (Hw + Kp) @ delta
+        grad, K, P = (Hw + Kp) @ delta, Hw + Kp, 0.0
+        for term in terms:
+            out = term.evaluate(delta[:3 * m0], delta[3 * m0:], (u, 0.0), (0.0, 0.0), order)
+            E += out["energy"]
+            if order >= 2:
+                grad = grad + np.concatenate([out["grad_a"], out["grad_b"]])
+                K = K + out["tangent"].toarray()
+                P += out["frame_a"][0]
+        return E, grad, K, P
 
     delta = np.zeros(N)
     out = []
@@ -118,23 +131,25 @@ def run(label: str, penalty: float = 1e4) -> dict:
             step = np.linalg.solve(K + 1e-10 * np.abs(K).max() * np.eye(N), -grad)
             alpha = 1.0
             for _ in range(20):                           # backtracking on the energy
-                if state(delta + alpha * step, u)[0] <= E + 1e-4 * alpha * grad @ step:
+                if state(delta + alpha * step, u, 0)[0] <= E + 1e-4 * alpha * grad @ step:
                     break
                 alpha *= 0.5
             delta = delta + alpha * step
         out.append({"u": u, "P": P * md["length"] / L, "iterations": it, "residual": float(np.linalg.norm(grad))})
-    R = [float(np.hypot((X0 + delta.reshape(-1, 3))[sl, 1], (X0 + delta.reshape(-1, 3))[sl, 2]).mean())
-         for sl in (slice(0, m0), slice(m0, None))]
+    x = np.concatenate(X) + delta.reshape(-1, 3)
+    R = [float(np.hypot(x[sl, 1], x[sl, 2]).mean()) for sl in (slice(0, m0), slice(m0, None))]
     P = [r["P"] for r in out]
-    return {"label": label, "cell_nm": L, "atoms": m0 + m1, "hessian_time_s": t_h, "points": out,
-            "amplitude": float(max(P) - min(P)), "statics_amplitude": float(np.ptp(md["pullout_force"])),
+    return {"label": label, "potential": bench.POTENTIAL, "cell_nm": L, "atoms": m0 + m1, "hessian_time_s": t_h,
+            "points": out, "amplitude": float(max(P) - min(P)), "statics_amplitude": float(np.ptp(md["pullout_force"])),
             "gap_last": R[1] - R[0], "statics_gap": md["relaxed_gap"]}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("pairs", nargs="+")
+    ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(bench.POTENTIALS))
     a = ap.parse_args(argv)
+    bench.use_potential(a.potential)
     for label in a.pairs:
         print(json.dumps(run(label)), flush=True)
     return 0
