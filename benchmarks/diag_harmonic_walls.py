@@ -26,24 +26,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import bench_validation as bench  # noqa: E402
-from diag_submesh_relaxation import wall_hessian  # noqa: E402
-
-
-def relaxed(x: np.ndarray, length: float, intralayer: str = "airebo") -> np.ndarray:
-    """One periodic wall relaxed alone (CG, the cell held) [nm]."""
-    from cntatomistic.materials import _pair
-    from cntatomistic.runner import LammpsSession
-    from cntatomistic.structures import Structure
-
-    n = len(x)
-    r = float(np.hypot(x[:, 1], x[:, 2]).max()) + 1.5
-    ones = np.ones(n, int)
-    s = Structure(x, ones, ones.copy(), np.array([[0.0, length], [-r, r], [-r, r]]), (True, False, False), {})
-    with LammpsSession(s, _pair(intralayer)) as S:
-        S.cmd("min_style cg", "minimize 0.0 1e-10 10000 100000")
-        p = S.positions() / 10.0
-    p[:, 0] = np.mod(p[:, 0], length)
-    return p
+from diag_submesh_relaxation import relaxed_wall, wall_hessian  # noqa: E402
 
 
 class AtomCloud:
@@ -78,7 +61,7 @@ def run(label: str, penalty: float = 1e4) -> dict:
     T = pair.axial_period
     L = T * max(1, math.ceil(max(2.1, 2 * cutoff(bench.POTENTIAL) * 1.001) / T - 1e-9))
     t0 = time.perf_counter()
-    X = [relaxed(nanotube(n, m, round(L / Tk), a_cc)[0], L, intralayer)
+    X = [relaxed_wall(nanotube(n, m, round(L / Tk), a_cc)[0], L, intralayer=intralayer)
          for (n, m), Tk in ((i, pair.inner.axial_period), (o, pair.outer.axial_period))]
     H = [wall_hessian(x, L, intralayer) for x in X]
     t_h = time.perf_counter() - t0

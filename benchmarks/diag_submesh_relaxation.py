@@ -35,10 +35,11 @@ EV_PER_A2_TO_NN_PER_NM = 16.021766208           #: 1 eV/A^2 in nN/nm
 H_FD = 1e-3                                      #: central-difference step [A]
 
 
-def relaxed_wall(positions_nm: np.ndarray, length: float, radius: float, intralayer: str = "airebo") -> np.ndarray:
-    """One periodic wall relaxed alone (CG, the cell's length held), then scaled to ``radius`` [nm]: the
-    lattice's own atomic arrangement at the statics' radius, so that its Hessian is taken about a state whose
-    only residual force is the uniform radial one (smooth, the mesh's)."""
+def relaxed_wall(positions_nm: np.ndarray, length: float, radius: float | None = None,
+                 intralayer: str = "airebo") -> np.ndarray:
+    """One periodic wall relaxed alone (CG, the cell's length held) [nm], then, given ``radius`` [nm], scaled to
+    it: the lattice's own atomic arrangement at the statics' radius, so that its Hessian is taken about a state
+    whose only residual force is the uniform radial one (smooth, the mesh's)."""
     from cntatomistic.materials import _pair
     from cntatomistic.runner import LammpsSession
     from cntatomistic.structures import Structure
@@ -51,8 +52,8 @@ def relaxed_wall(positions_nm: np.ndarray, length: float, radius: float, intrala
         S.cmd("min_style cg", "minimize 0.0 1e-10 10000 100000")
         p = S.positions() / 10.0
     p[:, 0] = np.mod(p[:, 0], length)
-    rho = np.hypot(p[:, 1], p[:, 2])
-    p[:, 1:] *= radius / rho.mean()
+    if radius is not None:
+        p[:, 1:] *= radius / np.hypot(p[:, 1], p[:, 2]).mean()
     return p
 
 
