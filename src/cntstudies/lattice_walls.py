@@ -121,6 +121,20 @@ def _check(name: str) -> None:
         raise ValueError(f"pair_potential must be one of {list(INTERACTIONS)} (got {name!r})")
 
 
+def unit_cells(n: int, m: int, a_cc: float, length: float) -> int:
+    """How many axial unit cells of CNT(n, m) (bond ``a_cc`` [nm]) make ``length`` [nm]; a ValueError where that is
+    not a whole number (the embedded atoms are whole unit cells)."""
+    from contactlaws.nanotube import Nanotube
+
+    T = Nanotube(n, m, a_cc).axial_period
+    cells = round(length / T)
+    if cells < 1 or abs(cells * T - length) > 1e-6 * max(length, T):
+        raise ValueError(f"the wall of {length} nm is not a whole number of CNT({n},{m})'s axial period {T:.6f} nm "
+                         f"({length / T:.4f}): the embedded atoms are whole unit cells, give lengths of whole axial "
+                         f"periods")
+    return cells
+
+
 def wall_points(walls: Sequence[tuple[int, int]], a_cc: float, lengths: Sequence[float] | float,
                 periodic: bool = True) -> list[np.ndarray]:
     """Reference coordinates (theta1 [nm], theta2 [rad] in [0, 2 pi)) of the atoms of each wall (bond length
@@ -135,11 +149,8 @@ def wall_points(walls: Sequence[tuple[int, int]], a_cc: float, lengths: Sequence
         raise ValueError(f"lengths needs one length per wall ({len(walls)}), got {len(lengths)}")
     out = []
     for (n, m), L in zip(walls, lengths):
+        cells = unit_cells(n, m, a_cc, L)
         T = Nanotube(n, m, a_cc).axial_period
-        cells = round(L / T)
-        if cells < 1 or abs(cells * T - L) > 1e-6 * L:
-            raise ValueError(f"the wall of {L} nm is not a whole number of CNT({n},{m})'s axial period {T:.6f} nm: "
-                             f"the embedded atoms need whole unit cells (give lengths of whole periods)")
         x, _ = nanotube(n, m, cells, a_cc)
         axial = x[:, 0] if periodic else x[:, 0] - 0.5 * cells * T
         out.append(np.stack([axial, np.mod(np.arctan2(x[:, 2], x[:, 1]), 2 * math.pi)], 1))

@@ -132,12 +132,10 @@ class WallsConfig(_Strict):
                 raise ValueError("interaction = 'atoms' has no contact fields (they are the law's tractions on "
                                  "the quadrature grid); leave fields_at empty")
             if not self.periodic and self.lengths is not None:
+                from .lattice_walls import unit_cells
+
                 for (n, m), L in zip(self.walls, self.lengths):
-                    T = Nanotube(n, m, a_cc=self.a_cc).axial_period
-                    if abs(L / T - round(L / T)) > 1e-6 * max(1.0, L / T) or round(L / T) < 1:
-                        raise ValueError(f"interaction = 'atoms' on finite walls needs lengths of whole axial periods "
-                                         f"(the atoms are whole unit cells): CNT({n},{m})'s {L} nm is "
-                                         f"{L / T:.4f} periods of {T:.6f} nm")
+                    unit_cells(n, m, self.a_cc, L)
         if self.cell_periods is not None and (self.length is not None or not self.periodic):
             raise ValueError("cell_periods sets the length of a periodic cell: give it instead of length, with "
                              "periodic = true")
@@ -178,6 +176,7 @@ class WallsConfig(_Strict):
 
         embedded = None
         if self.interaction == "atoms":
+            from shellfe.geometry import Cylinder
             from shellfe.walls import EmbeddedInteraction
 
             from .lattice_walls import normal_potential, pair_potential, wall_neighbours, wall_points
@@ -186,9 +185,8 @@ class WallsConfig(_Strict):
             period = L[0] if self.periodic else None
             points = wall_points(self.walls, self.a_cc, L, self.periodic)
             normal = normal_potential(self.pair_potential)
-            neighbours = None if normal is None else [
-                wall_neighbours(np.stack([t[:, 0], R * np.cos(t[:, 1]), R * np.sin(t[:, 1])], 1), period)
-                for t, R in zip(points, geo["radii"])]
+            neighbours = None if normal is None else [wall_neighbours(Cylinder(R).evaluate(t).X, period)
+                                                      for t, R in zip(points, geo["radii"])]
             embedded = EmbeddedInteraction(points, pair_potential(self.pair_potential), period, normal, neighbours)
         return WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
                           materials=materials, law=law, master_surface=master_surface, integration=self.integration,
