@@ -121,3 +121,11 @@ def torsional_stiffness(positions: np.ndarray, spring: float) -> float:
     """The torsional spring [eV/rad^2] as stiff, per atom, as the axial one ``spring`` [eV/A^2]: ``spring`` times
     the mean squared radius of the atoms [A^2]."""
     return float(spring * np.mean(positions[:, 1] ** 2 + positions[:, 2] ** 2))
+
+
+def twist_note(hold) -> str:
+    """The boundary-condition text of a :class:`TwistHold` (empty for any other hold)."""
+    if not isinstance(hold, TwistHold):
+        return ""
+    return (f" and each wall's linearized rotation (the inner at the step, the outer at rest) by torsional springs of "
+            f"{hold.K:.4g} eV/rad^2 (fix addforce with its energy)")

@@ -28,8 +28,9 @@ import xarray as xr
 
 from contactlaws import archive
 from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM, lammps_version, shipped_potentials_dir
-from .holds import AxialHold, TwistHold, torsional_stiffness
+from .holds import AxialHold, TwistHold, torsional_stiffness, twist_note
 from .potentials import InterlayerPotential, interlayer_potential
+from .polish import newton_polish, residual_forces
 from .runner import LammpsSession
 from .structures import A_CC, coaxial_tubes
 
@@ -204,19 +205,13 @@ def structure_variables(ds: xr.Dataset, s, commands: Sequence[str]) -> xr.Datase
                              long_name="LAMMPS commands that set up the run")
 
 
-def _twist_note(hold) -> str:
-    if not isinstance(hold, TwistHold):
-        return ""
-    return (f" and each wall's linearized rotation (the inner at the step, the outer at rest) by torsional springs of "
-            f"{hold.K:.4g} eV/rad^2 (fix addforce with its energy)")
-
-
 def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
                  cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
                  max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "auto", periodic: bool = True,
                  loading: str = "ring", outer_cells: int | None = None, spring: float = 1.0e4,
-                 line_search: str = "quadratic", rigid_inner: bool = False, **potential_options) -> xr.Dataset:
+                 line_search: str = "quadratic", rigid_inner: bool = False, polish: bool | None = None,
+                 **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
 
@@ -251,6 +246,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     ``line_search``: LAMMPS's CG line search (``min_modify line``): "quadratic" (its default) or "forcezero",
     which keeps reducing the forces where the energy no longer resolves the step (tiny armchair forces).
 
+    ``polish`` (default: with ``loading="distributed"``, unless ``rigid_inner``): where CG stops above ``ftol`` (its
+    line search no longer resolves the energy), Newton steps on the forces alone take the minimization on
+    (:func:`cntatomistic.polish.newton_polish`, up to 1000 force evaluations). ``residual_force`` records what is left.
+
     ``rigid_inner`` (with ``loading="distributed"``): the inner tube is rigid, as built, and moved as a whole;
     only the outer one relaxes (the atomistic counterpart of the rigid-master fidelity ``fe`` with the outer
     tube as the slave). Pull-out or twisting; the frozen tube feels the spring alone, so ``reaction`` is then
@@ -276,6 +275,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     if outer_cells is not None and (periodic or loading != "distributed"):
         raise ValueError("outer_cells (a longer outer tube) needs periodic=False and loading='distributed'")
     distributed = loading == "distributed"
+    if polish is None:
+        polish = distributed and not rigid_inner
+    if polish and not distributed or polish and rigid_inner:
+        raise ValueError("polish needs loading='distributed' without rigid_inner (held atoms keep zero forces)")
     if rigid_inner and not distributed:
         raise ValueError("rigid_inner needs loading='distributed' (the ring load moves one ring of the inner tube)")
     s = coaxial_tubes([inner, outer], [cells, outer_cells or cells], a_cc=a_cc, periodic=periodic,
@@ -291,6 +294,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     etot = np.empty(steps_.size)
     Fx, Mx, R = (np.empty(steps_.size) for _ in range(3))
     iters = np.empty(steps_.size)
+    residual = np.empty((steps_.size, 2))
     t_steps = np.empty(steps_.size)
     u_actual = steps_.copy()
     interlayer = pot.style
@@ -313,6 +317,12 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
               "thermo_style custom step pe c_eint", "min_style cg",
               f"min_modify dmax 0.05 line {line_search}")
         hold = None
+        polished = []
+
+        def minimize():
+            S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
+            if polish and residual_forces(S)[0] > ftol * EV_PER_A_TO_NN:
+                polished.append(newton_polish(S, ftol, rotation_free=mode == "pullout").evaluations)
         if distributed:
             hold = (AxialHold(S, spring) if mode == "pullout" else
                     TwistHold(S, torsional_stiffness(S.positions(), spring), spring))
@@ -321,7 +331,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         if distributed:
             hold.apply(0.0)
         setup = list(S.log)
-        S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
+        minimize()
+        relax_residual = residual_forces(S)
         t_relax = time.perf_counter() - t0
         log.info("LAMMPS relaxation of %d atoms: %.1f s", S.lmp.get_natoms(), t_relax)
         r0 = S.positions()
@@ -343,8 +354,9 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                 S.cmd(f"displace_atoms loaded rotate 0 0 0 1 0 0 {math.degrees(dv):.12f} units box")
             cur = v
             step0 = float(S.lmp.get_thermo("step"))
-            S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
+            minimize()
             iters[i] = float(S.lmp.get_thermo("step")) - step0
+            residual[i] = residual_forces(S)
             log.info("LAMMPS %s step %d/%d to %.6g: %d CG iterations, %.1f s", mode, i + 1, len(steps_), v, iters[i],
                      time.perf_counter() - ts)
             if distributed:                                                   # the potential's forces alone
@@ -383,7 +395,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                           f"{'axially periodic box' if periodic else 'finite tubes, open ends'}"
                           f"{', outer tube longer and centred on the inner' if outer_cells else ''}; the walls' "
                           f"relative centre-of-mass displacement held by a spring of {spring} eV/A^2 (fix spring "
-                          f"couple){_twist_note(hold)}, every atom free" if distributed else
+                          f"couple){twist_note(hold)}, every atom free" if distributed else
                           "axially periodic box; outer ring x < ring_width fixed; inner ring "
                           "x < ring_width prescribed rigidly (all 3 components); others free"
                           if periodic else
@@ -412,6 +424,14 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     if steps_.size > 2:
         lfe = ds["load_from_energy"].values
         ds.attrs["amplitude_from_energy"] = float(lfe.max() - lfe.min())
+    ds["residual_force"] = ((dim[0], "norm"), residual, {
+        "units": "nN", "long_name": "force left after each step's minimization: the 2-norm of all atoms' forces "
+        "and the largest component (LAMMPS fnorm, fmax, here in nN; converged where fnorm is at most ftol_eV_per_A "
+        "times 1.602 nN per eV/A)"})
+    ds = ds.assign_coords(norm=("norm", ["2-norm", "max"], {"units": "1", "long_name": "norm of the force vector"}))
+    ds.attrs["relaxation_residual_force_nN"] = relax_residual.tolist()
+    ds.attrs["newton_polish"] = (f"{len(polished)} of {steps_.size + 1} minimizations polished, "
+                                 f"{sum(polished)} force evaluations" if polish else "off")
     ds["min_iterations"] = (ds[("u" if mode == "pullout" else "phi")].dims, iters, {"units": "1", "long_name": "CG iterations"})
     import json
 

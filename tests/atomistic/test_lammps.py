@@ -120,7 +120,7 @@ def test_distributed_loading_holds_the_centres_of_mass_of_a_short_tube_in_a_long
 
     u = np.linspace(0.0, 0.06, 7)
     ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=4, outer_cells=8, intralayer="airebo", steps=u,
-                      ftol=1e-5, periodic=False, loading="distributed")
+                      ftol=1e-5, periodic=False, loading="distributed", polish=False)   # the hold, not the polish
     L_in, L_out = ds.wall_length.values
     assert L_out == pytest.approx(2 * L_in) and ds.attrs["loaded_atoms"] == 0 == ds.attrs["held_atoms"]
     P = ds.pullout_force.values
@@ -156,6 +156,26 @@ def test_distributed_twisting_holds_the_walls_relative_rotation():
     work = a * np.sin(k * phi) / k + b * (1.0 - np.cos(k * phi)) / k
     np.testing.assert_allclose(ds.total_energy_change.values, work, atol=0.02 * np.ptp(work))
     assert abs(ds.pullout_force.values).max() < 1e-5 * np.ptp(M)             # the axial hold: no pull [nN]
+
+
+def test_newton_polish_converges_where_cg_is_cut_short():
+    """CG cut at 20 iterations leaves the forces far above ftol; the Newton polish (forces only) takes them below
+    it, and the loads then equal those of a CG run to full convergence, with the spring's pull balancing the
+    interlayer force."""
+    from cntatomistic.tubes import tube_statics
+
+    kw = dict(inner=(10, 0), outer=(19, 0), cells=3, intralayer="airebo", steps=[0.0, 0.05], ftol=1e-7,
+              loading="distributed")
+    short = tube_statics(max_iter=20, **kw)                                    # polish: on by default here
+    assert short.attrs["newton_polish"].startswith("2 of 3")                 # CG was cut short twice
+    fnorm = short.residual_force.sel(norm="2-norm").values
+    assert (fnorm <= 1e-7 * 1.602 * 1.001).all() and short.attrs["relaxation_residual_force_nN"][0] <= 1.603e-7
+    assert (short.residual_force.sel(norm="max").values <= fnorm).all()
+    full = tube_statics(max_iter=20000, polish=False, **kw)
+    np.testing.assert_allclose(short.pullout_force.values, full.pullout_force.values, atol=1e-5)     # nN
+    np.testing.assert_allclose(short.reaction.values, short.pullout_force.values, atol=1e-6)
+    with pytest.raises(ValueError, match="polish needs"):
+        tube_statics(inner=(10, 0), outer=(19, 0), cells=3, steps=[0.0], polish=True)
 
 
 def test_a_rigid_inner_tube_keeps_its_built_radius_while_the_outer_one_relaxes():
