@@ -69,6 +69,16 @@ MD_LOADING = "distributed"
 TARGET_LENGTH = 10.0    # nm
 
 
+def md_box_min() -> float:
+    """The statics' shortest periodic box [nm]: twice the interlayer cutoff, at least 2 nm, as the atoms rung's
+    cell. Converged periodic statics do not depend on the box (whole common periods): LJ a15-20 gives 0.09684 nN
+    per 10 nm in 9 and in 18 cells, KC a6-11 3.0662 nN in 10 and 20. Their 10 nm boxes of the first records left
+    CG at force norms of 1e-3 eV/A (LJ a15-20: 5 % high); the records ``*md_statics_cg10nm.json`` keep them."""
+    from cntstudies.lattice_walls import cutoff
+
+    return max(2.0, 2.0 * cutoff(POTENTIAL))
+
+
 def pair_geometry(inner, outer) -> dict[str, Any]:
     """Cells, length [nm], force period [nm] and the MD path of a pair."""
     from contactlaws.nanotube import TubePair
@@ -80,7 +90,9 @@ def pair_geometry(inner, outer) -> dict[str, Any]:
     force_period = T if chiral else T / 2.0
     # chiral: the rigid force vanishes; a short path (as the ladder benchmark's Case 3), not one long period
     u = np.array([0.0, 0.05, 0.10, 0.15]) if chiral else force_period * np.array([0.0, 0.25, 0.5, 0.75])
+    md_cells = max(1, math.ceil(md_box_min() / T - 1e-9))
     return {"cells": cells, "length": cells * T, "period": T, "force_period": force_period, "u": u.tolist(),
+            "md_cells": md_cells, "md_length": md_cells * T,
             "chiral": bool(chiral), "gap_chirality": pair.gap, "radii_chirality": [pair.inner.radius, pair.outer.radius]}
 
 
@@ -96,11 +108,11 @@ def _write(path: Path, rec: dict[str, Any]) -> None:
 
 def md_ftol(kind: str) -> float:
     """The statics' force tolerance [eV/A] (LAMMPS: the 2-norm of the global force vector): 1e-6 for armchair pairs,
-    whose force is a tenth of a nanonewton, 1e-4 for the others. Measured on the four LJ armchair pairs: 1e-6 gives
+    whose force is a tenth of a nanonewton, and the chiral one (1e-4 nN), 1e-4 for the others. Measured on the four LJ armchair pairs: 1e-6 gives
     the same interlayer forces as 1e-4 to 1e-5 nN (CG stops on its line search first). The spring's pull differs
     from the interlayer force by up to 12 % (a21-26) at either tolerance; the interlayer force is the one
     compared."""
-    return MD_FTOL_ARMCHAIR if kind == "armchair" else MD_FTOL
+    return MD_FTOL_ARMCHAIR if kind in ("armchair", "chiral") else MD_FTOL
 
 
 def run_md(label: str, inner, outer) -> dict[str, Any]:
@@ -114,11 +126,17 @@ def run_md(label: str, inner, outer) -> dict[str, Any]:
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = tube_statics(inner=inner, outer=outer, cells=geo["cells"], steps=geo["u"], ftol=ftol, max_iter=20000,
+        ds = tube_statics(inner=inner, outer=outer, cells=geo["md_cells"], steps=geo["u"], ftol=ftol, max_iter=20000,
                           a_cc=POTENTIALS[POTENTIAL]["a_cc"], loading=MD_LOADING, **POTENTIALS[POTENTIAL]["md"])
+    scale = geo["length"] / geo["md_length"]          # the box's loads per the pair's ~10 nm length
+    P, R = ds.pullout_force.values * scale, ds.reaction.values * scale
     rec = {"label": label, "inner": list(inner), "outer": list(outer), "rung": "md statics", "potential": POTENTIAL,
-           **geo, "pullout_force": ds.pullout_force.values.tolist(), "units": "nN",
-           "reaction": ds.reaction.values.tolist() if "reaction" in ds else None,
+           **geo, "pullout_force": P.tolist(), "units": "nN", "reaction": R.tolist(),
+           "force_scale": scale, "force_scale_note": "loads of the md_cells box times length / md_length",
+           "balance": float(np.abs(P - R).max() / max(np.ptp(P), 1e-300)),
+           "residual_force_nN": ds.residual_force.values.tolist(),
+           "relaxation_residual_force_nN": ds.attrs["relaxation_residual_force_nN"],
+           "newton_polish": ds.attrs["newton_polish"],
            "relaxed_radii": ds.relaxed_radius.values.tolist(), "relaxed_gap": float(ds.attrs["relaxed_mean_gap_nm"]),
            "atoms": int(ds.attrs["atoms"]), "cg_iterations": ds.min_iterations.values.astype(int).tolist(),
            "wall_time_s": time.perf_counter() - t0, "wall_time_relax_s": float(ds.attrs["wall_time_relax_s"]),
@@ -280,6 +298,26 @@ def summarize() -> list[dict[str, Any]]:
     return rows
 
 
+def reference_change() -> str:
+    """Markdown table: the first statics (10 nm boxes, CG alone, ``*md_statics_cg10nm.json``) against the
+    converged ones (short boxes, CG and the Newton polish): amplitudes, the balance of the spring's pull and the
+    interlayer force (max |P - R| over the amplitude), the forces left [nN] and the wall times [s]."""
+    out = ["| pair | first statics [nN] | balance | converged statics [nN] | change | balance | forces left [nN] | "
+           "box [nm] | time [s] (first, converged) |", "|" + "---|" * 9]
+    for lab, *_ in PAIRS:
+        old_p, new_p = _record_path(lab, "md_statics_cg10nm"), _record_path(lab, "md_statics")
+        if not (old_p.exists() and new_p.exists()):
+            continue
+        old, new = json.loads(old_p.read_text()), json.loads(new_p.read_text())
+        a_old, a_new = np.ptp(old["pullout_force"]), np.ptp(new["pullout_force"])
+        b_old = np.abs(np.subtract(old["pullout_force"], old["reaction"])).max() / a_old
+        left = max(r[0] for r in new["residual_force_nN"])
+        out.append(f"| {lab} | {a_old:.4f} | {b_old:.1e} | {a_new:.4f} | {100 * (a_new / a_old - 1):+.2f} % | "
+                   f"{new['balance']:.1e} | {left:.1e} | {new['md_length']:.2f} | {old['wall_time_s']:.0f}, "
+                   f"{new['wall_time_s']:.0f} |")
+    return "\n".join(out)
+
+
 def amplitude_at(rec: dict[str, Any], points) -> float:
     """A rung's amplitude [nN] as the statics measure theirs: max - min at the statics' load points ``points``
     [nm] (every rung's path passes through them). Where a force curve is not a sinusoid (armchair pairs: the
@@ -314,7 +352,7 @@ def table(rows: list[dict[str, Any]], markdown: bool) -> str:
 
 def figure(rows: list[dict[str, Any]], path: str | Path) -> Path:
     """Amplitude error against the statics versus wall time, one colour per rung, one marker per pair kind; the
-    statics' own times as a band; the 3 % target as a line."""
+    statics' own times as black markers along the top with grey lines; the 3 % target as a line."""
     from matplotlib.lines import Line2D
 
     from cntstudies import plots
@@ -328,10 +366,13 @@ def figure(rows: list[dict[str, Any]], path: str | Path) -> Path:
             continue
         ax.loglog(max(r["wall_time_s"], 1e-3), max(abs(r["error"]), 1e-4), markers[r["kind"]], ms=6, mec="k", mew=0.4,
                   color=f"C{names.index(r['rung'])}", alpha=0.85)
-    t_md = [r["wall_time_s"] for r in rows if r["rung"] == "md statics"]
-    if t_md:
-        ax.axvspan(min(t_md), max(t_md), color="0.85", zorder=0)
-        ax.text(np.sqrt(min(t_md) * max(t_md)), 1.5, "LAMMPS statics", ha="center", fontsize=8)
+    md_rows = [r for r in rows if r["rung"] == "md statics" and r["kind"] != "chiral"]
+    for r in md_rows:                # the statics' own times, per pair, along the top (their error is zero)
+        ax.axvline(r["wall_time_s"], color="0.75", lw=0.8, zorder=0)
+        ax.semilogx(r["wall_time_s"], 2.0, markers[r["kind"]], ms=6, color="k", mec="k")
+    if md_rows:
+        ax.text(min(r["wall_time_s"] for r in md_rows), 1.25, "LAMMPS statics (black, each pair's time)  ",
+                ha="right", fontsize=8)
     ax.axhline(0.03, color="k", ls="--", lw=0.8)
     ax.text(0.01, 0.033, "3 %", fontsize=8, transform=ax.get_yaxis_transform())
     handles = [Line2D([], [], ls="none", marker="o", color=f"C{k}", mec="k", mew=0.4, label=n) for k, n in
@@ -359,12 +400,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rerun", action="store_true", help="with --run: also the rungs that have a record")
     ap.add_argument("--markdown", action="store_true", help="print the table as markdown")
     ap.add_argument("--figure", default=None, help="write the error-versus-cost figure (PNG)")
+    ap.add_argument("--reference-change", action="store_true",
+                    help="print the first statics against the converged ones (markdown)")
     ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(POTENTIALS),
                     help="the reference potential (default LJ-AIREBO)")
     args = ap.parse_args(argv)
     use_potential(args.potential)
     if args.md:
         return md_main(args.jobs, args.pairs)
+    if args.reference_change:
+        print(reference_change())
+        return 0
     if args.run:
         continuum_main(args.pairs, args.rungs, args.rerun)
     rows = summarize()

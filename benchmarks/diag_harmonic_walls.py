@@ -11,6 +11,8 @@ mesh and at short waves); if not, it is the walls' nonlinearity or something els
 
     python benchmarks/diag_harmonic_walls.py a15-20          # LJ inside AIREBO, about 2 min
     python benchmarks/diag_harmonic_walls.py --potential KC-REBO a6-11     # KC between REBO walls
+
+Records: ``benchmarks/results/validation/diagnosis/harmonic_walls--[KC--]<pair>.json``.
 """
 from __future__ import annotations
 
@@ -133,8 +135,12 @@ def main(argv=None) -> int:
     ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(bench.POTENTIALS))
     a = ap.parse_args(argv)
     bench.use_potential(a.potential)
+    out = bench.RESULTS / "diagnosis"
+    out.mkdir(parents=True, exist_ok=True)
     for label in a.pairs:
-        print(json.dumps(run(label)), flush=True)
+        rec = run(label)
+        bench._write(out / f"harmonic_walls--{bench.POTENTIALS[bench.POTENTIAL]['tag']}{label}.json", rec)
+        print(json.dumps(rec), flush=True)
     return 0
 
 
