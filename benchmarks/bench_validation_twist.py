@@ -7,7 +7,10 @@ rigid tubes and the continuum rungs (docs/validation.md).
 
 The statics hold the walls' linearized relative rotation with a torsional spring and their axial separation with
 the axial one (``tube_statics(mode="twist", loading="distributed")``), every atom free: a ring load, the first
-records' (``*--md_statics_twist.json``), left a noise of 1e-3 nN nm. Eight rotations over the moment's period
+records' (``*--md_statics_twist.json``), left a noise of 1e-3 nN nm. The statics run the shortest box of
+whole common periods at least twice the cutoff (:func:`bench_validation.md_box_min`, CG and the Newton polish),
+their loads scaled to the continuum's cells; the first records, 10 nm boxes with CG alone, are
+``*twist_md_statics_cg10nm.json``. Eight rotations over the moment's period
 ``2 pi / lcm(d_in, d_out)`` (``d`` the walls' pure rotational symmetry orders); the amplitude is max - min of the
 samples. Pairs: a zigzag, an armchair and the chiral pair of the validation suite, and ``a5-10`` = (5,5)@(10,10),
 whose walls are rotationally commensurate (C5 in C10) and which has a moment even as rigid tubes. Records:
@@ -40,10 +43,12 @@ MAX_ITER = 20000     # CG iterations per step (KC pairs reach it: --max-iter bou
 
 def geometry(inner, outer, cells) -> dict[str, Any]:
     """Cells and the rotations [rad] of one pair: ``POINTS`` over ``2 pi / lcm(d_in, d_out)``."""
+    pg = bench.pair_geometry(inner, outer)
     if cells is None:
-        cells = bench.pair_geometry(inner, outer)["cells"]
+        cells = pg["cells"]
     period = 2.0 * math.pi / math.lcm(math.gcd(*inner), math.gcd(*outer))
-    return {"cells": cells, "period": period, "phi": (period * np.arange(POINTS) / POINTS).tolist()}
+    return {"cells": cells, "md_cells": pg["md_cells"], "period": period,
+            "phi": (period * np.arange(POINTS) / POINTS).tolist()}
 
 
 def _path(label: str, rung: str) -> Path:
@@ -59,12 +64,15 @@ def run_md(label: str, inner, outer, cells, max_iter: int = MAX_ITER) -> dict[st
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = tube_statics(inner=inner, outer=outer, cells=geo["cells"], mode="twist", steps=geo["phi"], ftol=FTOL,
+        ds = tube_statics(inner=inner, outer=outer, cells=geo["md_cells"], mode="twist", steps=geo["phi"], ftol=FTOL,
                           max_iter=max_iter, a_cc=bench.POTENTIALS[bench.POTENTIAL]["a_cc"], loading="distributed", **md)
+    scale = geo["cells"] / geo["md_cells"]          # the short box's loads per the continuum's length
     rec = {"label": label, "inner": list(inner), "outer": list(outer), "rung": "md statics (distributed twist)",
-           "potential": bench.POTENTIAL, **geo, "twisting_moment": ds.twisting_moment.values.tolist(),
-           "reaction": ds.reaction.values.tolist(), "phi_measured": ds.phi_measured.values.tolist(),
-           "pullout_force": ds.pullout_force.values.tolist(), "units": "nN nm (moment), nN (force)",
+           "potential": bench.POTENTIAL, **geo, "twisting_moment": (ds.twisting_moment.values * scale).tolist(),
+           "reaction": (ds.reaction.values * scale).tolist(), "phi_measured": ds.phi_measured.values.tolist(),
+           "pullout_force": (ds.pullout_force.values * scale).tolist(), "units": "nN nm (moment), nN (force)",
+           "force_scale": scale, "residual_force_nN": ds.residual_force.values.tolist(),
+           "newton_polish": ds.attrs["newton_polish"],
            "atoms": int(ds.attrs["atoms"]), "ftol_eV_per_A": FTOL, "max_iter": max_iter,
            "cg_iterations": ds.min_iterations.values.astype(int).tolist(), "wall_time_s": time.perf_counter() - t0,
            "boundary_conditions": ds.attrs["boundary_conditions"], "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
