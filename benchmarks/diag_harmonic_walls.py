@@ -48,7 +48,23 @@ class AtomCloud:
         return x
 
 
-def run(label: str, penalty: float = 1e4) -> dict:
+def wall_forces(positions_nm: np.ndarray, length: float, intralayer: str) -> np.ndarray:
+    """The intralayer forces [nN] on one periodic wall's atoms at ``positions_nm`` (flattened, LAMMPS)."""
+    from cntatomistic.adapter import EV_PER_A_TO_NN
+    from cntatomistic.materials import _pair
+    from cntatomistic.runner import LammpsSession
+    from cntatomistic.structures import Structure
+
+    n = len(positions_nm)
+    r = float(np.hypot(positions_nm[:, 1], positions_nm[:, 2]).max()) + 1.5
+    ones = np.ones(n, int)
+    s = Structure(positions_nm, ones, ones.copy(), np.array([[0.0, length], [-r, r], [-r, r]]), (True, False, False), {})
+    with LammpsSession(s, _pair(intralayer)) as S:
+        S.evaluate()
+        return S.forces().ravel() * EV_PER_A_TO_NN
+
+
+def run(label: str, penalty: float = 1e4, relinearize: bool = False) -> dict:
     from cntatomistic.structures import nanotube
     from cntstudies.lattice_walls import cutoff, normal_potential, pair_potential, wall_neighbours
     from contactlaws.nanotube import TubePair
@@ -94,9 +110,12 @@ def run(label: str, penalty: float = 1e4) -> dict:
     if normal is not None:                               # KC: each atom's normal from its three neighbours
         terms.append(NormalPairTerm(*clouds, *(wall_neighbours(x, L) for x in X), normal, L))
 
+    f_lin, d_ref = np.zeros(N), np.zeros(N)         # the walls' energy -f_lin.(d - d_ref) + 1/2 (d - d_ref) Hw (d - d_ref)
+
     def state(delta, u, order=2):
-        E = 0.5 * delta @ (Hw + Kp) @ delta
-        grad, K, P = (Hw + Kp) @ delta, Hw + Kp, 0.0
+        dd = delta - d_ref
+        E = -f_lin @ dd + 0.5 * dd @ Hw @ dd + 0.5 * delta @ Kp @ delta
+        grad, K, P = -f_lin + Hw @ dd + Kp @ delta, Hw + Kp, 0.0
         for term in terms:
             out = term.evaluate(delta[:3 * m0], delta[3 * m0:], (u, 0.0), (0.0, 0.0), order)
             E += out["energy"]
@@ -108,7 +127,18 @@ def run(label: str, penalty: float = 1e4) -> dict:
 
     delta = np.zeros(N)
     out = []
-    for u in [0.0] + list(md["u"][1:]):
+    path = [0.0] + list(md["u"][1:])
+    if relinearize:           # solve u = 0, then expand the walls about where the pair holds them (its prestress)
+        path = [0.0] + path
+    for k, u in enumerate(path):
+        if relinearize and k == 1:
+            pos = [X[0] + delta[:3 * m0].reshape(-1, 3), X[1] + delta[3 * m0:].reshape(-1, 3)]
+            for p in pos:
+                p[:, 0] = np.mod(p[:, 0], L)
+            Hw[:3 * m0, :3 * m0], Hw[3 * m0:, 3 * m0:] = (wall_hessian(p, L, intralayer) for p in pos)
+            f_lin[:] = np.concatenate([wall_forces(p, L, intralayer) for p in pos])
+            d_ref[:] = delta
+            out = []
         for it in range(30):
             E, grad, K, P = state(delta, u)
             if np.linalg.norm(grad) < 1e-9 * max(1.0, N):
@@ -124,7 +154,8 @@ def run(label: str, penalty: float = 1e4) -> dict:
     x = np.concatenate(X) + delta.reshape(-1, 3)
     R = [float(np.hypot(x[sl, 1], x[sl, 2]).mean()) for sl in (slice(0, m0), slice(m0, None))]
     P = [r["P"] for r in out]
-    return {"label": label, "potential": bench.POTENTIAL, "cell_nm": L, "atoms": m0 + m1, "hessian_time_s": t_h,
+    return {"label": label, "potential": bench.POTENTIAL, "relinearized": relinearize, "cell_nm": L, "atoms": m0 + m1, "hessian_time_s": t_h,
+            "wall_time_s": time.perf_counter() - t0, "statics_wall_time_s": md["wall_time_s"],
             "points": out, "amplitude": float(max(P) - min(P)), "statics_amplitude": float(np.ptp(md["pullout_force"])),
             "gap_last": R[1] - R[0], "statics_gap": md["relaxed_gap"]}
 
@@ -133,13 +164,16 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("pairs", nargs="+")
     ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(bench.POTENTIALS))
+    ap.add_argument("--relinearize", action="store_true", help="expand each wall about where the pair holds it at "
+                    "u = 0 (its prestress), not about the wall relaxed alone (twice the Hessians' cost)")
     a = ap.parse_args(argv)
     bench.use_potential(a.potential)
     out = bench.RESULTS / "diagnosis"
     out.mkdir(parents=True, exist_ok=True)
     for label in a.pairs:
-        rec = run(label)
-        bench._write(out / f"harmonic_walls--{bench.POTENTIALS[bench.POTENTIAL]['tag']}{label}.json", rec)
+        rec = run(label, relinearize=a.relinearize)
+        tag = "_relinearized" if a.relinearize else ""
+        bench._write(out / f"harmonic_walls{tag}--{bench.POTENTIALS[bench.POTENTIAL]['tag']}{label}.json", rec)
         print(json.dumps(rec), flush=True)
     return 0
 
