@@ -66,7 +66,8 @@ def run_md(label: str) -> dict[str, Any]:
            "reaction": ds.reaction.values.tolist(), "atoms": int(ds.attrs["atoms"]),
            "relaxed_gap": float(ds.attrs["relaxed_mean_gap_nm"]), "wall_time_s": time.perf_counter() - t0,
            "boundary_conditions": ds.attrs["boundary_conditions"], "units": "nN",
-           "ftol_eV_per_A": ftol, "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+           "ftol_eV_per_A": ftol, "residual_force_nN": ds.residual_force.values.tolist(),
+           "newton_polish": ds.attrs["newton_polish"], "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     bench._write(_path(label, "md_statics"), rec)
     return rec
 
