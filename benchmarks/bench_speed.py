@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import time
 
@@ -56,6 +57,10 @@ def main() -> None:
     ap.add_argument("--md-loading", choices=["distributed", "ring"], default="distributed",
                     help="the statics' load: the walls' relative centre-of-mass displacement (the shell engine's "
                          "load, default) or one ring of each tube (the first records)")
+    ap.add_argument("--md-box", choices=["scene", "shortest"], default="scene",
+                    help="the statics' periodic box: the scene's length (default) or the shortest of whole common "
+                         "periods at least twice AIREBO's LJ cutoff (1.02 nm), whose loads per length are the same "
+                         "once converged (docs/validation.md); per-step times are then per the box's length")
     ap.add_argument("--json", default="", help="append one JSON record per pair to this file")
     args = ap.parse_args()
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; compiled kernels: "
@@ -75,6 +80,10 @@ def main() -> None:
             du = float(sc.path_values()[1] - sc.path_values()[0])
             md = sc.with_changes(loading={"stop": du * args.md_steps, "steps": args.md_steps},
                                  atomistic={"options": {"loading": args.md_loading}})
+            if args.md_box == "shortest":
+                T = sc.tubes.pair.axial_period
+                md = md.with_changes(tubes={"length": T * math.ceil(2.0 * 1.02 / T - 1e-9)})
+                rec["md_box_nm"] = md.tubes.resolved_length
             t0 = time.perf_counter()
             try:
                 ds = fidelity.run(md, "atomistic")
