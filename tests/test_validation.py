@@ -167,3 +167,23 @@ def test_only_the_rotationally_commensurate_pair_has_a_resolved_twisting_moment_
     rec = tw.run_continuum("a5-10", (5, 5), (10, 10), 40, "rigid", write=False)
     assert np.ptp(rec["twisting_moment"]) < 1e-12 and len(rec["twisting_moment"]) == tw.POINTS
     assert tw.table(list(rows.values())).count("\n") == len(rows) + 1
+
+
+@pytest.mark.parametrize("potential", ["LJ-AIREBO", "KC-REBO"])
+def test_the_committed_statics_are_converged(potential):
+    """The reference records hold what a converged minimum holds: the spring's pull equals the interlayer force
+    (to 1e-3 of the amplitude, achiral pairs; measured at most 7.3e-4), and the forces left are at ftol, or, where
+    the polish ran out of evaluations (KC a6-11: 4.5e-3 nN), still far below the amplitude. The first records,
+    CG alone in 10 nm boxes, fail this (LJ a21-26: 6 %)."""
+    bench.use_potential(potential)
+    for lab, _, _, kind in ACHIRAL:
+        md = _md(lab, potential)
+        P, R = np.asarray(md["pullout_force"]), np.asarray(md["reaction"])
+        assert np.abs(P - R).max() < 1e-3 * np.ptp(P), lab
+        left = max(r[0] for r in md["residual_force_nN"])
+        assert left < 1.6022 * md["ftol_eV_per_A"] * 1.01 or left < 1e-2 * np.ptp(P), lab
+        assert md["md_length"] < md["length"] and md["force_scale"] == pytest.approx(md["length"] / md["md_length"])
+    old = json.loads(bench._record_path("a21-26", "md_statics_cg10nm").read_text())
+    if potential == "LJ-AIREBO":           # the check fails on a record it should fail on
+        assert np.abs(np.subtract(old["pullout_force"], old["reaction"])).max() > 1e-3 * np.ptp(old["pullout_force"])
+    assert "| a15-20 |" in bench.reference_change()
