@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from cntstudies import fidelity
+from cntstudies.lattice_walls import cutoff
 from cntstudies.scene import Scene
 
 
@@ -59,7 +60,7 @@ def main() -> None:
                          "load, default) or one ring of each tube (the first records)")
     ap.add_argument("--md-box", choices=["scene", "shortest"], default="scene",
                     help="the statics' periodic box: the scene's length (default) or the shortest of whole common "
-                         "periods at least twice AIREBO's LJ cutoff (1.02 nm), whose loads per length are the same "
+                         "periods at least twice AIREBO's LJ cutoff (1.02 nm) and 2 nm, whose loads per length are the same "
                          "once converged (docs/validation.md); per-step times are then per the box's length")
     ap.add_argument("--json", default="", help="append one JSON record per pair to this file")
     args = ap.parse_args()
@@ -82,7 +83,8 @@ def main() -> None:
                                  atomistic={"options": {"loading": args.md_loading}})
             if args.md_box == "shortest":
                 T = sc.tubes.pair.axial_period
-                md = md.with_changes(tubes={"length": T * math.ceil(2.0 * 1.02 / T - 1e-9)})
+                shortest = max(2.0, 2.0 * cutoff("LJ-AIREBO"))          # as bench_validation.md_box_min
+                md = md.with_changes(tubes={"length": T * math.ceil(shortest / T - 1e-9)})
                 rec["md_box_nm"] = md.tubes.resolved_length
             t0 = time.perf_counter()
             try:

@@ -28,7 +28,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import bench_validation as bench  # noqa: E402
-from diag_submesh_relaxation import relaxed_wall, wall_hessian  # noqa: E402
+from diag_submesh_relaxation import relaxed_wall, wall_hessian, wall_session  # noqa: E402
 
 
 class AtomCloud:
@@ -51,15 +51,8 @@ class AtomCloud:
 def wall_forces(positions_nm: np.ndarray, length: float, intralayer: str) -> np.ndarray:
     """The intralayer forces [nN] on one periodic wall's atoms at ``positions_nm`` (flattened, LAMMPS)."""
     from cntatomistic.adapter import EV_PER_A_TO_NN
-    from cntatomistic.materials import _pair
-    from cntatomistic.runner import LammpsSession
-    from cntatomistic.structures import Structure
 
-    n = len(positions_nm)
-    r = float(np.hypot(positions_nm[:, 1], positions_nm[:, 2]).max()) + 1.5
-    ones = np.ones(n, int)
-    s = Structure(positions_nm, ones, ones.copy(), np.array([[0.0, length], [-r, r], [-r, r]]), (True, False, False), {})
-    with LammpsSession(s, _pair(intralayer)) as S:
+    with wall_session(positions_nm, length, intralayer) as S:
         S.evaluate()
         return S.forces().ravel() * EV_PER_A_TO_NN
 

@@ -35,11 +35,9 @@ EV_PER_A2_TO_NN_PER_NM = 16.021766208           #: 1 eV/A^2 in nN/nm
 H_FD = 1e-3                                      #: central-difference step [A]
 
 
-def relaxed_wall(positions_nm: np.ndarray, length: float, radius: float | None = None,
-                 intralayer: str = "airebo") -> np.ndarray:
-    """One periodic wall relaxed alone (CG, the cell's length held) [nm], then, given ``radius`` [nm], scaled to
-    it: the lattice's own atomic arrangement at the statics' radius, so that its Hessian is taken about a state
-    whose only residual force is the uniform radial one (smooth, the mesh's)."""
+def wall_session(positions_nm: np.ndarray, length: float, intralayer: str = "airebo"):
+    """A LAMMPS session of one periodic wall alone (atoms at ``positions_nm`` [nm], axial period ``length`` [nm],
+    the intralayer potential ``intralayer``)."""
     from cntatomistic.materials import _pair
     from cntatomistic.runner import LammpsSession
     from cntatomistic.structures import Structure
@@ -48,7 +46,15 @@ def relaxed_wall(positions_nm: np.ndarray, length: float, radius: float | None =
     r = float(np.hypot(positions_nm[:, 1], positions_nm[:, 2]).max()) + 1.5
     ones = np.ones(n, int)
     s = Structure(positions_nm, ones, ones.copy(), np.array([[0.0, length], [-r, r], [-r, r]]), (True, False, False), {})
-    with LammpsSession(s, _pair(intralayer)) as S:
+    return LammpsSession(s, _pair(intralayer))
+
+
+def relaxed_wall(positions_nm: np.ndarray, length: float, radius: float | None = None,
+                 intralayer: str = "airebo") -> np.ndarray:
+    """One periodic wall relaxed alone (CG, the cell's length held) [nm], then, given ``radius`` [nm], scaled to
+    it: the lattice's own atomic arrangement at the statics' radius, so that its Hessian is taken about a state
+    whose only residual force is the uniform radial one (smooth, the mesh's)."""
+    with wall_session(positions_nm, length, intralayer) as S:
         S.cmd("min_style cg", "minimize 0.0 1e-10 10000 100000")
         p = S.positions() / 10.0
     p[:, 0] = np.mod(p[:, 0], length)
@@ -59,16 +65,9 @@ def relaxed_wall(positions_nm: np.ndarray, length: float, radius: float | None =
 
 def wall_hessian(positions_nm: np.ndarray, length: float, intralayer: str = "airebo") -> np.ndarray:
     """Intralayer Hessian [nN/nm] of one periodic wall (dense, 3N x 3N) by central differences of LAMMPS forces."""
-    from cntatomistic.materials import _pair
-    from cntatomistic.runner import LammpsSession
-    from cntatomistic.structures import Structure
-
     n = len(positions_nm)
-    r = float(np.hypot(positions_nm[:, 1], positions_nm[:, 2]).max()) + 1.5
-    ones = np.ones(n, int)
-    s = Structure(positions_nm, ones, ones.copy(), np.array([[0.0, length], [-r, r], [-r, r]]), (True, False, False), {})
     H = np.empty((3 * n, 3 * n))
-    with LammpsSession(s, _pair(intralayer)) as S:
+    with wall_session(positions_nm, length, intralayer) as S:
         x = S.lmp.numpy.extract_atom("x")
         ids = np.asarray(S.lmp.numpy.extract_atom("id"))[:n] - 1
         row = np.empty(n, int)

@@ -95,9 +95,9 @@ def newton_polish(S, ftol: float, rotation_free: bool = True, max_evaluations: i
                 break
             step *= 0.5
         else:
+            forces(d)                               # leave the session at the best configuration
             break
         d, f, steps = d + step, trial, steps + 1
-    forces(d)                                       # leave the session at the best configuration
     return PolishResult(*before, float(np.linalg.norm(f)), float(np.abs(f).max()), steps, count[0])
 
 

@@ -277,7 +277,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     distributed = loading == "distributed"
     if polish is None:
         polish = distributed and not rigid_inner
-    if polish and not distributed or polish and rigid_inner:
+    if polish and (not distributed or rigid_inner):
         raise ValueError("polish needs loading='distributed' without rigid_inner (held atoms keep zero forces)")
     if rigid_inner and not distributed:
         raise ValueError("rigid_inner needs loading='distributed' (the ring load moves one ring of the inner tube)")

@@ -120,7 +120,7 @@ def test_distributed_loading_holds_the_centres_of_mass_of_a_short_tube_in_a_long
 
     u = np.linspace(0.0, 0.06, 7)
     ds = tube_statics(inner=(10, 0), outer=(19, 0), cells=4, outer_cells=8, intralayer="airebo", steps=u,
-                      ftol=1e-5, periodic=False, loading="distributed", polish=False)   # the hold, not the polish
+                      ftol=1e-5, periodic=False, loading="distributed")
     L_in, L_out = ds.wall_length.values
     assert L_out == pytest.approx(2 * L_in) and ds.attrs["loaded_atoms"] == 0 == ds.attrs["held_atoms"]
     P = ds.pullout_force.values
