@@ -42,6 +42,14 @@ class AxialHold:
     def release(self) -> None:
         self.S.lmp.command(f"unfix {self.fix}")
 
+    def rank_one(self) -> list[tuple[float, np.ndarray]]:
+        """The hold's Hessian ``spring g g^T`` as ``[(spring [eV/A^2], g)]``, ``g`` (flat 3N, by atom id) the
+        gradient of the centres' separation (atoms of equal mass)."""
+        inner = self.S.types == 1
+        g = np.zeros((self.S.n, 3))
+        g[inner, 0], g[~inner, 0] = 1.0 / inner.sum(), -1.0 / (~inner).sum()
+        return [(self.spring, g.ravel())]
+
     def step(self, dv: float) -> None:
         """Move the inner tube rigidly by ``dv`` [nm] (the hold released)."""
         self.S.cmd(f"displace_atoms inner move {dv * 10.0:.12f} 0 0 units box")
@@ -79,6 +87,7 @@ class TwistHold:
         x = S.positions()
         inner = S.types == 1
         r2 = x[:, 1] ** 2 + x[:, 2] ** 2
+        self.yz0 = x[:, 1:3].copy()
         self.s_in, self.s_out, self.n = float(r2[inner].sum()), float(r2[~inner].sum()), len(x)
 
     def _rotations(self) -> tuple[float, float]:   # (theta_in, theta_out) about the reference [rad]
@@ -103,6 +112,17 @@ class TwistHold:
     def release(self) -> None:
         self.S.lmp.command("unfix twist")
         self.axial.release()
+
+    def rank_one(self) -> list[tuple[float, np.ndarray]]:
+        """The hold's Hessian as rank-one terms ``[(stiffness, g)]``: each wall's torsional spring ``K`` [eV/rad^2]
+        with ``g = d theta_w / dx`` [1/A] (flat 3N, by atom id), and the axial spring's (:meth:`AxialHold.rank_one`)."""
+        inner = self.S.types == 1
+        terms = []
+        for wall, s in ((inner, self.s_in), (~inner, self.s_out)):
+            g = np.zeros((self.S.n, 3))
+            g[wall, 1], g[wall, 2] = -self.yz0[wall, 1] / s, self.yz0[wall, 0] / s
+            terms.append((self.K, g.ravel()))
+        return terms + self.axial.rank_one()
 
     def step(self, dv: float) -> None:
         """Rotate the inner tube rigidly by ``dv`` [rad] about ``x`` and re-store the reference (hold released)."""

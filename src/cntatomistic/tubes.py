@@ -30,7 +30,8 @@ from contactlaws import archive
 from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM, lammps_version, shipped_potentials_dir
 from .holds import AxialHold, TwistHold, torsional_stiffness, twist_note
 from .potentials import InterlayerPotential, interlayer_potential
-from .polish import newton_polish, residual_forces
+from .minimize import Minimizer
+from .polish import residual_forces
 from .runner import LammpsSession
 from .structures import A_CC, coaxial_tubes
 
@@ -211,7 +212,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                  max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "auto", periodic: bool = True,
                  loading: str = "ring", outer_cells: int | None = None, spring: float = 1.0e4,
                  line_search: str = "quadratic", rigid_inner: bool = False, polish: bool | None = None,
-                 **potential_options) -> xr.Dataset:
+                 minimizer: str | None = None, **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
 
@@ -250,6 +251,11 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     line search no longer resolves the energy), Newton steps on the forces alone take the minimization on
     (:func:`cntatomistic.polish.newton_polish`, up to 1000 force evaluations). ``residual_force`` records what is left.
 
+    ``minimizer``: "cg" (LAMMPS' CG, then the polish) or "newton" (with ``loading="distributed"``, without
+    ``rigid_inner``): Newton-Krylov preconditioned by the scene's coloured sparse Hessian, CG where it stops above
+    ``ftol`` (:mod:`cntatomistic.minimize`). Default: "newton" with AIREBO (12 times faster than CG on armchair
+    pairs at ftol 1e-6 eV/A, the same loads), "cg" otherwise (Newton stalls on KC's forces).
+
     ``rigid_inner`` (with ``loading="distributed"``): the inner tube is rigid, as built, and moved as a whole;
     only the outer one relaxes (the atomistic counterpart of the rigid-master fidelity ``fe`` with the outer
     tube as the slave). Pull-out or twisting; the frozen tube feels the spring alone, so ``reaction`` is then
@@ -279,6 +285,11 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         polish = distributed and not rigid_inner
     if polish and (not distributed or rigid_inner):
         raise ValueError("polish needs loading='distributed' without rigid_inner (held atoms keep zero forces)")
+    if minimizer is None:
+        minimizer = "newton" if pot.whole_system and distributed and not rigid_inner else "cg"
+    if minimizer != "cg" and (not distributed or rigid_inner):
+        raise ValueError(f"minimizer={minimizer!r} needs loading='distributed' without rigid_inner (held atoms keep "
+                         "zero forces)")
     if rigid_inner and not distributed:
         raise ValueError("rigid_inner needs loading='distributed' (the ring load moves one ring of the inner tube)")
     s = coaxial_tubes([inner, outer], [cells, outer_cells or cells], a_cc=a_cc, periodic=periodic,
@@ -317,12 +328,6 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
               "thermo_style custom step pe c_eint", "min_style cg",
               f"min_modify dmax 0.05 line {line_search}")
         hold = None
-        polished = []
-
-        def minimize():
-            S.cmd(f"minimize 0.0 {ftol} {max_iter} {10 * max_iter}")
-            if polish and residual_forces(S)[0] > ftol * EV_PER_A_TO_NN:
-                polished.append(newton_polish(S, ftol, rotation_free=mode == "pullout").evaluations)
         if distributed:
             hold = (AxialHold(S, spring) if mode == "pullout" else
                     TwistHold(S, torsional_stiffness(S.positions(), spring), spring))
@@ -331,7 +336,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         if distributed:
             hold.apply(0.0)
         setup = list(S.log)
-        minimize()
+        minimize = Minimizer(S, minimizer, ftol, max_iter, polish, hold, rotation_free=mode == "pullout")
+        minimize(0.0)
         relax_residual = residual_forces(S)
         t_relax = time.perf_counter() - t0
         log.info("LAMMPS relaxation of %d atoms: %.1f s", S.lmp.get_natoms(), t_relax)
@@ -354,7 +360,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                 S.cmd(f"displace_atoms loaded rotate 0 0 0 1 0 0 {math.degrees(dv):.12f} units box")
             cur = v
             step0 = float(S.lmp.get_thermo("step"))
-            minimize()
+            minimize(v)
             iters[i] = float(S.lmp.get_thermo("step")) - step0
             residual[i] = residual_forces(S)
             log.info("LAMMPS %s step %d/%d to %.6g: %d CG iterations, %.1f s", mode, i + 1, len(steps_), v, iters[i],
@@ -430,15 +436,13 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         "times 1.602 nN per eV/A)"})
     ds = ds.assign_coords(norm=("norm", ["2-norm", "max"], {"units": "1", "long_name": "norm of the force vector"}))
     ds.attrs["relaxation_residual_force_nN"] = relax_residual.tolist()
-    ds.attrs["newton_polish"] = (f"{len(polished)} of {steps_.size + 1} minimizations polished, "
-                                 f"{sum(polished)} force evaluations" if polish else "off")
+    ds.attrs["newton_polish"] = minimize.describe_polish(steps_.size + 1)
+    ds.attrs["minimizer"] = minimize.describe()
     ds["min_iterations"] = (ds[("u" if mode == "pullout" else "phi")].dims, iters, {"units": "1", "long_name": "CG iterations"})
     import json
 
-    files = json.loads(ds.attrs["potential_files"])
     from .potentials import sha256
-
-    text = rebo.read_text()
-    files[rebo.name] = {"sha256": sha256(text), "text": "(shipped with LAMMPS; not repeated here)"}
+    files = json.loads(ds.attrs["potential_files"])
+    files[rebo.name] = {"sha256": sha256(rebo.read_text()), "text": "(shipped with LAMMPS; not repeated here)"}
     ds.attrs["potential_files"] = json.dumps(files, sort_keys=True)
     return ds

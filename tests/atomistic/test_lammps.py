@@ -165,7 +165,7 @@ def test_newton_polish_converges_where_cg_is_cut_short():
     from cntatomistic.tubes import tube_statics
 
     kw = dict(inner=(10, 0), outer=(19, 0), cells=3, intralayer="airebo", steps=[0.0, 0.05], ftol=1e-7,
-              loading="distributed")
+              loading="distributed", minimizer="cg")
     short = tube_statics(max_iter=20, **kw)                                    # polish: on by default here
     assert short.attrs["newton_polish"].startswith("2 of 3")                 # CG was cut short twice
     fnorm = short.residual_force.sel(norm="2-norm").values
@@ -269,3 +269,48 @@ def test_an_atomistic_wall_is_as_compliant_as_the_kirchhoff_love_ring_at_long_wa
     assert rows[2]["ratio"] == pytest.approx(1.0, abs=0.04)
     assert rows[10]["ratio"] > 1.15
     assert abs(rows[2]["w"]) == pytest.approx(1e-3, rel=0.1)          # the load gives the intended amplitude
+
+
+def test_the_holds_rank_one_terms_are_the_hessian_of_their_springs():
+    """The force change a hold adds along a random displacement is minus its rank-one Hessian times it."""
+    from cntatomistic.holds import AxialHold, TwistHold, torsional_stiffness
+    from cntatomistic.polish import ForceProbe
+    from cntatomistic.potentials import interlayer_potential
+    from cntatomistic.runner import LammpsSession
+    from cntatomistic.structures import coaxial_tubes
+
+    s = coaxial_tubes([(5, 5), (10, 10)], 2, periodic=True)
+    pot = interlayer_potential("LJ-AIREBO")
+    rng = np.random.default_rng(1)
+    for make in (lambda S: AxialHold(S, 1e4), lambda S: TwistHold(S, torsional_stiffness(S.positions(), 1e4), 1e4)):
+        with LammpsSession(s, lambda d: pot.commands(d, [(1, 2)])) as S:
+            S.cmd("group inner type 1", "group outer type 2")
+            hold = make(S)
+            hold.apply(0.01)
+            probe = ForceProbe(S)
+            v = 1e-3 * rng.standard_normal(3 * S.n)
+            with_hold = probe.raw(v) - probe.raw(0 * v)
+            hold.release()
+            without = probe.raw(v) - probe.raw(0 * v)
+            expected = -sum(k * g * (g @ v) for k, g in hold.rank_one())
+            np.testing.assert_allclose(with_hold - without, expected, atol=1e-6 * np.abs(expected).max())
+            assert np.abs(expected).max() > 1e-3                                     # eV/A: the test can fail
+
+
+def test_newton_statics_give_the_loads_of_converged_cg():
+    """The preconditioned Newton-Krylov minimization (the default with AIREBO) reaches ftol at every step, and its
+    loads and relaxed gap equal those of CG run to the same tolerance, on an armchair pair (the hard case)."""
+    from cntatomistic.tubes import tube_statics
+
+    kw = dict(inner=(5, 5), outer=(10, 10), cells=6, intralayer="airebo", steps=[0.0, 0.03], ftol=1e-6,
+              loading="distributed", max_iter=20000)
+    newton = tube_statics(**kw)
+    assert newton.attrs["minimizer"].startswith("newton") and "0 fallbacks" in newton.attrs["minimizer"]
+    assert (newton.residual_force.sel(norm="2-norm").values <= 1e-6 * 1.6022).all()
+    cg = tube_statics(minimizer="cg", **kw)
+    np.testing.assert_allclose(newton.pullout_force.values, cg.pullout_force.values, atol=2e-6)       # nN
+    np.testing.assert_allclose(newton.reaction.values, newton.pullout_force.values, atol=2e-6)
+    assert newton.attrs["relaxed_mean_gap_nm"] == pytest.approx(cg.attrs["relaxed_mean_gap_nm"], abs=1e-7)
+    assert abs(newton.pullout_force.values[1]) > 1e-4                                               # a real load
+    with pytest.raises(ValueError, match="minimizer='newton' needs"):
+        tube_statics(inner=(10, 0), outer=(19, 0), cells=3, steps=[0.0], minimizer="newton")

@@ -1,0 +1,94 @@
+"""How the tube statics minimize: LAMMPS' CG, or Newton-Krylov preconditioned by a sparse Hessian.
+
+* ``"cg"``: ``minimize`` (CG), then the Newton polish where it stops above ``ftol``
+  (:func:`cntatomistic.polish.newton_polish`).
+* ``"newton"``: Newton-Krylov steps preconditioned by the scene's coloured sparse Hessian
+  (:func:`cntatomistic.polish.newton_minimize`), built once, at the first minimization, with the holds released
+  (their springs enter it exactly, as rank-one terms). Where it stops above ``ftol`` this and every later
+  minimization fall back to ``"cg"``.
+
+Newton starts from the scene as built or as the last step left it. Started instead where 200 CG iterations left
+it, its inner CG met the walls' relative rotation, which in pull-out only the registry holds (its curvature
+measured 1e-5 eV/A^2, of either sign), and stalled; so there is no CG-first escalation.
+
+Measured (``benchmarks/bench_statics.py``): the LJ-in-AIREBO (15,15)@(20,20) box of 1260 atoms relaxes to
+1e-6 eV/A in about 260 force evaluations with Newton, against 4162 CG iterations; with KC between REBO walls
+Newton stalls near 1e-3 eV/A (as the polish does), so ``tube_statics`` uses Newton by default only with AIREBO. On easy scenes
+(zigzag pairs at 1e-4 eV/A, a 540-atom twist) Newton costs 1.1-1.7 times CG, the Hessian's 200 evaluations.
+
+Units: LAMMPS metal (A, eV/A).
+"""
+from __future__ import annotations
+
+import logging
+
+from .adapter import EV_PER_A_TO_NN
+from .polish import newton_minimize, newton_polish, residual_forces, session_preconditioner
+
+log = logging.getLogger("cntatomistic")
+
+METHODS = ("cg", "newton")
+
+
+class Minimizer:
+    """Minimize LAMMPS session ``S`` to force 2-norm ``ftol`` [eV/A] by ``method`` (one of :data:`METHODS`);
+    ``hold`` (an :class:`~cntatomistic.holds.AxialHold` or :class:`~cntatomistic.holds.TwistHold`, or None)
+    is what loads the scene, ``rotation_free`` whether the rotation about the axis is free (pull-out)."""
+
+    def __init__(self, S, method: str, ftol: float, max_iter: int, polish: bool, hold=None,
+                 rotation_free: bool = True) -> None:
+        if method not in METHODS:
+            raise ValueError(f"minimizer must be one of {METHODS}, got {method!r}")
+        if method != "cg" and hold is None:
+            raise ValueError(f"minimizer={method!r} needs a hold (loading='distributed'): held atoms keep zero forces")
+        self.S, self.method, self.ftol, self.max_iter, self.polish = S, method, ftol, max_iter, polish
+        self.hold, self.rotation_free = hold, rotation_free
+        self.preconditioner = None
+        self.polished: list[int] = []
+        self.newton = dict(minimizations=0, evaluations=0, hessian=0, fallbacks=0)
+
+    def _converged(self) -> bool:
+        return residual_forces(self.S)[0] <= self.ftol * EV_PER_A_TO_NN
+
+    def _cg(self, iterations: int) -> None:
+        self.S.cmd(f"minimize 0.0 {self.ftol} {iterations} {10 * iterations}")
+
+    def _newton(self, target: float) -> bool:
+        if self.preconditioner is None:
+            self.hold.release()
+            self.preconditioner, self.newton["hessian"] = session_preconditioner(self.S, self.rotation_free)
+            self.hold.apply(target)
+        r = newton_minimize(self.S, self.ftol, self.preconditioner.with_terms(self.hold.rank_one()),
+                            rotation_free=self.rotation_free)
+        self.newton["minimizations"] += 1
+        self.newton["evaluations"] += r.evaluations
+        log.info("Newton-Krylov: force norm %.3g -> %.3g eV/A in %d steps, %d force evaluations",
+                 r.fnorm_before, r.fnorm, r.newton_steps, r.evaluations)
+        self.S.lmp.command("run 0 post no")                    # thermo (fnorm) of where it stopped
+        if r.fnorm <= self.ftol:
+            return True
+        self.newton["fallbacks"] += 1
+        return False
+
+    def __call__(self, target: float) -> None:
+        """Minimize with the hold at ``target`` (its step: [nm] or [rad]) applied."""
+        if self.method == "newton" and not self.newton["fallbacks"] and self._newton(target):
+            return
+        self._cg(self.max_iter)
+        if self.polish and not self._converged():
+            self.polished.append(newton_polish(self.S, self.ftol, rotation_free=self.rotation_free).evaluations)
+
+    def describe_polish(self, minimizations: int) -> str:
+        """How many of ``minimizations`` the polish took on, for the dataset's attributes."""
+        if not self.polish:
+            return "off"
+        return f"{len(self.polished)} of {minimizations} minimizations polished, {sum(self.polished)} force evaluations"
+
+    def describe(self) -> str:
+        """What was done, for the dataset's attributes."""
+        if self.method == "cg":
+            return "cg"
+        n = self.newton
+        return (f"newton: Newton-Krylov preconditioned by the coloured sparse Hessian; {n['minimizations']} Newton "
+                f"minimizations, {n['evaluations']} force evaluations, the Hessian {n['hessian']}, "
+                f"{n['fallbacks']} fallbacks to CG")
