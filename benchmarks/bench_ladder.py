@@ -131,7 +131,7 @@ def md_changes(scene, label: str, changes: dict[str, Any], cells: int | None, mo
     if label == "md statics":
         dflt = MD_STATICS_DEFAULTS.get((mode, case), {})
         ch["atomistic"]["options"] = {"intralayer": "airebo", "ftol": dflt.get("ftol", MD_FTOL[mode]),
-                                      "max_iter": 2000}
+                                      "max_iter": 2000, "loading": "ring", "box": "scene"}   # its records' load
         if "stop" in dflt:
             ch["loading"] = {"stop": dflt["stop"]}
         cells = cells if cells is not None else dflt.get("cells")

@@ -58,6 +58,9 @@ def main() -> None:
     ap.add_argument("--md-loading", choices=["distributed", "ring"], default="distributed",
                     help="the statics' load: the walls' relative centre-of-mass displacement (the shell engine's "
                          "load, default) or one ring of each tube (the first records)")
+    ap.add_argument("--md-minimizer", choices=["newton", "cg"], default="newton",
+                    help="the statics' minimizer: preconditioned Newton-Krylov (the default with AIREBO) or "
+                         "LAMMPS' CG (the records before session 11)")
     ap.add_argument("--md-box", choices=["scene", "shortest"], default="scene",
                     help="the statics' periodic box: the scene's length (default) or the shortest of whole common "
                          "periods at least twice AIREBO's LJ cutoff (1.02 nm) and 2 nm, whose loads per length are the same "
@@ -80,7 +83,9 @@ def main() -> None:
             # the same load increment as the FE curve (one period in --steps steps), a few steps of it
             du = float(sc.path_values()[1] - sc.path_values()[0])
             md = sc.with_changes(loading={"stop": du * args.md_steps, "steps": args.md_steps},
-                                 atomistic={"options": {"loading": args.md_loading}})
+                                 atomistic={"options": {"loading": args.md_loading, "box": "scene",
+                                                        "minimizer": (args.md_minimizer if args.md_loading ==
+                                                                      "distributed" else "cg")}})
             if args.md_box == "shortest":
                 T = sc.tubes.pair.axial_period
                 shortest = max(2.0, 2.0 * cutoff("LJ-AIREBO"))          # as bench_validation.md_box_min
@@ -93,7 +98,7 @@ def main() -> None:
                 md_step = float(ds.attrs.get("wall_time_per_step_s", t / (args.md_steps + 1)))
                 md_relax = float(ds.attrs.get("wall_time_relax_s", float("nan")))
                 iters = ds["min_iterations"].values.tolist() if "min_iterations" in ds else []
-                rec["atomistic"] = {"loading": args.md_loading, "atoms": int(ds.attrs["size"]), "s_per_step": md_step, "relax_s": md_relax,
+                rec["atomistic"] = {"loading": args.md_loading, "minimizer": ds.attrs.get("minimizer", "cg"), "atoms": int(ds.attrs["size"]), "s_per_step": md_step, "relax_s": md_relax,
                                     "total_s": t, "cg_iterations": iters}
                 print(f"  {'atomistic (LAMMPS)':<22} {ds.attrs['size']:>8} {md_step:>9.3f} {t:>8.1f} {'1':>8} "
                       f"{'-':>11}   relax {md_relax:.1f} s, CG iterations {iters}")

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 
+import math
+
 import xarray as xr
 
 
@@ -17,6 +19,11 @@ DIAGNOSTIC_VARIABLES = ("wall_time", "min_iterations", "reaction", "load_from_en
                         "built_radius", "atoms_per_wall", "relaxed_radius")
 
 
+#: the variables that scale with the tubes' length: loads and energies (the box's, scaled to the scene's length)
+LOADS_PER_LENGTH = ("pullout_force", "twisting_moment", "reaction", "load_from_energy", "interaction_energy",
+                    "total_energy_change")
+
+
 def run_atomistic(scene: Scene) -> xr.Dataset:
     """LAMMPS molecular statics (``atomistic.relax``) or a rigid atomistic scan, extra ``[md]``."""
     try:
@@ -30,10 +37,14 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     period = pair.axial_period
     if period is None:
         raise FidelityUnavailable(f"atomistic tubes need a common axial period; {pair} is incommensurate")
-    cells = max(1, round(scene.tubes.resolved_length / period))
+    scene_cells = max(1, round(scene.tubes.resolved_length / period))
     opts = dict(scene.atomistic.options)
+    box = opts.pop("box", "shortest")
     opts.setdefault("periodic", True)
     opts.setdefault("a_cc", pair.inner.a_cc)              # the walls' lattice: the law's (Scene.tubes.a_cc)
+    if scene.atomistic.relax:
+        opts.setdefault("loading", "distributed")         # the shell engine's load (every atom free)
+    cells, box_note = _box(scene, scene_cells, period, box, opts)
     fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
     try:
         ds = fn(inner=scene.tubes.inner, outer=scene.tubes.outer, cells=cells, potential=scene.atomistic.potential,
@@ -41,8 +52,11 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     except (LammpsUnavailable, UnsupportedPotential) as exc:
         raise FidelityUnavailable(str(exc)) from None
     var, out = scene.loading.variable, scene.loading.output
-    simp = [f"{cells} common axial periods ({cells * period:.4f} nm)"
-            + (", axially periodic box" if opts["periodic"] else ", finite tubes with open ends"),
+    scale = scene_cells / cells
+    for name in LOADS_PER_LENGTH:                          # the box's loads per the scene's length
+        if name in ds:
+            ds[name] = ds[name].copy(data=ds[name].values * scale)
+    simp = [box_note + (", axially periodic box" if opts["periodic"] else ", finite tubes with open ends"),
             "flexible walls (REBO) minimized at every step" if scene.atomistic.relax
             else "rigid ideal tubes, no relaxation (the counterpart of the rigid quadrature)",
             f"interlayer potential {scene.atomistic.potential}; the scene's continuum law and radii are not used"]
@@ -59,7 +73,35 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     for key in DIAGNOSTIC_ATTRS:
         if key in ds.attrs and key not in res.attrs:
             res.attrs[key] = ds.attrs[key]
+    res.attrs.update(atomistic_box_cells=cells, atomistic_load_scale=scale, atomistic_box=box_note)
     return res
+
+
+def _box(scene: Scene, scene_cells: int, period: float, box: str, opts: dict) -> tuple[int, str]:
+    """The common periods the statics run in [1] and why. ``box="shortest"`` (default) with a periodic box and
+    distributed loading (or a rigid scan): the fewest whole common periods at least ``max(2 nm, 2 x the
+    interlayer cutoff)`` long, never more than the scene's; converged periodic statics do not depend on the box
+    (docs/validation.md, "The reference's convergence"), and the loads are scaled to the scene's length.
+    ``box="scene"``, finite tubes or ring loads (whose held rings would be a larger share of a shorter tube):
+    the scene's length."""
+    from cntatomistic.potentials import interlayer_potential
+
+    if box not in ("shortest", "scene"):
+        raise ValueError(f"atomistic.options.box must be 'shortest' or 'scene', got {box!r}")
+    whole = f"the scene's {scene_cells} common axial periods ({scene_cells * period:.4f} nm)"
+    ring = scene.atomistic.relax and opts.get("loading") != "distributed"
+    if box == "scene" or not opts["periodic"] or ring:
+        return scene_cells, whole
+    potential = scene.atomistic.potential
+    airebo = potential == "LJ" and opts.get("intralayer", "auto") in ("auto", "airebo")
+    reach = 2.0 * interlayer_potential("LJ-AIREBO" if airebo else potential).cutoff / 10.0
+    shortest = max(2.0, reach)
+    cells = min(scene_cells, max(1, math.ceil(shortest / period - 1e-9)))
+    if cells == scene_cells:
+        return cells, whole
+    return cells, (f"{cells} of {whole}, {cells * period:.4f} nm: the shortest whole periods of at least "
+                   f"{shortest:.3f} nm (2 nm or twice the interlayer cutoff); loads scaled by {scene_cells}/{cells} "
+                   "to the scene's length (converged periodic statics do not depend on the box)")
 
 
 def _run_flat_atomistic(scene: Scene) -> xr.Dataset:

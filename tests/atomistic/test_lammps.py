@@ -314,3 +314,27 @@ def test_newton_statics_give_the_loads_of_converged_cg():
     assert abs(newton.pullout_force.values[1]) > 1e-4                                               # a real load
     with pytest.raises(ValueError, match="minimizer='newton' needs"):
         tube_statics(inner=(10, 0), outer=(19, 0), cells=3, steps=[0.0], minimizer="newton")
+
+
+def test_the_atomistic_fidelity_runs_periodic_statics_in_the_shortest_box_and_scales_the_loads():
+    """A periodic scene of 10 common periods (4.3 nm) runs in 5 (2.1 nm, twice AIREBO's LJ cutoff): the loads per
+    the scene's length equal those of the whole scene's box, and the result says what was run and why."""
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
+    from contactlaws.nanotube import TubePair
+
+    T = TubePair.from_indices((10, 0), (19, 0), 0.1397).axial_period
+    sc = Scene.from_dict({"name": "short", "tubes": {"inner": [10, 0], "outer": [19, 0], "length": 10 * T,
+                                                     "a_cc": 0.1397},
+                          "loading": {"steps": 1, "stop": 0.05}, "atomistic": {"options": {"ftol": 1e-6}}})
+    short = fidelity.run(sc, "atomistic")
+    assert short.attrs["atomistic_box_cells"] == 5 and short.attrs["atomistic_load_scale"] == 2.0
+    assert short.attrs["atoms"] == 5 * 4 * (10 + 19) and "shortest whole periods" in short.attrs["atomistic_box"]
+    whole = fidelity.run(sc.with_changes(atomistic={"options": {"ftol": 1e-6, "box": "scene"}}), "atomistic")
+    assert whole.attrs["atoms"] == 10 * 4 * (10 + 19) and whole.attrs["atomistic_load_scale"] == 1.0
+    P = whole.pullout_force.values
+    assert np.abs(P).max() > 0.1                                                       # nN: a real load
+    np.testing.assert_allclose(short.pullout_force.values, P, atol=1e-4 * np.abs(P).max())
+    np.testing.assert_allclose(short.reaction.values, whole.reaction.values, atol=1e-4 * np.abs(P).max())
+    with pytest.raises(ValueError, match="atomistic.options.box"):
+        fidelity.run(sc.with_changes(atomistic={"options": {"box": "half"}}), "atomistic")
