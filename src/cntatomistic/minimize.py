@@ -23,11 +23,57 @@ from __future__ import annotations
 import logging
 
 from .adapter import EV_PER_A_TO_NN
-from .polish import newton_minimize, newton_polish, residual_forces, session_preconditioner
+import numpy as np
+
+from .polish import ForceProbe, PolishResult, newton_polish, residual_forces, session_preconditioner
 
 log = logging.getLogger("cntatomistic")
 
 METHODS = ("cg", "newton")
+
+
+def inner_rotation(S) -> np.ndarray:
+    """The inner wall's rigid rotation about ``x`` (flat 3N, by atom id, [A/rad]): in pull-out, with the joint
+    rotation free, the walls' relative rotation is held by the registry alone, the scene's softest mode."""
+    x = S.positions()
+    inner = S.types == 1
+    m = np.zeros_like(x)
+    m[inner, 1], m[inner, 2] = -x[inner, 2], x[inner, 1]
+    return m.ravel()
+
+
+def newton_minimize(S, ftol: float, preconditioner, rotation_free: bool = True, max_evaluations: int = 2000,
+                    soft: np.ndarray | None = None, rounds: int = 12, largest: float = 0.05,
+                    step: float = 1e-3) -> PolishResult:
+    """Minimize LAMMPS session ``S`` to force 2-norm ``ftol`` [eV/A] by Newton-Krylov steps preconditioned by
+    ``preconditioner`` (:func:`cntatomistic.polish.newton_polish`, inner relative residual 1e-2). With a ``soft``
+    mode (flat 3N) the Newton steps leave it alone, and in turns (at most ``rounds``) a secant step along it
+    relaxes the force the mode feels once the rest is relaxed, at most ``largest`` [A] per atom (the first from
+    its rigid curvature, by a difference of ``step`` [A]). Along the walls' relative rotation in pull-out, which
+    only the registry holds, full Newton steps overshoot and the force norm stops falling. Returns where it
+    stopped (the caller falls back to CG above ``ftol``)."""
+    if soft is None:
+        return newton_polish(S, ftol, rotation_free, max_evaluations, preconditioner=preconditioner, rtol=1e-2)
+    m = soft / np.abs(soft).max()                  # [A per unit]: one unit moves the farthest atom 1 A
+    f = ForceProbe(S, rotation_free)(np.zeros(3 * S.n))
+    before, spent, steps, history = (float(np.linalg.norm(f)), float(np.abs(f).max())), 1, 0, []
+    for _ in range(rounds):
+        r = newton_polish(S, 0.5 * ftol, rotation_free, max(2, max_evaluations - spent),
+                          preconditioner=preconditioner, rtol=1e-2, deflate=m)
+        probe = ForceProbe(S, rotation_free)
+        f = probe(np.zeros(3 * S.n))
+        spent, steps = spent + r.evaluations + 1, steps + r.newton_steps
+        if np.linalg.norm(f) <= ftol or spent >= max_evaluations:
+            break
+        g = float(f @ m)                            # the relaxed force along the mode [eV/A]
+        k = (-(g - history[-1][1]) / history[-1][0]) if history and history[-1][0] else 0.0
+        if not k > 0:                               # the rigid curvature: an upper bound of the relaxed one
+            k = -float((probe(step * m) - f) @ m) / step
+        alpha = float(np.clip(g / k if k > 0 else np.sign(g) * 0.2 * largest, -largest, largest))
+        probe(alpha * m)                            # the session stays there; the next round relaxes the rest
+        spent += 2
+        history.append((alpha, g))
+    return PolishResult(*before, float(np.linalg.norm(f)), float(np.abs(f).max()), steps, spent)
 
 
 class Minimizer:
@@ -59,7 +105,8 @@ class Minimizer:
             self.preconditioner, self.newton["hessian"] = session_preconditioner(self.S, self.rotation_free)
             self.hold.apply(target)
         r = newton_minimize(self.S, self.ftol, self.preconditioner.with_terms(self.hold.rank_one()),
-                            rotation_free=self.rotation_free)
+                            rotation_free=self.rotation_free,
+                            soft=inner_rotation(self.S) if self.rotation_free else None)
         self.newton["minimizations"] += 1
         self.newton["evaluations"] += r.evaluations
         log.info("Newton-Krylov: force norm %.3g -> %.3g eV/A in %d steps, %d force evaluations",

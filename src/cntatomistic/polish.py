@@ -12,7 +12,7 @@ on it) are projected out of forces and products.
 
 Unpreconditioned, the inner CG needs hundreds of products per step (the lattice's stiff bonds against its soft
 bending). With a :class:`~cntatomistic.hessian.Preconditioner` (the scene's coloured sparse Hessian, about 200
-force evaluations for 1300 atoms) it needs 5-20, and :func:`newton_minimize` relaxes a tube pair from its ideal
+force evaluations for 1300 atoms) it needs 5-20, and :func:`cntatomistic.minimize.newton_minimize` relaxes a tube pair from its ideal
 lattice to ftol 1e-6 eV/A in about 300 evaluations, where LAMMPS' CG takes about 4000 iterations.
 
 Units: LAMMPS metal inside (A, eV/A); the returned norms in eV/A.
@@ -40,17 +40,20 @@ class PolishResult:
 
 class ForceProbe:
     """The forces [eV/A, flat 3N, by atom id] of LAMMPS session ``S`` at displacements ``d`` [A] from its current
-    positions, with the rigid modes (translations; the rotation about ``x`` with ``rotation_free``) projected out.
+    positions, with the rigid modes (translations; the rotation about ``x`` with ``rotation_free``) and the modes
+    ``deflate`` (columns, flat 3N) projected out.
     The image flags are scattered back with the positions: an atom wrapped by a trial keeps its image, so the
     unwrapped centres of mass (the holds' springs) do not jump. Counts its evaluations."""
 
-    def __init__(self, S, rotation_free: bool = True) -> None:
+    def __init__(self, S, rotation_free: bool = True, deflate: np.ndarray | None = None) -> None:
         from .hessian import rigid_modes
 
         self.lmp, self.n = S.lmp, S.n
         self.x0 = np.ctypeslib.as_array(self.lmp.gather_atoms("x", 1, 3)).astype(float)
         self.image = self.lmp.gather_atoms("image", 0, 1)
         self.modes = rigid_modes(self.x0.reshape(-1, 3), rotation_free)
+        if deflate is not None:                      # further modes held out (the caller relaxes them apart)
+            self.modes = np.linalg.qr(np.column_stack([self.modes, np.asarray(deflate).reshape(3 * self.n, -1)]))[0]
         self._buf = np.empty(3 * self.n)
         self.evaluations = 0
 
@@ -71,7 +74,8 @@ class ForceProbe:
 
 
 def newton_polish(S, ftol: float, rotation_free: bool = True, max_evaluations: int = 1000,
-                  probe: float = 1e-4, preconditioner=None, rtol: float = 1e-3) -> PolishResult:
+                  probe: float = 1e-4, preconditioner=None, rtol: float = 1e-3,
+                  deflate: np.ndarray | None = None) -> PolishResult:
     """Polish the current configuration of LAMMPS session ``S`` until the 2-norm of all forces is at most ``ftol``
     [eV/A] (LAMMPS' force tolerance) or ``max_evaluations`` force evaluations are spent; the best configuration
     stays.
@@ -80,7 +84,8 @@ def newton_polish(S, ftol: float, rotation_free: bool = True, max_evaluations: i
     [A]: the largest atom displacement of a difference quotient. ``preconditioner``: a callable ``v -> M v``
     approximating the inverse Hessian [A^2/eV] (:class:`cntatomistic.hessian.Preconditioner`), for the inner
     CG (preconditioned CG then needs a few products per Newton step, where the plain one needs hundreds);
-    ``rtol``: the inner CG's relative residual. Every fix of the session acts on the forces, as in its
+    ``rtol``: the inner CG's relative residual; ``deflate``: modes (columns) projected out of forces, products
+    and preconditioned vectors, so that the steps leave them alone. Every fix of the session acts on the forces, as in its
     minimization; fixes that zero forces (held atoms) are not supported (their rows of the Hessian are zero;
     :func:`cntatomistic.tubes.tube_statics` polishes only where no atom is held)."""
     import scipy.sparse.linalg as sla
@@ -89,9 +94,10 @@ def newton_polish(S, ftol: float, rotation_free: bool = True, max_evaluations: i
         raise ValueError(f"ftol must be > 0 eV/A, got {ftol!r}")
     if max_evaluations < 2:
         raise ValueError(f"max_evaluations must be at least 2, got {max_evaluations!r}")
-    forces = ForceProbe(S, rotation_free)
+    forces = ForceProbe(S, rotation_free, deflate)
     n = forces.n
-    M = None if preconditioner is None else sla.LinearOperator((3 * n, 3 * n), matvec=preconditioner, dtype=float)
+    M = None if preconditioner is None else sla.LinearOperator(
+        (3 * n, 3 * n), matvec=lambda v: forces.project(preconditioner(v)), dtype=float)
     d = np.zeros(3 * n)
     f = forces(d)
     before = (float(np.linalg.norm(f)), float(np.abs(f).max()))
@@ -132,14 +138,6 @@ def session_preconditioner(S, rotation_free: bool = True, cutoff: float = 4.0):
     H, evaluations = coloured_hessian(probe.x0.reshape(-1, 3), probe.raw, cutoff, period)
     probe.raw(np.zeros(3 * probe.n))                # back to where it was
     return Preconditioner(H, probe.modes), evaluations + 1
-
-
-def newton_minimize(S, ftol: float, preconditioner, rotation_free: bool = True,
-                    max_evaluations: int = 2000) -> PolishResult:
-    """Minimize LAMMPS session ``S`` by preconditioned Newton-Krylov steps (:func:`newton_polish` with
-    ``preconditioner``, inner relative residual 1e-2) until the force 2-norm is at most ``ftol`` [eV/A]; the
-    result says where it stopped (the caller falls back to CG where it did not reach ``ftol``)."""
-    return newton_polish(S, ftol, rotation_free, max_evaluations, preconditioner=preconditioner, rtol=1e-2)
 
 
 def residual_forces(S) -> np.ndarray:
