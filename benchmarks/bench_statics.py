@@ -1,13 +1,15 @@
 """Speed of the atomistic reference itself: LAMMPS' CG against preconditioned Newton-Krylov, side by side.
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_statics.py [--pairs a15-20 a21-26 a6-11 z26-35] [--json FILE]
+    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_statics.py --mode twist --pairs a15-20 z26-35 c14.6-21.9
 
 For each pair of the validation suite (LJ inside AIREBO), the statics of ``bench_validation.py`` (its shortest
 periodic box, its load points, its force tolerance: 1e-6 eV/A for armchair pairs, 1e-4 for zigzag) run twice in
 one process, ``tube_statics(minimizer="cg")`` (LAMMPS' CG, the polish where it stops above ftol) and
 ``minimizer="newton"`` (:mod:`cntatomistic.minimize`, the default with AIREBO). Prints wall time, the ratio,
 the force evaluations, the largest load difference (scaled to the pair's ~10 nm, as the validation records)
-against the amplitude, and the residual forces. Appends a record to
+against the amplitude, and the residual forces. ``--mode twist``: the twisting statics of
+``bench_validation_twist.py`` (eight rotations over the moment's period, ftol 1e-6 eV/A). Appends a record to
 ``benchmarks/results/statics/newton_vs_cg.json``.
 """
 from __future__ import annotations
@@ -29,20 +31,25 @@ import bench_validation as bench  # noqa: E402
 OUT = HERE / "results" / "statics" / "newton_vs_cg.json"
 
 
-def run(label: str, minimizer: str) -> dict:
+def run(label: str, minimizer: str, mode: str = "pullout") -> dict:
     from cntatomistic.tubes import tube_statics
+
+    import bench_validation_twist as twist
 
     inner, outer, kind = next((i, o, k) for lab, i, o, k in bench.PAIRS if lab == label)
     geo = bench.pair_geometry(inner, outer)
-    ftol = bench.md_ftol(kind)
+    if mode == "pullout":
+        ftol, steps, scale, load = bench.md_ftol(kind), geo["u"], geo["length"] / geo["md_length"], "pullout_force"
+    else:
+        tg = twist.geometry(inner, outer, None)
+        ftol, steps, scale, load = twist.FTOL, tg["phi"], tg["cells"] / tg["md_cells"], "twisting_moment"
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = tube_statics(inner=inner, outer=outer, cells=geo["md_cells"], steps=geo["u"], ftol=ftol, max_iter=20000,
-                          a_cc=0.1397, loading="distributed", intralayer="airebo", minimizer=minimizer)
+        ds = tube_statics(inner=inner, outer=outer, cells=geo["md_cells"], steps=steps, ftol=ftol, max_iter=20000,
+                          a_cc=0.1397, loading="distributed", intralayer="airebo", minimizer=minimizer, mode=mode)
     wall = time.perf_counter() - t0
-    scale = geo["length"] / geo["md_length"]
-    return {"wall_time_s": wall, "pullout_force_nN": (ds.pullout_force.values * scale).tolist(),
+    return {"wall_time_s": wall, "load": (ds[load].values * scale).tolist(), "load_name": load,
             "residual_force_nN": ds.residual_force.sel(norm="2-norm").values.tolist(), "ftol_eV_per_A": ftol,
             "minimizer": ds.attrs["minimizer"], "newton_polish": ds.attrs["newton_polish"],
             "atoms": int(ds.attrs["atoms"]), "md_cells": geo["md_cells"],
@@ -52,21 +59,24 @@ def run(label: str, minimizer: str) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pairs", nargs="+", default=["a15-20", "a21-26", "a6-11", "z26-35"])
+    ap.add_argument("--mode", choices=["pullout", "twist"], default="pullout")
     ap.add_argument("--json", type=Path, default=OUT)
     args = ap.parse_args()
     if bench.POTENTIAL != "LJ-AIREBO":
         raise SystemExit("bench_statics compares the LJ-in-AIREBO statics (Newton stalls on KC's forces)")
     rows = []
-    print(f"{'pair':8} {'atoms':>5} {'CG [s]':>8} {'Newton [s]':>10} {'CG/Newton':>9} {'max |dP| [nN]':>13} "
-          f"{'amplitude [nN]':>14} {'gap diff [nm]':>13}")
+    unit = "nN" if args.mode == "pullout" else "nN nm"
+    print(f"{'pair':8} {'atoms':>5} {'CG [s]':>8} {'Newton [s]':>10} {'CG/Newton':>9} {'max |dP| [' + unit + ']':>16} "
+          f"{'amplitude [' + unit + ']':>17} {'gap diff [nm]':>13}")
     for label in args.pairs:
-        newton, cg = run(label, "newton"), run(label, "cg")
-        P_n, P_c = np.array(newton["pullout_force_nN"]), np.array(cg["pullout_force_nN"])
-        row = {"pair": label, "cg": cg, "newton": newton, "ratio": cg["wall_time_s"] / newton["wall_time_s"],
-               "max_load_difference_nN": float(np.abs(P_n - P_c).max()), "amplitude_nN": float(np.ptp(P_c))}
+        newton, cg = run(label, "newton", args.mode), run(label, "cg", args.mode)
+        P_n, P_c = np.array(newton["load"]), np.array(cg["load"])
+        row = {"pair": label, "mode": args.mode, "units": unit, "cg": cg, "newton": newton,
+               "ratio": cg["wall_time_s"] / newton["wall_time_s"],
+               "max_load_difference": float(np.abs(P_n - P_c).max()), "amplitude": float(np.ptp(P_c))}
         rows.append(row)
         print(f"{label:8} {cg['atoms']:5d} {cg['wall_time_s']:8.1f} {newton['wall_time_s']:10.1f} {row['ratio']:9.1f} "
-              f"{row['max_load_difference_nN']:13.2e} {row['amplitude_nN']:14.4f} "
+              f"{row['max_load_difference']:16.2e} {row['amplitude']:17.4g} "
               f"{newton['relaxed_gap_nm'] - cg['relaxed_gap_nm']:13.1e}", flush=True)
         print(f"         newton: {newton['minimizer']}", flush=True)
     record = {"created": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "machine": f"{os.cpu_count()} cores, shared",

@@ -3,18 +3,20 @@
 * ``"cg"``: ``minimize`` (CG), then the Newton polish where it stops above ``ftol``
   (:func:`cntatomistic.polish.newton_polish`).
 * ``"newton"``: Newton-Krylov steps preconditioned by the scene's coloured sparse Hessian
-  (:func:`cntatomistic.polish.newton_minimize`), built once, at the first minimization, with the holds released
-  (their springs enter it exactly, as rank-one terms). Where it stops above ``ftol`` this and every later
-  minimization fall back to ``"cg"``.
+  (:func:`newton_minimize`), built once, at the first minimization, with the holds released (their springs
+  enter it exactly, as rank-one terms). In pull-out the walls' relative rotation, which only the registry holds,
+  is kept out of the Newton steps and relaxed apart by secant steps: full Newton steps along it overshot and
+  stalled (LJ (6,6)@(11,11)). Where it stops above ``ftol`` this and every later minimization fall back to
+  ``"cg"``.
 
-Newton starts from the scene as built or as the last step left it. Started instead where 200 CG iterations left
-it, its inner CG met the walls' relative rotation, which in pull-out only the registry holds (its curvature
-measured 1e-5 eV/A^2, of either sign), and stalled; so there is no CG-first escalation.
+Newton starts from the scene as built or as the last step left it (a CG-first escalation was tried: where 200
+CG iterations left the scene, the rotation's force was most of what remained).
 
-Measured (``benchmarks/bench_statics.py``): the LJ-in-AIREBO (15,15)@(20,20) box of 1260 atoms relaxes to
-1e-6 eV/A in about 260 force evaluations with Newton, against 4162 CG iterations; with KC between REBO walls
-Newton stalls near 1e-3 eV/A (as the polish does), so ``tube_statics`` uses Newton by default only with AIREBO. On easy scenes
-(zigzag pairs at 1e-4 eV/A, a 540-atom twist) Newton costs 1.1-1.7 times CG, the Hessian's 200 evaluations.
+Measured side by side (``benchmarks/bench_statics.py``, ``docs/atomistic.md``): with AIREBO, the LJ
+(15,15)@(20,20) short box (1260 atoms, 1e-6 eV/A) relaxes in about 200 force evaluations besides the Hessian's
+200, where LAMMPS' CG takes 4162 iterations. With KC between REBO walls Newton reaches 6e-5 eV/A and no further
+(the relative rotation of (6,6)@(11,11) keeps a force that does not fall as it turns; CG and the polish stop there
+too), so ``tube_statics`` uses Newton by default only with AIREBO.
 
 Units: LAMMPS metal (A, eV/A).
 """
@@ -43,7 +45,7 @@ def inner_rotation(S) -> np.ndarray:
 
 
 def newton_minimize(S, ftol: float, preconditioner, rotation_free: bool = True, max_evaluations: int = 2000,
-                    soft: np.ndarray | None = None, rounds: int = 12, largest: float = 0.05,
+                    soft: np.ndarray | None = None, rounds: int = 30, largest: float = 0.2,
                     step: float = 1e-3) -> PolishResult:
     """Minimize LAMMPS session ``S`` to force 2-norm ``ftol`` [eV/A] by Newton-Krylov steps preconditioned by
     ``preconditioner`` (:func:`cntatomistic.polish.newton_polish`, inner relative residual 1e-2). With a ``soft``
@@ -66,10 +68,13 @@ def newton_minimize(S, ftol: float, preconditioner, rotation_free: bool = True, 
         if np.linalg.norm(f) <= ftol or spent >= max_evaluations:
             break
         g = float(f @ m)                            # the relaxed force along the mode [eV/A]
-        k = (-(g - history[-1][1]) / history[-1][0]) if history and history[-1][0] else 0.0
-        if not k > 0:                               # the rigid curvature: an upper bound of the relaxed one
+        k = (-(g - history[-1][1]) / history[-1][0]) if history and history[-1][0] else None
+        if k is None:                               # the rigid curvature: an upper bound of the relaxed one
             k = -float((probe(step * m) - f) @ m) / step
-        alpha = float(np.clip(g / k if k > 0 else np.sign(g) * 0.2 * largest, -largest, largest))
+        if k > 0:
+            alpha = float(np.clip(g / k, -largest, largest))
+        else:                                       # the relaxed curvature is negative: away from a maximum
+            alpha = float(np.sign(g) * min(2.0 * abs(history[-1][0]) if history else step, largest))
         probe(alpha * m)                            # the session stays there; the next round relaxes the rest
         spent += 2
         history.append((alpha, g))
