@@ -36,12 +36,14 @@ def run(label: str, minimizer: str, mode: str = "pullout") -> dict:
 
     import bench_validation_twist as twist
 
-    inner, outer, kind = next((i, o, k) for lab, i, o, k in bench.PAIRS if lab == label)
-    geo = bench.pair_geometry(inner, outer)
     if mode == "pullout":
+        inner, outer, kind = next((i, o, k) for lab, i, o, k in bench.PAIRS if lab == label)
+        geo = bench.pair_geometry(inner, outer)
         ftol, steps, scale, load = bench.md_ftol(kind), geo["u"], geo["length"] / geo["md_length"], "pullout_force"
     else:
-        tg = twist.geometry(inner, outer, None)
+        inner, outer, cells = next((i, o, c) for lab, i, o, c in twist.PAIRS if lab == label)
+        geo = bench.pair_geometry(inner, outer)
+        tg = twist.geometry(inner, outer, cells)
         ftol, steps, scale, load = twist.FTOL, tg["phi"], tg["cells"] / tg["md_cells"], "twisting_moment"
     t0 = time.perf_counter()
     with warnings.catch_warnings():
