@@ -316,6 +316,22 @@ def test_newton_statics_give_the_loads_of_converged_cg():
         tube_statics(inner=(10, 0), outer=(19, 0), cells=3, steps=[0.0], minimizer="newton")
 
 
+def test_newton_twisting_statics_give_the_moments_of_converged_cg():
+    """Twisting holds both walls' rotations (torsional springs as rank-one terms): Newton without fallback gives
+    CG's moments."""
+    from cntatomistic.tubes import tube_statics
+
+    kw = dict(inner=(5, 5), outer=(10, 10), cells=4, intralayer="airebo", mode="twist", steps=[0.0, np.pi / 40],
+              ftol=1e-6, loading="distributed", max_iter=20000)
+    newton = tube_statics(**kw)
+    assert "0 fallbacks" in newton.attrs["minimizer"]
+    cg = tube_statics(minimizer="cg", **kw)
+    M = cg.twisting_moment.values
+    assert abs(M[1]) > 1e-3                                                                    # nN nm
+    np.testing.assert_allclose(newton.twisting_moment.values, M, atol=1e-6)
+    np.testing.assert_allclose(newton.phi_measured.values, cg.phi_measured.values, atol=1e-7)
+
+
 def test_the_atomistic_fidelity_runs_periodic_statics_in_the_shortest_box_and_scales_the_loads():
     """A periodic scene of 10 common periods (4.3 nm) runs in 5 (2.1 nm, twice AIREBO's LJ cutoff): the loads per
     the scene's length equal those of the whole scene's box, and the result says what was run and why."""
