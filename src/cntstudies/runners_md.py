@@ -24,6 +24,12 @@ LOADS_PER_LENGTH = ("pullout_force", "twisting_moment", "reaction", "load_from_e
                     "total_energy_change")
 
 
+#: the force tolerance [eV/A] of relaxed AIREBO statics unless the scene gives one: at tube_statics' 1e-4 the
+#: (15,15)@(20,20) pull-out amplitude is 3.4 % high (0.1001 against 0.0968 nN per 10 nm, the loads not odd in u);
+#: at 1e-6 the statics minimize by Newton, at 1.4-2 times the cost of CG at 1e-4 on zigzag pairs (docs/fidelity.md)
+DEFAULT_FTOL_AIREBO = 1e-6
+
+
 def run_atomistic(scene: Scene) -> xr.Dataset:
     """LAMMPS molecular statics (``atomistic.relax``) or a rigid atomistic scan, extra ``[md]``."""
     try:
@@ -44,6 +50,8 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     opts.setdefault("a_cc", pair.inner.a_cc)              # the walls' lattice: the law's (Scene.tubes.a_cc)
     if scene.atomistic.relax:
         opts.setdefault("loading", "distributed")         # the shell engine's load (every atom free)
+        if scene.atomistic.potential == "LJ" and opts.get("intralayer", "auto") in ("auto", "airebo"):
+            opts.setdefault("ftol", DEFAULT_FTOL_AIREBO)  # Newton (cntatomistic.minimize) makes it cheap
     cells, box_note = _box(scene, scene_cells, period, box, opts)
     fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
     try:
@@ -57,7 +65,7 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
         if name in ds:
             ds[name] = ds[name].copy(data=ds[name].values * scale)
     simp = [box_note + (", axially periodic box" if opts["periodic"] else ", finite tubes with open ends"),
-            "flexible walls (REBO) minimized at every step" if scene.atomistic.relax
+            (f"flexible walls (REBO) minimized at every step to {opts.get('ftol', 1e-4):g} eV/A") if scene.atomistic.relax
             else "rigid ideal tubes, no relaxation (the counterpart of the rigid quadrature)",
             f"interlayer potential {scene.atomistic.potential}; the scene's continuum law and radii are not used"]
     atoms = int(ds.attrs.get("atoms", ds.attrs.get("n_atoms", -1)))

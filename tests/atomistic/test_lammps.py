@@ -354,3 +354,18 @@ def test_the_atomistic_fidelity_runs_periodic_statics_in_the_shortest_box_and_sc
     np.testing.assert_allclose(short.reaction.values, whole.reaction.values, atol=1e-4 * np.abs(P).max())
     with pytest.raises(ValueError, match="atomistic.options.box"):
         fidelity.run(sc.with_changes(atomistic={"options": {"box": "half"}}), "atomistic")
+
+
+def test_the_atomistic_fidelity_converges_airebo_statics_to_1e_6_by_default():
+    """Unless the scene says otherwise, relaxed AIREBO statics run to 1e-6 eV/A by Newton (at 1e-4 an armchair
+    pair's amplitude is 3.4 % high); the result says so."""
+    from cntstudies import fidelity
+    from cntstudies.runners_md import DEFAULT_FTOL_AIREBO
+    from cntstudies.scene import Scene
+
+    sc = Scene.from_dict({"name": "tight", "tubes": {"inner": [5, 5], "outer": [10, 10], "length": 1.0, "a_cc": 0.1397},
+                          "loading": {"steps": 1, "stop": 0.03}})
+    ds = fidelity.run(sc, "atomistic")
+    assert DEFAULT_FTOL_AIREBO == 1e-6 and ds.attrs["ftol_eV_per_A"] == 1e-6
+    assert any("to 1e-06 eV/A" in str(s) for s in ds["simplifications"].values)
+    assert ds.attrs["atomistic_box_cells"] == 4                     # the whole scene: shorter than 2 nm
