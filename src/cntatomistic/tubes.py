@@ -253,10 +253,9 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
 
     ``minimizer``: "cg" (LAMMPS' CG, then the polish) or "newton" (with ``loading="distributed"``, without
     ``rigid_inner``): Newton-Krylov preconditioned by the scene's coloured sparse Hessian, CG where it stops above
-    ``ftol`` (:mod:`cntatomistic.minimize`). Default: "newton" with AIREBO at ``ftol`` 1e-5 eV/A or below (12-20
-    times faster than CG on armchair pairs at 1e-6, the same loads), "cg" otherwise: at 1e-4 CG needs fewer
-    force evaluations than the Hessian's 200 (zigzag pairs: Newton 0.4-1.0 times as fast), and with KC Newton
-    stalls above 1e-6.
+    ``ftol`` (:mod:`cntatomistic.minimize`). Default: "newton" for periodic AIREBO scenes at ``ftol`` 1e-5 eV/A or
+    below (armchair pairs at 1e-6: 0.8-17 times faster than CG, the same loads), "cg" otherwise (at 1e-4 CG needs
+    fewer evaluations than the Hessian; KC stalls Newton; a finite scene took 229 s with Newton, 47 s with CG).
 
     ``rigid_inner`` (with ``loading="distributed"``): the inner tube is rigid, as built, and moved as a whole;
     only the outer one relaxes (the atomistic counterpart of the rigid-master fidelity ``fe`` with the outer
@@ -288,7 +287,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     if polish and (not distributed or rigid_inner):
         raise ValueError("polish needs loading='distributed' without rigid_inner (held atoms keep zero forces)")
     if minimizer is None:
-        minimizer = "newton" if pot.whole_system and distributed and not rigid_inner and ftol <= 1e-5 else "cg"
+        newton = pot.whole_system and distributed and periodic and not rigid_inner and ftol <= 1e-5
+        minimizer = "newton" if newton else "cg"
     if minimizer != "cg" and (not distributed or rigid_inner):
         raise ValueError(f"minimizer={minimizer!r} needs loading='distributed' without rigid_inner (held atoms keep "
                          "zero forces)")

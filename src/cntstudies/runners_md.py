@@ -26,7 +26,8 @@ LOADS_PER_LENGTH = ("pullout_force", "twisting_moment", "reaction", "load_from_e
 
 #: the force tolerance [eV/A] of relaxed AIREBO statics unless the scene gives one: at tube_statics' 1e-4 the
 #: (15,15)@(20,20) pull-out amplitude is 3.4 % high (0.1001 against 0.0968 nN per 10 nm, the loads not odd in u);
-#: at 1e-6 the statics minimize by Newton, at 1.4-2 times the cost of CG at 1e-4 on zigzag pairs (docs/fidelity.md)
+#: at 1e-6 periodic statics minimize by Newton, at 1.4-2 times the cost of CG at 1e-4 on zigzag pairs
+#: (docs/fidelity.md); finite tubes keep 1e-4 and CG
 DEFAULT_FTOL_AIREBO = 1e-6
 
 
@@ -50,7 +51,8 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     opts.setdefault("a_cc", pair.inner.a_cc)              # the walls' lattice: the law's (Scene.tubes.a_cc)
     if scene.atomistic.relax:
         opts.setdefault("loading", "distributed")         # the shell engine's load (every atom free)
-        if scene.atomistic.potential == "LJ" and opts.get("intralayer", "auto") in ("auto", "airebo"):
+        if (scene.atomistic.potential == "LJ" and opts.get("intralayer", "auto") in ("auto", "airebo")
+                and opts["periodic"]):
             opts.setdefault("ftol", DEFAULT_FTOL_AIREBO)  # Newton (cntatomistic.minimize) makes it cheap
     cells, box_note = _box(scene, scene_cells, period, box, opts)
     fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
