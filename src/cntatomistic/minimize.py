@@ -13,10 +13,10 @@ Newton starts from the scene as built or as the last step left it (a CG-first es
 CG iterations left the scene, the rotation's force was most of what remained).
 
 Measured side by side (``benchmarks/bench_statics.py``, ``docs/atomistic.md``): with AIREBO, the LJ
-(15,15)@(20,20) short box (1260 atoms, 1e-6 eV/A) relaxes in about 200 force evaluations besides the Hessian's
-200, where LAMMPS' CG takes 4162 iterations. With KC between REBO walls Newton reaches 6e-5 eV/A and no further
+(15,15)@(20,20) short box (1260 atoms, 1e-6 eV/A) relaxes in 263 force evaluations besides the Hessian's 206,
+where LAMMPS' CG takes 4162 iterations. With KC between REBO walls Newton reaches 6e-5 eV/A and no further
 (the relative rotation of (6,6)@(11,11) keeps a force that does not fall as it turns; CG and the polish stop there
-too), so ``tube_statics`` uses Newton by default only with AIREBO.
+too), so ``tube_statics`` uses Newton by default only for periodic AIREBO scenes.
 
 Units: LAMMPS metal (A, eV/A).
 """

@@ -12,8 +12,9 @@ on it) are projected out of forces and products.
 
 Unpreconditioned, the inner CG needs hundreds of products per step (the lattice's stiff bonds against its soft
 bending). With a :class:`~cntatomistic.hessian.Preconditioner` (the scene's coloured sparse Hessian, about 200
-force evaluations for 1300 atoms) it needs 5-20, and :func:`cntatomistic.minimize.newton_minimize` relaxes a tube pair from its ideal
-lattice to ftol 1e-6 eV/A in about 300 evaluations, where LAMMPS' CG takes about 4000 iterations.
+force evaluations for 1300 atoms) it needs 5-20. :func:`cntatomistic.minimize.newton_minimize` relaxes the
+(15,15)@(20,20) pair from its ideal lattice to ftol 1e-6 eV/A in 263 evaluations besides the Hessian's 206
+(14 s), where LAMMPS' CG takes 4162 iterations (149 s).
 
 Units: LAMMPS metal inside (A, eV/A); the returned norms in eV/A.
 """
