@@ -123,7 +123,3 @@ class Preconditioner:
         if self.small is not None:
             y = y - self.Z @ np.linalg.solve(self.small, self.G.T @ y)
         return self.project(y)
-
-    def operator(self) -> sla.LinearOperator:
-        n = self.lu.shape[0]
-        return sla.LinearOperator((n, n), matvec=self, dtype=float)

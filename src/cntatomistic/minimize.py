@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import logging
 
-from .adapter import EV_PER_A_TO_NN
 import numpy as np
 
+from .adapter import EV_PER_A_TO_NN
 from .polish import ForceProbe, PolishResult, newton_polish, residual_forces, session_preconditioner
 
 log = logging.getLogger("cntatomistic")
@@ -64,8 +64,9 @@ def newton_minimize(S, ftol: float, preconditioner, rotation_free: bool = True, 
                           preconditioner=preconditioner, rtol=1e-2, deflate=m)
         probe = ForceProbe(S, rotation_free)
         f = probe(np.zeros(3 * S.n))
-        spent, steps = spent + r.evaluations + 1, steps + r.newton_steps
-        if np.linalg.norm(f) <= ftol or spent >= max_evaluations:
+        steps += r.newton_steps
+        if np.linalg.norm(f) <= ftol or spent + r.evaluations + 1 >= max_evaluations:
+            spent += r.evaluations + probe.evaluations
             break
         g = float(f @ m)                            # the relaxed force along the mode [eV/A]
         k = (-(g - history[-1][1]) / history[-1][0]) if history and history[-1][0] else None
@@ -76,7 +77,7 @@ def newton_minimize(S, ftol: float, preconditioner, rotation_free: bool = True, 
         else:                                       # the relaxed curvature is negative: away from a maximum
             alpha = float(np.sign(g) * min(2.0 * abs(history[-1][0]) if history else step, largest))
         probe(alpha * m)                            # the session stays there; the next round relaxes the rest
-        spent += 2
+        spent += r.evaluations + probe.evaluations
         history.append((alpha, g))
     return PolishResult(*before, float(np.linalg.norm(f)), float(np.abs(f).max()), steps, spent)
 

@@ -11,8 +11,8 @@ from .scene import Scene
 from .runners_base import FidelityUnavailable, curve_dataset
 
 
-#: attributes of the LAMMPS runs that the atomistic result keeps (atoms, box, relaxation, tolerance, method)
-DIAGNOSTIC_ATTRS = ("atoms", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method")
+#: attributes of the LAMMPS runs that the atomistic result keeps (atoms, box, relaxation, tolerance, method, minimizer)
+DIAGNOSTIC_ATTRS = ("atoms", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method", "minimizer")
 #: variables of the LAMMPS runs that the atomistic result keeps: per step (cost, reaction at the held atoms, load
 #: from the energy's derivative) and per wall (chirality, cells, built radius, atoms)
 DIAGNOSTIC_VARIABLES = ("wall_time", "min_iterations", "reaction", "load_from_energy", "wall_chirality", "cells",
@@ -51,8 +51,7 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     opts.setdefault("a_cc", pair.inner.a_cc)              # the walls' lattice: the law's (Scene.tubes.a_cc)
     if scene.atomistic.relax:
         opts.setdefault("loading", "distributed")         # the shell engine's load (every atom free)
-        if (scene.atomistic.potential == "LJ" and opts.get("intralayer", "auto") in ("auto", "airebo")
-                and opts["periodic"]):
+        if _airebo(scene, opts) and opts["periodic"]:
             opts.setdefault("ftol", DEFAULT_FTOL_AIREBO)  # Newton (cntatomistic.minimize) makes it cheap
     cells, box_note = _box(scene, scene_cells, period, box, opts)
     fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
@@ -67,7 +66,8 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
         if name in ds:
             ds[name] = ds[name].copy(data=ds[name].values * scale)
     simp = [box_note + (", axially periodic box" if opts["periodic"] else ", finite tubes with open ends"),
-            (f"flexible walls (REBO) minimized at every step to {opts.get('ftol', 1e-4):g} eV/A") if scene.atomistic.relax
+            (f"flexible walls (REBO) minimized at every step to {ds.attrs['ftol_eV_per_A']:g} eV/A")
+            if scene.atomistic.relax
             else "rigid ideal tubes, no relaxation (the counterpart of the rigid quadrature)",
             f"interlayer potential {scene.atomistic.potential}; the scene's continuum law and radii are not used"]
     atoms = int(ds.attrs.get("atoms", ds.attrs.get("n_atoms", -1)))
@@ -87,6 +87,11 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
     return res
 
 
+def _airebo(scene: Scene, opts: dict) -> bool:
+    """Whether the statics run whole-system AIREBO (LJ between the walls, its default intralayer)."""
+    return scene.atomistic.potential == "LJ" and opts.get("intralayer", "auto") in ("auto", "airebo")
+
+
 def _box(scene: Scene, scene_cells: int, period: float, box: str, opts: dict) -> tuple[int, str]:
     """The common periods the statics run in [1] and why. ``box="shortest"`` (default) with a periodic box and
     distributed loading (or a rigid scan): the fewest whole common periods at least ``max(2 nm, 2 x the
@@ -102,9 +107,8 @@ def _box(scene: Scene, scene_cells: int, period: float, box: str, opts: dict) ->
     ring = scene.atomistic.relax and opts.get("loading") != "distributed"
     if box == "scene" or not opts["periodic"] or ring:
         return scene_cells, whole
-    potential = scene.atomistic.potential
-    airebo = potential == "LJ" and opts.get("intralayer", "auto") in ("auto", "airebo")
-    reach = 2.0 * interlayer_potential("LJ-AIREBO" if airebo else potential).cutoff / 10.0
+    name = "LJ-AIREBO" if _airebo(scene, opts) else scene.atomistic.potential
+    reach = 2.0 * interlayer_potential(name).cutoff / 10.0
     shortest = max(2.0, reach)
     cells = min(scene_cells, max(1, math.ceil(shortest / period - 1e-9)))
     if cells == scene_cells:
