@@ -12,7 +12,17 @@ mesh and at short waves); if not, it is the walls' nonlinearity or something els
     python benchmarks/diag_harmonic_walls.py a15-20          # LJ inside AIREBO, about 2 min
     python benchmarks/diag_harmonic_walls.py --potential KC-REBO a6-11     # KC between REBO walls
 
-Records: ``benchmarks/results/validation/diagnosis/harmonic_walls--[KC--]<pair>.json``.
+``--mesh DEGREE N_AXIAL N_CIRC`` takes the atoms' freedom away: they move with a periodic B-spline wall of that mesh
+(``x = X + B q``, the atoms rung's kinematics), and the lattice's energy acts in the mesh's dofs (``B^T H B``).
+``--sublattice`` adds a second field on the mesh that moves graphene's two sublattices apart (an inner
+displacement), and ``--hessian-model`` replaces blocks of the walls' Hessian: ``decoupled``/``onsite`` (the inner
+field uncoupled from the displacement), ``relaxed`` (sublattices held together, the displacement's block relaxed),
+``kl``/``kl-onsite``/``kl-coupled`` (the Kirchhoff-Love wall's tangent at rest in the displacement's block):
+
+    python benchmarks/diag_harmonic_walls.py a15-20 --mesh 3 6 20 --sublattice                # +0.2 %
+    python benchmarks/diag_harmonic_walls.py a15-20 --mesh 3 6 20 --sublattice --hessian-model kl
+
+Records: ``benchmarks/results/validation/diagnosis/harmonic_walls[_relinearized][_mesh...][_sublattice][_model]--[KC--]<pair>.json``.
 """
 from __future__ import annotations
 
@@ -57,7 +67,127 @@ def wall_forces(positions_nm: np.ndarray, length: float, intralayer: str) -> np.
         return S.forces().ravel() * EV_PER_A_TO_NN
 
 
-def run(label: str, penalty: float = 1e4, relinearize: bool = False) -> dict:
+def mesh_clouds(X: list[np.ndarray], L: float, mesh: tuple[int, int, int], sublattice: bool = False) -> list:
+    """Each lattice's atoms moving with a periodic B-spline wall of ``mesh`` = (degree, axial elements,
+    circumferential elements), the atoms rung's kinematics: ``x = X + B q`` with the lattice's own positions ``X``
+    [nm] and ``B`` the wall's point operator at each atom's axial position and angle."""
+    from cntstudies.lattice_stiffness import sublattice_signs
+    from shellfe.bspline import BSplineBasis1D
+    from shellfe.embedded import EmbeddedCloud
+    from shellfe.geometry import Cylinder
+    from shellfe.space import ShellSpace
+
+    degree, n1, n2 = mesh
+    out = []
+    for x in X:
+        R = float(np.hypot(x[:, 1], x[:, 2]).mean())
+        space = ShellSpace(BSplineBasis1D(degree, n1, -L / 2, L / 2, "periodic"),
+                           BSplineBasis1D(degree, n2, 0.0, 2 * np.pi, "periodic"), Cylinder(R))
+        t = np.stack([np.mod(x[:, 0] + L / 2, L) - L / 2, np.mod(np.arctan2(x[:, 2], x[:, 1]), 2 * np.pi)], 1)
+        cloud = EmbeddedCloud(space, t)
+        cloud.X = x.copy()
+        if sublattice:       # a second field on the same mesh moves the two sublattices apart: +-s at each atom
+            import scipy.sparse as sps
+
+            S = sps.diags(np.repeat(sublattice_signs(x, L), 3))
+            cloud.B = sps.hstack([cloud.B, S @ cloud.B], format="csr")
+        out.append(cloud)
+    return out
+
+
+def optical_stiffness(x: np.ndarray, L: float, H: np.ndarray) -> tuple[float, float]:
+    """``(k_t, k_n)`` [nN/nm]: a periodic wall's stiffness per atom against a uniform shift of its two sublattices
+    apart, in plane (the mean of the axial and circumferential) and along the radius, ``v^T H v / N`` with
+    ``v = sign * direction`` (``H`` [nN/nm] its Hessian at positions ``x`` [nm])."""
+    from cntstudies.lattice_stiffness import sublattice_signs
+
+    sign = sublattice_signs(x, L)
+    rho = np.hypot(x[:, 1], x[:, 2])
+    dirs = {"axial": np.c_[np.ones(len(x)), 0 * rho, 0 * rho],
+            "circumferential": np.c_[0 * rho, -x[:, 2] / rho, x[:, 1] / rho],
+            "radial": np.c_[0 * rho, x[:, 1] / rho, x[:, 2] / rho]}
+    k = {name: float((sign[:, None] * d).ravel() @ H @ (sign[:, None] * d).ravel()) / len(x) for name, d in dirs.items()}
+    print(f"optical stiffness per atom [nN/nm]: {k}", flush=True)
+    return 0.5 * (k["axial"] + k["circumferential"]), k["radial"]
+
+
+def kl_model(Hr: np.ndarray, clouds: list, model: str) -> np.ndarray:
+    """The displacement's block replaced by the Kirchhoff-Love wall's tangent at rest on the same mesh (the atoms
+    rung's walls, the recommended material set of the potential): ``"kl"`` the sublattices held together; ``"kl-onsite"`` with the inner
+    displacement on each atom's own optical stiffness, uncoupled; ``"kl-coupled"`` with the lattice's inner block
+    and its coupling, the shell's block stiffened by what the coupling relaxes (so that the uniform strains keep
+    the shell's relaxed constants)."""
+    import scipy.sparse as sps
+
+    from shellfe.assemble import ShellModel
+    from shellfe.materials import get_material
+
+    import contactlaws
+
+    mat = get_material("graphene", contactlaws.recommend(bench.POTENTIAL).material_set)
+    out = np.zeros_like(Hr)
+    off = 0
+    for c in clouds:
+        k = c.B.shape[1] // 2
+        u, s = slice(off, off + k), slice(off + k, off + 2 * k)
+        K = ShellModel(c.space, mat).evaluate(np.zeros(c.space.n_dofs), 2)[2]
+        K = K.toarray() if sps.issparse(K) else np.asarray(K)
+        Hus, Hss = Hr[u, s], Hr[s, s]
+        out[u, u] = K
+        if model == "kl":
+            out[s, s] = 1e6 * Hss
+        elif model == "kl-onsite":
+            out[s, s] = wall_model(Hr[off:off + 2 * k, off:off + 2 * k], [c], "onsite")[k:, k:]
+        elif model == "kl-coupled":
+            out[u, u] = K + Hus @ np.linalg.solve(Hss, Hus.T)
+            out[u, s], out[s, u], out[s, s] = Hus, Hus.T, Hss
+        else:
+            raise ValueError(f"unknown Kirchhoff-Love model {model!r}")
+        off += 2 * k
+    return out
+
+
+def wall_model(Hr: np.ndarray, clouds: list, model: str) -> np.ndarray:
+    """The walls' Hessian in the mesh dofs (``B^T H B``) as is (``"lattice"``), or, with the sublattice field,
+    ``"decoupled"``: the displacement block relaxed over the inner displacement (its Schur complement: the relaxed
+    constants a shell would carry) and the coupling between the two fields dropped; ``"onsite"``: decoupled, and the
+    inner displacement's block each atom's own stiffness ``k_t (1 - n n^T) + k_n n n^T`` (``n`` radial), with
+    ``k_t``, ``k_n`` [nN/nm] the lattice's for a uniform sublattice shift; ``"relaxed"``: the displacement's block
+    relaxed, the sublattices held together (what a wall with relaxed elastic constants and no inner field is)."""
+    if model == "lattice":
+        return Hr
+    if model.startswith("kl"):
+        return kl_model(Hr, clouds, model)
+    out = np.zeros_like(Hr)
+    off = 0
+    for c in clouds:
+        k = c.B.shape[1] // 2
+        u, s = slice(off, off + k), slice(off + k, off + 2 * k)
+        Huu, Hus, Hss = Hr[u, u], Hr[u, s], Hr[s, s]
+        out[u, u] = Huu - Hus @ np.linalg.solve(Hss, Hus.T)
+        if model == "decoupled":
+            out[s, s] = Hss
+        elif model == "relaxed":             # the sublattices held together, the displacement's block relaxed
+            out[s, s] = 1e6 * Hss
+        elif model == "onsite":
+            n = c.X.copy()
+            n[:, 0] = 0.0
+            n /= np.linalg.norm(n, axis=1, keepdims=True)
+            Bs = c.B[:, k:]
+            kt, kn = c.optical
+            P = kt * (np.eye(3) - n[:, :, None] * n[:, None, :]) + kn * n[:, :, None] * n[:, None, :]
+            import scipy.sparse as sps
+
+            Kat = sps.block_diag(list(P), format="csr")
+            out[s, s] = np.asarray((Bs.T @ (Kat @ Bs)).todense())
+        else:
+            raise ValueError(f"hessian_model must be 'lattice', 'decoupled' or 'onsite' (got {model!r})")
+        off += 2 * k
+    return out
+
+
+def run(label: str, penalty: float = 1e4, relinearize: bool = False,
+        mesh: tuple[int, int, int] | None = None, sublattice: bool = False, hessian_model: str = "lattice") -> dict:
     from cntatomistic.structures import nanotube
     from cntstudies.lattice_walls import cutoff, normal_potential, pair_potential, wall_neighbours
     from contactlaws.nanotube import TubePair
@@ -97,20 +227,35 @@ def run(label: str, penalty: float = 1e4, relinearize: bool = False) -> dict:
                 rows.append(r)
     Rp = np.array(rows)
     Kp = penalty * (Rp.T @ Rp) * (m0 + m1)
-    clouds = [AtomCloud(x) for x in X]
+    clouds = [AtomCloud(x) for x in X] if mesh is None else mesh_clouds(X, L, mesh, sublattice)
+    import scipy.sparse as sps
+
+    if sublattice:        # the lattice's stiffness against a uniform sublattice shift, per atom [nN/nm]
+        for c, x, Hk in zip(clouds, X, H):
+            c.optical = optical_stiffness(x, L, Hk)
+    Bmap = sps.block_diag([c.B for c in clouds], format="csr")       # the dofs to the atoms' displacements
+    n0 = clouds[0].B.shape[1]
     terms = [EmbeddedPairTerm(*clouds, pair_potential(bench.POTENTIAL), L)]
     normal = normal_potential(bench.POTENTIAL)
     if normal is not None:                               # KC: each atom's normal from its three neighbours
         terms.append(NormalPairTerm(*clouds, *(wall_neighbours(x, L) for x in X), normal, L))
 
-    f_lin, d_ref = np.zeros(N), np.zeros(N)         # the walls' energy -f_lin.(d - d_ref) + 1/2 (d - d_ref) Hw (d - d_ref)
+    Bt = Bmap.T.tocsr()
+    nq = Bmap.shape[1]
 
-    def state(delta, u, order=2):
-        dd = delta - d_ref
-        E = -f_lin @ dd + 0.5 * dd @ Hw @ dd + 0.5 * delta @ Kp @ delta
-        grad, K, P = -f_lin + Hw @ dd + Kp @ delta, Hw + Kp, 0.0
+    def reduced(M):                                  # B^T M B, dense
+        return np.asarray((Bt @ np.asarray((Bt @ M).T)).T) if mesh is not None else M
+
+    # the walls' energy -fr.(q - q_ref) + 1/2 (q - q_ref) Hr (q - q_ref), in the dofs (B^T of the atoms' terms)
+    Hr, Kpr = wall_model(reduced(Hw), clouds, hessian_model), reduced(Kp)
+    fr, q_ref = np.zeros(nq), np.zeros(nq)
+
+    def state(q, u, order=2):
+        dd = q - q_ref
+        E = -fr @ dd + 0.5 * dd @ Hr @ dd + 0.5 * q @ Kpr @ q
+        grad, K, P = -fr + Hr @ dd + Kpr @ q, Hr + Kpr, 0.0
         for term in terms:
-            out = term.evaluate(delta[:3 * m0], delta[3 * m0:], (u, 0.0), (0.0, 0.0), order)
+            out = term.evaluate(q[:n0], q[n0:], (u, 0.0), (0.0, 0.0), order)
             E += out["energy"]
             if order >= 2:
                 grad = grad + np.concatenate([out["grad_a"], out["grad_b"]])
@@ -118,36 +263,40 @@ def run(label: str, penalty: float = 1e4, relinearize: bool = False) -> dict:
                 P += out["frame_a"][0]
         return E, grad, K, P
 
-    delta = np.zeros(N)
+    q = np.zeros(nq)
     out = []
     path = [0.0] + list(md["u"][1:])
     if relinearize:           # solve u = 0, then expand the walls about where the pair holds them (its prestress)
         path = [0.0] + path
     for k, u in enumerate(path):
         if relinearize and k == 1:
+            delta = Bmap @ q
             pos = [X[0] + delta[:3 * m0].reshape(-1, 3), X[1] + delta[3 * m0:].reshape(-1, 3)]
             for p in pos:
                 p[:, 0] = np.mod(p[:, 0], L)
             Hw[:3 * m0, :3 * m0], Hw[3 * m0:, 3 * m0:] = (wall_hessian(p, L, intralayer) for p in pos)
-            f_lin[:] = np.concatenate([wall_forces(p, L, intralayer) for p in pos])
-            d_ref[:] = delta
+            Hr = wall_model(reduced(Hw), clouds, hessian_model)
+            fr = Bt @ np.concatenate([wall_forces(p, L, intralayer) for p in pos])
+            q_ref = q.copy()
             out = []
         for it in range(30):
-            E, grad, K, P = state(delta, u)
+            E, grad, K, P = state(q, u)
             if np.linalg.norm(grad) < 1e-9 * max(1.0, N):
                 break
-            step = np.linalg.solve(K + 1e-10 * np.abs(K).max() * np.eye(N), -grad)
+            step = np.linalg.solve(K + 1e-10 * np.abs(K).max() * np.eye(nq), -grad)
             alpha = 1.0
             for _ in range(20):                           # backtracking on the energy
-                if state(delta + alpha * step, u, 0)[0] <= E + 1e-4 * alpha * grad @ step:
+                if state(q + alpha * step, u, 0)[0] <= E + 1e-4 * alpha * grad @ step:
                     break
                 alpha *= 0.5
-            delta = delta + alpha * step
+            q = q + alpha * step
         out.append({"u": u, "P": P * md["length"] / L, "iterations": it, "residual": float(np.linalg.norm(grad))})
+    delta = Bmap @ q
     x = np.concatenate(X) + delta.reshape(-1, 3)
     R = [float(np.hypot(x[sl, 1], x[sl, 2]).mean()) for sl in (slice(0, m0), slice(m0, None))]
     P = [r["P"] for r in out]
-    return {"label": label, "potential": bench.POTENTIAL, "relinearized": relinearize, "cell_nm": L, "atoms": m0 + m1, "hessian_time_s": t_h,
+    return {"label": label, "potential": bench.POTENTIAL, "relinearized": relinearize, "mesh": mesh,
+            "sublattice_field": sublattice, "hessian_model": hessian_model, "cell_nm": L, "atoms": m0 + m1, "hessian_time_s": t_h,
             "wall_time_s": time.perf_counter() - t0, "statics_wall_time_s": md["wall_time_s"],
             "points": out, "amplitude": float(max(P) - min(P)), "statics_amplitude": float(np.ptp(md["pullout_force"])),
             "gap_last": R[1] - R[0], "statics_gap": md["relaxed_gap"]}
@@ -159,13 +308,25 @@ def main(argv=None) -> int:
     ap.add_argument("--potential", default="LJ-AIREBO", choices=sorted(bench.POTENTIALS))
     ap.add_argument("--relinearize", action="store_true", help="expand each wall about where the pair holds it at "
                     "u = 0 (its prestress), not about the wall relaxed alone (twice the Hessians' cost)")
+    ap.add_argument("--mesh", type=int, nargs=3, metavar=("DEGREE", "N_AXIAL", "N_CIRC"),
+                    help="the atoms move with a periodic B-spline wall of this mesh (the atoms rung's kinematics) "
+                    "instead of each on its own: separates the lattice's stiffness from its sub-mesh freedom")
+    ap.add_argument("--sublattice", action="store_true", help="with --mesh: a second field on the mesh moves "
+                    "graphene's two sublattices apart (an inner displacement)")
+    ap.add_argument("--hessian-model", default="lattice", choices=("lattice", "decoupled", "onsite", "relaxed", "kl", "kl-onsite",
+                                                              "kl-coupled"),
+                    help="with --mesh --sublattice: the walls' Hessian as is, with the two fields decoupled (the "
+                    "displacement's block relaxed), or decoupled with each atom's own optical stiffness, or relaxed with the "
+                    "sublattices held together (what a shell with relaxed constants is)")
     a = ap.parse_args(argv)
     bench.use_potential(a.potential)
     out = bench.RESULTS / "diagnosis"
     out.mkdir(parents=True, exist_ok=True)
     for label in a.pairs:
-        rec = run(label, relinearize=a.relinearize)
-        tag = "_relinearized" if a.relinearize else ""
+        rec = run(label, relinearize=a.relinearize, mesh=tuple(a.mesh) if a.mesh else None,
+                  sublattice=a.sublattice, hessian_model=a.hessian_model)
+        tag = ("_relinearized" if a.relinearize else "") + ("_mesh{}x{}x{}".format(*a.mesh) if a.mesh else "") + (
+            "_sublattice" if a.sublattice else "") + ("" if a.hessian_model == "lattice" else "_" + a.hessian_model)
         bench._write(out / f"harmonic_walls{tag}--{bench.POTENTIALS[bench.POTENTIAL]['tag']}{label}.json", rec)
         print(json.dumps(rec), flush=True)
     return 0
