@@ -178,9 +178,13 @@ RUNGS = [("fe-both", "fe-both", "unrelaxed", None), ("fe", "fe", "predicted", No
          ("rigid (chirality radii)", "rigid", "unrelaxed", None),
          ("fe-both, paper LJ + REBO+LJ", "fe-both", "unrelaxed", ("mgs2024", "LJ", "REBO+LJ")),
          ("fe-both, atoms", "fe-both", "unrelaxed", None)]
+#: rungs run only when named (``--rungs``) and tabulated only with ``--optional``: walls that respond as their
+#: lattice (fe.walls = "lattice"; CNT(6,6) cannot carry it, so not every pair has a record)
+OPTIONAL_RUNGS = [("fe-both, lattice walls", "fe-both", "unrelaxed", None)]
 #: rungs that change the scene's FE settings (fe.interaction = "atoms": the walls interact through their atoms
 #: with the reference's own interlayer potential, AIREBO's LJ or KC; :mod:`cntstudies.lattice_walls`)
-RUNG_FE = {"fe-both, atoms": lambda: {"interaction": "atoms", "pair_potential": POTENTIAL}}
+RUNG_FE = {"fe-both, atoms": lambda: {"interaction": "atoms", "pair_potential": POTENTIAL},
+           "fe-both, lattice walls": lambda: {"interaction": "atoms", "pair_potential": POTENTIAL, "walls": "lattice"}}
 #: the rungs of LJ inside AIREBO only (the paper's LJ set)
 LJ_ONLY = ("fe-both, paper LJ + REBO+LJ",)
 
@@ -249,8 +253,8 @@ def continuum_main(only: list[str] | None, names: list[str] | None, rerun: bool)
     for lab, i, o, _ in PAIRS:
         if only is not None and lab not in only:
             continue
-        for rung in rungs():
-            if names is not None and rung[0] not in names:
+        for rung in rungs() + OPTIONAL_RUNGS:
+            if (names is not None and rung[0] not in names) or (names is None and rung in OPTIONAL_RUNGS):
                 continue
             if _record_path(lab, _slug(rung[0])).exists() and not rerun:
                 continue
@@ -261,9 +265,10 @@ def continuum_main(only: list[str] | None, names: list[str] | None, rerun: bool)
     return 0
 
 
-def summarize() -> list[dict[str, Any]]:
+def summarize(optional: bool = False) -> list[dict[str, Any]]:
     """One row per pair and rung: amplitude (max - min) and its error against the statics, the phase (the sign of
-    the force at ``T_f/4`` against the statics'), the relaxed gap and its error, the wall time and the cost ratio."""
+    the force at ``T_f/4`` against the statics'), the relaxed gap and its error, the wall time and the cost ratio;
+    ``optional``: also the :data:`OPTIONAL_RUNGS` that have a record."""
     rows = []
     for lab, i, o, kind in PAIRS:
         path = _record_path(lab, "md_statics")
@@ -277,7 +282,7 @@ def summarize() -> list[dict[str, Any]]:
         rows.append({"pair": lab, "kind": kind, "rung": "md statics", "status": "ok", "amplitude": amp_md,
                      "error": 0.0, "phase": "-", "gap": md["relaxed_gap"], "gap_error": 0.0, "wall_time_s": md["wall_time_s"],
                      "cost_ratio": 1.0, "size": f"{md['atoms']} atoms"})
-        for rung in rungs():
+        for rung in rungs() + (OPTIONAL_RUNGS if optional else []):
             rp = _record_path(lab, _slug(rung[0]))
             if not rp.exists():
                 continue
@@ -399,6 +404,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rungs", nargs="*", default=None, help="names of the rungs to run (default: all)")
     ap.add_argument("--rerun", action="store_true", help="with --run: also the rungs that have a record")
     ap.add_argument("--markdown", action="store_true", help="print the table as markdown")
+    ap.add_argument("--optional", action="store_true", help="tabulate the optional rungs' records too")
     ap.add_argument("--figure", default=None, help="write the error-versus-cost figure (PNG)")
     ap.add_argument("--reference-change", action="store_true",
                     help="print the first statics against the converged ones (markdown)")
@@ -413,7 +419,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.run:
         continuum_main(args.pairs, args.rungs, args.rerun)
-    rows = summarize()
+    rows = summarize(args.optional)
     if not rows:
         print(f"no records in {RESULTS}: run with --md (LAMMPS) and --run first", file=sys.stderr)
         return 1

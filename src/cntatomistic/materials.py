@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -178,3 +179,24 @@ def shell_constants(intralayer: str = "airebo", tubes: Sequence[tuple[int, int]]
                           membrane_rms=mem["rms"], bending_rms=float(np.sqrt(np.mean((A @ coef - w) ** 2))),
                           radius_excess_zigzag=float(e_z), radius_excess_armchair=float(e_a),
                           hoop_prestrain=float(eps), tubes=rows, notes=notes)
+
+
+def tube_hessian(n: int, m: int, cells: int, a_cc: float = A_CC, intralayer: str = "airebo", cutoff: float = 5.0,
+                 ftol: float = 1e-10) -> tuple[np.ndarray, Any]:
+    """One periodic CNT(n, m) of ``cells`` axial periods (bond ``a_cc`` [nm]), relaxed alone at that fixed length
+    with ``intralayer``, and its Hessian there: (positions [nm], (3N, 3N) sparse Hessian [nN/nm], atoms in
+    :func:`~cntatomistic.structures.nanotube`'s order), by coloured differences of the LAMMPS forces
+    (:func:`cntatomistic.hessian.coloured_hessian`, couplings within ``cutoff`` [A]: REBO's reach is three
+    bonds, 3.7 A)."""
+    from .hessian import coloured_hessian
+    from .polish import ForceProbe
+
+    s = single_tube(n, m, cells, a_cc)
+    with LammpsSession(s, _pair(intralayer)) as S:
+        S.cmd("min_style cg", f"minimize 0.0 {ftol} 20000 200000")
+        probe = ForceProbe(S, rotation_free=False)
+        x = probe.x0.reshape(-1, 3).copy()
+        H, _ = coloured_hessian(x, probe.raw, cutoff=cutoff, period=float(s.box[0, 1] - s.box[0, 0]) * 10.0)
+    x = x / 10.0
+    x[:, 0] = np.mod(x[:, 0], s.box[0, 1] - s.box[0, 0])
+    return x, (H * EV_PER_A2_TO_N_PER_M).tocsr()

@@ -12,17 +12,14 @@ name            model                                                          s
 ``atomistic``   LAMMPS molecular statics (:mod:`cntatomistic`)                 atoms
 ==============  =============================================================  ==================
 
-Every runner returns a curve in the archive schema (``pullout_force(u)`` or
-``twisting_moment(phi)``) with the attributes ``fidelity``, ``simplifications``
-(what the model left out because the scene did not ask for it), ``size`` and
-``size_kind``. :func:`run` adds the cost (``wall_time_s``, ``peak_memory_mib``);
-:func:`compare` runs several fidelities into one dataset along ``fidelity``
-with errors against a reference; :func:`auto` picks the cheapest model that
-meets a tolerance.
+Every runner returns a curve in the archive schema (``pullout_force(u)`` or ``twisting_moment(phi)``) with the
+attributes ``fidelity``, ``simplifications`` (what the model left out because the scene did not ask for it),
+``size`` and ``size_kind``. :func:`run` adds the cost (``wall_time_s``, ``peak_memory_mib``); :func:`compare` runs
+several fidelities into one dataset along ``fidelity`` with errors against a reference; :func:`auto` picks the
+cheapest model that meets a tolerance.
 
-Peak memory is measured with ``tracemalloc`` (Python and NumPy allocations) in
-process, or as the peak resident set of a fresh child process with
-``isolate=True`` (which also counts LAMMPS and other native memory).
+Peak memory: ``tracemalloc`` (Python and NumPy allocations) in process, or the peak resident set of a fresh child
+process with ``isolate=True`` (which also counts LAMMPS and other native memory).
 """
 from __future__ import annotations
 
@@ -43,6 +40,7 @@ import xarray as xr
 
 from contactlaws import analytical, archive, rigid  # noqa: F401  (imported here, not inside the timed runs)
 from contactlaws.interface import GapError
+from . import lattice_stiffness
 from .runners_base import FidelityUnavailable, FidelityWarning, curve_dataset  # noqa: F401
 from .runners_md import _run_flat_atomistic, run_atomistic  # noqa: F401
 from .runners_rigid import _rigid_model, _rigid_simplifications, _run_flat, _uphi, run_analytical, run_rigid  # noqa: F401
@@ -294,6 +292,8 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
     level = 0
     atoms = fidelity == "fe-both" and scene.fe.interaction == "atoms"
     max_level, capped = (AUTO_MESH_MAX_LEVEL_ATOMS if atoms else AUTO_MESH_MAX_LEVEL), False
+    if atoms and scene.fe.walls == "lattice":        # the inner field needs fewer control points than half the atoms
+        max_level = lattice_stiffness.finest_level(fe_both_config(scene), lambda k: auto_mesh_level(scene, fidelity, k), max_level)
     mesh = auto_mesh_level(scene, fidelity, level)
     t0 = time.perf_counter()
     ds = fixed(scene.with_changes(fe={"mesh": "fixed", **mesh}))

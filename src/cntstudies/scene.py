@@ -202,6 +202,10 @@ class FEConfig(_Model):
                                                  "periodic cells; cntstudies.lattice_walls)")
     pair_potential: str = Field(default="LJ-AIREBO", description="interaction = 'atoms': the atoms' pair potential "
                                 "(LJ-AIREBO: AIREBO's LJ; KC-REBO: KC with the paper's constants, periodic only)")
+    walls: Literal["shell", "lattice"] = Field(default="shell", description="interaction = 'atoms', periodic: "
+                                               "'shell' (Kirchhoff-Love walls) or 'lattice' (each wall's stiffness "
+                                               "its own lattice's to second order, with the sublattices' inner "
+                                               "displacement; needs LAMMPS; cntstudies.lattice_stiffness)")
     options: dict[str, Any] = Field(default_factory=dict, description="engine options passed through")
 
     @model_validator(mode="before")

@@ -100,7 +100,7 @@ def fe_both_config(scene: Scene, **overrides: Any):
     fe = scene.fe
     data = _shared(scene)
     data.update(walls=(scene.tubes.inner, scene.tubes.outer), mesh=fe.fixed_mesh(), integration=fe.integration,
-                interaction=fe.interaction, pair_potential=fe.pair_potential)
+                interaction=fe.interaction, pair_potential=fe.pair_potential, wall_model=fe.walls)
     if fe.periodic:
         data.update(periodic=True, length=fe.cell_length)
     else:

@@ -81,6 +81,11 @@ class WallsConfig(_Strict):
                                                  "lengths of whole axial periods)")
     pair_potential: str = Field("LJ-AIREBO", description="interaction = 'atoms': the atoms' pair potential "
                                 "(cntstudies.lattice_walls.INTERACTIONS: LJ-AIREBO, KC-REBO)")
+    wall_model: Literal["shell", "lattice"] = Field("shell", description="interaction = 'atoms', periodic: "
+                                                    "'shell' (Kirchhoff-Love walls) or 'lattice' (each wall's "
+                                                    "stiffness to second order its own lattice's, with the "
+                                                    "sublattices' inner displacement; LAMMPS; "
+                                                    "cntstudies.lattice_stiffness)")
     mesh: WallMesh = WallMesh()
     loading: LoadingConfig = LoadingConfig(n_steps=12)   # max default: one period of walls 0 and 1
     newton: NewtonConfig = NewtonConfig()
@@ -120,6 +125,9 @@ class WallsConfig(_Strict):
                 math.isfinite(x) and abs(x) < 1e3 for x in self.registry_offsets)):
             raise ValueError(f"registry_offsets needs one finite offset [nm] per wall ({len(self.walls)}), got "
                              f"{self.registry_offsets}")
+        if self.wall_model == "lattice" and (self.interaction != "atoms" or not self.periodic):
+            raise ValueError("wall_model = 'lattice' needs interaction = 'atoms' and periodic walls (the lattice's "
+                             "Hessian is taken in the periodic cell)")
         if self.interaction == "atoms":
             from .lattice_walls import INTERACTIONS
 
@@ -188,9 +196,25 @@ class WallsConfig(_Strict):
             neighbours = None if normal is None else [wall_neighbours(Cylinder(R).evaluate(t).X, period)
                                                       for t, R in zip(points, geo["radii"])]
             embedded = EmbeddedInteraction(points, pair_potential(self.pair_potential), period, normal, neighbours)
-        return WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
-                          materials=materials, law=law, master_surface=master_surface, integration=self.integration,
-                          loading=self.loading.kind, registry_offsets=self.registry_offsets, embedded=embedded)
+        model = WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
+                           materials=materials, law=law, master_surface=master_surface, integration=self.integration,
+                           loading=self.loading.kind, registry_offsets=self.registry_offsets, embedded=embedded)
+        return model if self.wall_model == "shell" else self._lattice_walls(model)
+
+    def _lattice_walls(self, model):
+        """``model`` with each wall's lattice stiffness and inner field (:mod:`cntstudies.lattice_stiffness`)."""
+        import dataclasses
+
+        from shellfe.walls import WallSystem
+
+        from .lattice_stiffness import lattice_blocks
+
+        system = WallSystem(model)
+        tangents = [m.evaluate(np.zeros(m.space.n_dofs), 2)[2] for m in system.models]
+        out = lattice_blocks(self.walls, self.a_cc, model.lengths[0], [m.space for m in system.models], tangents,
+                             model.embedded.points, self.pair_potential)
+        emb = dataclasses.replace(model.embedded, basis_signs=out["basis_signs"], wall_stiffness=out["wall_stiffness"])
+        return dataclasses.replace(model, embedded=emb)
 
     def tubes(self):
         from contactlaws.nanotube import Nanotube

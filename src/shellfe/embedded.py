@@ -83,9 +83,14 @@ def _rot(alpha: float) -> np.ndarray:
 
 
 class EmbeddedCloud:
-    """Points at reference coordinates ``t`` (m, 2) of one wall's ``space``, each with a weight (default 1)."""
+    """Points at reference coordinates ``t`` (m, 2) of one wall's ``space``, each with a weight (default 1).
 
-    def __init__(self, space: ShellSpace, t: np.ndarray, weights: np.ndarray | None = None) -> None:
+    ``basis_signs`` (m,) of +1 or -1: the points form a two-point basis, and a second field ``s`` on the same space
+    (an inner displacement) moves them apart, ``x = X + B_u q_u +- B_u q_s``; the cloud's dofs are then
+    ``(q_u, q_s)``, twice the space's (:attr:`n_dofs`)."""
+
+    def __init__(self, space: ShellSpace, t: np.ndarray, weights: np.ndarray | None = None,
+                 basis_signs: np.ndarray | None = None) -> None:
         t = np.atleast_2d(np.asarray(t, float))
         if t.ndim != 2 or t.shape[1] != 2 or not np.isfinite(t).all():
             raise ValueError(f"t must be finite reference coordinates of shape (m, 2) (got {t.shape})")
@@ -99,6 +104,13 @@ class EmbeddedCloud:
         cols = np.broadcast_to(dofs[:, None, :], (m, 3, k))
         #: displacement operator: (3m, n_dofs), Cartesian components of each point in turn
         self.B = sps.csr_matrix((M.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * m, space.n_dofs))
+        if basis_signs is not None:
+            sign = np.asarray(basis_signs, float)
+            if sign.shape != (m,) or not np.all(np.abs(sign) == 1):
+                raise ValueError(f"basis_signs needs +1 or -1 for each of the {m} points (got shape {sign.shape})")
+            self.B = sps.hstack([self.B, sps.diags(np.repeat(sign, 3)) @ self.B], format="csr")
+        #: the cloud's dofs: the wall's, then (with ``basis_signs``) the inner field's
+        self.n_dofs = self.B.shape[1]
         self.X = space.surface.evaluate(t).X
 
     def __len__(self) -> int:

@@ -34,8 +34,9 @@ from .assemble import ShellModel
 from .assembly import BlockAssembler
 from .bspline import BSplineBasis1D
 from .constraints import Constraints
-from .embedded import EmbeddedCloud, EmbeddedPairTerm, PairPotential
-from .embedded_normals import NormalPairPotential, NormalPairTerm
+from .embedded import EmbeddedCloud, EmbeddedPairTerm
+from .embedded_normals import NormalPairTerm
+from .embedded_walls import EmbeddedInteraction, scatter_blocks
 from .geometry import Cylinder
 from .space import ShellSpace
 from .wallcontact import WallPairContact
@@ -85,27 +86,6 @@ class WallsModel:
             raise ValueError(f"embedded.points needs one point set per wall ({n}), got {len(self.embedded.points)}")
 
 
-@dataclass(frozen=True)
-class EmbeddedInteraction:
-    """Walls interacting through embedded points (:mod:`shellfe.embedded`): ``points`` one array (m, 2) of
-    reference coordinates (theta1 [nm], theta2 [rad]) per wall, ``potential`` a
-    :class:`~shellfe.embedded.PairPotential` (or None), ``period`` [nm] the axial cell of periodic walls (None:
-    finite); ``normal_potential`` (:class:`~shellfe.embedded_normals.NormalPairPotential`) a part that depends on
-    each point's normal, the plane through its three ``neighbours`` (one (m, 3) index array per wall)."""
-
-    points: Sequence[np.ndarray]
-    potential: PairPotential | None
-    period: float | None = None
-    normal_potential: NormalPairPotential | None = None
-    neighbours: Sequence[np.ndarray] | None = None
-
-    def __post_init__(self) -> None:
-        if self.potential is None and self.normal_potential is None:
-            raise ValueError("EmbeddedInteraction needs a potential, a normal_potential or both")
-        if self.normal_potential is not None and (self.neighbours is None or len(self.neighbours) != len(self.points)):
-            raise ValueError("a normal_potential needs neighbours: three per point, one array per wall")
-
-
 def _tie_rows(c: Constraints, rows: np.ndarray, dofs: np.ndarray) -> None:
     """Impose ``rows @ q[dofs] = 0`` (k independent rows) by expressing k pivot dofs through the others."""
     _, _, piv = sla.qr(rows, mode="economic", pivoting=True)
@@ -141,14 +121,24 @@ class WallSystem:
             self.models.append(ShellModel(space, self.materials[k]))
             self.offsets.append(self.offsets[-1] + space.n_dofs)
         self.n_dofs = self.offsets[-1]
+        #: each wall's dofs in the system: its shell's, then its inner field's (embedded points with basis signs)
+        self.wall_dofs = [np.arange(self.offsets[k], self.offsets[k + 1]) for k in range(len(self.models))]
         self.law = spec.law
         R = list(spec.radii)
         self.terms: list[tuple[int, int, WallPairContact]] = []
         #: the embedded pair terms (wall i, wall j, term) when ``spec.embedded`` is given (then no law terms)
         self.embedded: list[tuple[int, int, EmbeddedPairTerm | NormalPairTerm]] = []
         emb = spec.embedded
+        self._wall_quadratic = None
         if emb is not None:
-            clouds = [EmbeddedCloud(m.space, t) for m, t in zip(self.models, emb.points)]
+            signs = emb.basis_signs or [None] * len(self.models)
+            clouds = [EmbeddedCloud(m.space, t, basis_signs=sg) for m, t, sg in zip(self.models, emb.points, signs)]
+            for k, c in enumerate(clouds):
+                extra = c.n_dofs - self.models[k].space.n_dofs
+                self.wall_dofs[k] = np.r_[self.wall_dofs[k], self.n_dofs + np.arange(extra)]
+                self.n_dofs += extra
+            if emb.wall_stiffness is not None:
+                self._wall_quadratic = scatter_blocks(emb.wall_stiffness, self.wall_dofs, self.n_dofs)
             for k in range(len(clouds) - 1):
                 if emb.potential is not None:
                     self.embedded.append((k, k + 1, EmbeddedPairTerm(clouds[k], clouds[k + 1], emb.potential,
@@ -267,18 +257,26 @@ class WallSystem:
                 key.append(out["coupling_key"])
         pair_K: list = []
         for i, j, term in self.embedded:
-            out = term.evaluate(q[self.sl(i)], q[self.sl(j)], frames[i], frames[j], order)
+            di, dj = self.wall_dofs[i], self.wall_dofs[j]
+            out = term.evaluate(q[di], q[dj], frames[i], frames[j], order)
             e_c += out["energy"]
             if order >= 1:
-                f[self.sl(i)] += out["grad_a"]
-                f[self.sl(j)] += out["grad_b"]
+                f[di] += out["grad_a"]
+                f[dj] += out["grad_b"]
                 gen[i] += out["frame_a"]
                 gen[j] += out["frame_b"]
             if order >= 2:
-                idx = np.r_[np.arange(self.sl(i).start, self.sl(i).stop), np.arange(self.sl(j).start, self.sl(j).stop)]
+                idx = np.r_[di, dj]
                 T = out["tangent"].tocoo()
                 pair_K.append(sps.csr_matrix((T.data, (idx[T.row], idx[T.col])), shape=(self.n_dofs, self.n_dofs)))
         E = e_c
+        if self._wall_quadratic is not None:          # the walls' own quadratic energy (wall_stiffness)
+            Aq = self._wall_quadratic @ q
+            E += 0.5 * float(q @ Aq)
+            if order >= 1:
+                f += Aq
+            if order >= 2:
+                pair_K.append(self._wall_quadratic)
         if stream:                  # the tangent's structure first, then every block straight into the CSR data
             if self._element_index is None:      # the walls' own element dofs in the system: fixed per mesh
                 self._element_index = [(m.edofs + o, m.edofs + o, None) for m, o in zip(self.models, self.offsets)]
