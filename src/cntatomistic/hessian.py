@@ -52,10 +52,10 @@ def colouring(positions: np.ndarray, separation: float, period: float | None = N
 
 
 def coloured_hessian(positions: np.ndarray, forces: Callable[[np.ndarray], np.ndarray], cutoff: float = 4.0,
-                     period: float | None = None, step: float = 1e-3) -> tuple[sp.csr_matrix, int]:
+                     period: float | None = None, step: float = 1e-3, central: bool = False) -> tuple[sp.csr_matrix, int]:
     """The Hessian [eV/A^2] of the scene whose forces [eV/A, flat, 3N] at displacement ``d`` (flat, [A]) are
-    ``forces(d)``, cut off at atom distance ``cutoff`` [A], by one-sided differences of step ``step`` [A] of
-    colour groups displaced together, symmetrized. Returns it and the force evaluations spent."""
+    ``forces(d)``, cut off at atom distance ``cutoff`` [A], by one-sided (``central``: central) differences of step
+    ``step`` [A] of colour groups displaced together, symmetrized. Returns it and the force evaluations spent."""
     if not cutoff > 0 or not step > 0:
         raise ValueError(f"cutoff and step must be > 0 A, got {cutoff!r}, {step!r}")
     x = np.asarray(positions, float)
@@ -64,7 +64,7 @@ def coloured_hessian(positions: np.ndarray, forces: Callable[[np.ndarray], np.nd
     pairs = _tree(x, period).query_pairs(cutoff, output_type="ndarray")
     rows = np.concatenate([pairs[:, 0], pairs[:, 1], np.arange(n)])     # atom k feels atom j
     cols = np.concatenate([pairs[:, 1], pairs[:, 0], np.arange(n)])
-    f0 = forces(np.zeros(3 * n))
+    f0 = None if central else forces(np.zeros(3 * n))
     r_all, c_all, v_all = [], [], []
     for c in range(int(colour.max()) + 1):
         mine = colour[cols] == c
@@ -72,14 +72,14 @@ def coloured_hessian(positions: np.ndarray, forces: Callable[[np.ndarray], np.nd
         for a in range(3):
             d = np.zeros(3 * n)
             d[3 * np.flatnonzero(colour == c) + a] = step
-            column = -(forces(d) - f0) / step
+            column = (-(forces(d) - forces(-d)) / (2 * step) if central else -(forces(d) - f0) / step)
             for b in range(3):
                 r_all.append(3 * k + b)
                 c_all.append(3 * j + a)
                 v_all.append(column[3 * k + b])
     H = sp.coo_matrix((np.concatenate(v_all), (np.concatenate(r_all), np.concatenate(c_all))),
                       shape=(3 * n, 3 * n)).tocsr()
-    return (0.5 * (H + H.T)).tocsr(), 3 * (int(colour.max()) + 1) + 1
+    return (0.5 * (H + H.T)).tocsr(), 3 * (int(colour.max()) + 1) * (2 if central else 1) + (0 if central else 1)
 
 
 def rigid_modes(positions: np.ndarray, rotation: bool) -> np.ndarray:

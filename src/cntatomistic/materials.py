@@ -181,13 +181,19 @@ def shell_constants(intralayer: str = "airebo", tubes: Sequence[tuple[int, int]]
                           hoop_prestrain=float(eps), tubes=rows, notes=notes)
 
 
-def tube_hessian(n: int, m: int, cells: int, a_cc: float = A_CC, intralayer: str = "airebo", cutoff: float = 5.0,
+#: the reach of each intralayer potential's couplings [A]: REBO's three bonds (3.7 A), AIREBO's LJ within the
+#: wall (3 sigma, 10.2 A); the coloured Hessian keeps all of them
+HESSIAN_CUTOFF = {"rebo": 5.0, "airebo": 10.5}
+
+
+def tube_hessian(n: int, m: int, cells: int, a_cc: float = A_CC, intralayer: str = "airebo",
                  ftol: float = 1e-10) -> tuple[np.ndarray, Any]:
     """One periodic CNT(n, m) of ``cells`` axial periods (bond ``a_cc`` [nm]), relaxed alone at that fixed length
     with ``intralayer``, and its Hessian there: (positions [nm], (3N, 3N) sparse Hessian [nN/nm], atoms in
-    :func:`~cntatomistic.structures.nanotube`'s order), by coloured differences of the LAMMPS forces
-    (:func:`cntatomistic.hessian.coloured_hessian`, couplings within ``cutoff`` [A]: REBO's reach is three
-    bonds, 3.7 A)."""
+    :func:`~cntatomistic.structures.nanotube`'s order), by coloured central differences of the LAMMPS forces
+    (:func:`cntatomistic.hessian.coloured_hessian`) over the potential's whole reach (:data:`HESSIAN_CUTOFF`).
+    The soft modes need that: at a 5 A cutoff with one-sided differences AIREBO's walls had rigid modes of
+    -0.56 nN/nm and their 2-wave ring mode 5-20 % off."""
     from .hessian import coloured_hessian
     from .polish import ForceProbe
 
@@ -196,7 +202,8 @@ def tube_hessian(n: int, m: int, cells: int, a_cc: float = A_CC, intralayer: str
         S.cmd("min_style cg", f"minimize 0.0 {ftol} 20000 200000")
         probe = ForceProbe(S, rotation_free=False)
         x = probe.x0.reshape(-1, 3).copy()
-        H, _ = coloured_hessian(x, probe.raw, cutoff=cutoff, period=float(s.box[0, 1] - s.box[0, 0]) * 10.0)
+        H, _ = coloured_hessian(x, probe.raw, cutoff=HESSIAN_CUTOFF[intralayer],
+                                period=float(s.box[0, 1] - s.box[0, 0]) * 10.0, central=True)
     x = x / 10.0
     x[:, 0] = np.mod(x[:, 0], s.box[0, 1] - s.box[0, 0])
     return x, (H * EV_PER_A2_TO_N_PER_M).tocsr()

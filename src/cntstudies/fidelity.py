@@ -44,6 +44,7 @@ from . import lattice_stiffness
 from .runners_base import FidelityUnavailable, FidelityWarning, curve_dataset  # noqa: F401
 from .runners_md import _run_flat_atomistic, run_atomistic  # noqa: F401
 from .runners_rigid import _rigid_model, _rigid_simplifications, _run_flat, _uphi, run_analytical, run_rigid  # noqa: F401
+from .runners_rigid import AliasingWarning, check_path_aliasing  # noqa: F401
 from .scene import Scene
 from .fidelities import CAPABILITIES, RUNNERS, Capabilities, capabilities, order, register_fidelity  # noqa: F401
 from .shell_configs import NEWTON_RTOL_PER_TOLERANCE, _check_fe_scene, fe_both_config, fe_config, newton_for  # noqa: F401
@@ -238,35 +239,6 @@ class MeshToleranceWarning(UserWarning):
     """The automatic mesh ladder ended without meeting its tolerance."""
 
 
-class AliasingWarning(UserWarning):
-    """The load path samples the force only where the rigid model's force has no amplitude."""
-
-
-def check_path_aliasing(scene: Scene) -> str:
-    """Warn (and return the message) when the load samples alias the force period: the rigid-tube force at
-    the path's samples spans under 1 % of its span on a 16x finer sampling of the same range (e.g. 4 steps
-    over one Case 1 axial period all land on zeros of the force). '' when the path resolves it."""
-    if scene.kind != "tubes":
-        return ""
-    vals = scene.path_values()
-    fine = np.linspace(vals[0], vals[-1], 16 * (len(vals) - 1) + 1)
-    try:
-        model = _rigid_model(scene)
-        out = scene.loading.output
-        coarse_y = model.evaluate(*_uphi(scene, vals))[out]
-        fine_y = model.evaluate(*_uphi(scene, fine))[out]
-    except (ValueError, GapError, RuntimeError):
-        return ""
-    span_fine = float(np.max(fine_y) - np.min(fine_y))
-    span = float(np.max(coarse_y) - np.min(coarse_y))
-    if span_fine > 1e-9 and span < 0.01 * span_fine:
-        msg = (f"the {len(vals) - 1} load steps alias the force period: the rigid-tube force spans "
-               f"{span:.3g} at the samples but {span_fine:.3g} between them; use more loading.steps")
-        warnings.warn(msg, AliasingWarning, stacklevel=3)
-        return msg
-    return ""
-
-
 def _amplitude(y: np.ndarray) -> float:
     return float(np.nanmax(y) - np.nanmin(y)) if np.any(np.isfinite(y)) else math.nan
 
@@ -305,6 +277,9 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
         idx = sorted({int(np.argmax(y)), int(np.argmin(y))})
         values = ds[scene.loading.variable].values[idx]
         finer = auto_mesh_level(scene, fidelity, level + 1)
+        if level + 1 > max_level:       # the walls cannot carry a finer mesh (lattice walls): this one, unverified
+            capped, ok, relative_ok, diff, estimate = True, False, False, math.nan, math.nan
+            break
         options = {**scene.fe.options, "loading": {"kind": mode, "values": tuple(float(v) for v in values)}}
         t0 = time.perf_counter()
         probe = fixed(scene.with_changes(fe={"mesh": "fixed", **finer, "options": options},
@@ -343,8 +318,9 @@ def run_auto_mesh(scene: Scene, fidelity: str) -> xr.Dataset:
                   f"amplitude error {estimate:.3g} ({rel:.2%}) <= tolerance {tol:g} x amplitude {amp:.4g}")
     elif capped:
         reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): the finest the walls' "
-                  f"model allows when they interact through their atoms ({AUTO_MESH_H0 / 2 ** level:g} nm elements); the "
-                  f"coarser level differed from it by {diff:.3g}, so the tolerance {tol:g} is not verified")
+                  f"model allows when they interact through their atoms ({AUTO_MESH_H0 / 2 ** level:g} nm elements); "
+                  + (f"the coarser level differed from it by {diff:.3g}" if diff == diff else "no finer level to compare")
+                  + f", so the tolerance {tol:g} is not verified")
         warnings.warn(f"{fidelity} auto mesh: {reason}", MeshToleranceWarning, stacklevel=2)
     elif ok:                    # accepted as a zero curve: say so, with the floor it was held to
         reason = (f"level {level} mesh {mesh['n_axial']}x{mesh['n_circ']} (degree {mesh['degree']}): a zero curve "

@@ -15,7 +15,8 @@ of the lattice's response"). Here each wall keeps its shell and its atoms (``fe.
 
 Nothing of the pair's statics enters: ``H`` is a property of the potential and the chirality. The mesh must give
 each wall fewer control points than half its atoms (the two fields have six dofs per control point, the atoms
-three each), else ``B^T H B`` is singular: :func:`mesh_fits`.
+three each), else ``B^T H B`` is singular (:func:`mesh_fits`); where the walls' own mesh does not fit, the
+inner field takes a coarser one (:func:`choose_inner_mesh`).
 """
 from __future__ import annotations
 
@@ -55,32 +56,86 @@ def sublattice_signs(x: np.ndarray, period: float | None) -> np.ndarray:
     return sign.astype(float)
 
 
-def mesh_fits(n_control_points: int, n_atoms: int) -> bool:
-    """Whether a wall of ``n_control_points`` can carry the inner field over ``n_atoms`` atoms (see module)."""
-    return n_control_points <= MESH_SHARE * n_atoms / 2
+def mesh_fits(n_control_points: int, n_atoms: int, n_inner: int | None = None) -> bool:
+    """Whether a wall of ``n_control_points`` and an inner field of ``n_inner`` (default as many) can move
+    ``n_atoms`` atoms with a full-rank map (each control point of either field has three dofs, as each atom)."""
+    return n_control_points + (n_control_points if n_inner is None else n_inner) <= MESH_SHARE * n_atoms
+
+
+def full_rank(B, tol: float = 1e-2) -> bool:
+    """Whether the map ``B`` (atoms' displacements from a wall's dofs) loses no direction: its smallest singular
+    value above ``tol`` times its largest (a field the atoms barely see would have next to no stiffness; a cubic
+    B-spline wall well resolved by its atoms has about 5e-2)."""
+    B = B.toarray() if sps.issparse(B) else np.asarray(B)
+    ev = np.linalg.eigvalsh(B.T @ B)
+    return bool(ev[0] > tol ** 2 * ev[-1])
+
+
+def inner_meshes(n_axial: int, n_circ: int, degree: int):
+    """The inner field's candidate elements, finest first: None (the walls' own), then the walls' mesh halved
+    around, then along, and so on, down to ``degree + 1`` elements each way."""
+    yield None
+    a, c = n_axial, n_circ
+    while c > degree + 1 or a > degree + 1:
+        if c > degree + 1 and (c >= a or a <= degree + 1):
+            c = max(degree + 1, -(-c // 2))
+        else:
+            a = max(degree + 1, -(-a // 2))
+        yield a, c
 
 
 def finest_level(cfg, mesh_of_level, top: int) -> int:
-    """The finest level up to ``top`` whose mesh (``mesh_of_level(k)`` -> dict with ``n_axial``, ``n_circ``) fits
-    every wall of the periodic scene ``cfg`` (a :class:`cntstudies.walls.WallsConfig`; :func:`mesh_fits`); 0 when
-    none does (the run then says why)."""
-    from .lattice_walls import wall_points
-
-    atoms = [len(p) for p in wall_points(cfg.walls, cfg.a_cc, cfg.resolved()["lengths"], True)]
+    """The finest level up to ``top`` whose mesh (``mesh_of_level(k)`` -> dict with ``n_axial``, ``n_circ``) the
+    walls of the periodic scene ``cfg`` (a :class:`cntstudies.walls.WallsConfig`) can carry with an inner field
+    (:func:`choose_inner_mesh`); 0 when none can (the run then says why)."""
     best = 0
     for k in range(top + 1):
         mesh = mesh_of_level(k)
-        if all(mesh_fits(mesh["n_axial"] * mesh["n_circ"], a) for a in atoms):
-            best = k
+        shell = cfg.model_copy(update={"wall_model": "shell", "mesh": cfg.mesh.model_copy(
+            update={"n_axial": mesh["n_axial"], "n_circ": mesh["n_circ"]})})
+        try:
+            choose_inner_mesh(shell.engine_model())
+        except ValueError:
+            continue
+        best = k
     return best
 
 
+def choose_inner_mesh(model) -> tuple:
+    """For a :class:`shellfe.walls.WallsModel` whose walls carry embedded atoms: the finest inner mesh
+    (:func:`inner_meshes`) that leaves every wall's map from its dofs to its atoms full rank (:func:`full_rank`,
+    after the count of :func:`mesh_fits`), and the :class:`~shellfe.walls.WallSystem` built with it and the atoms'
+    sublattice signs; a ValueError where none does."""
+    import dataclasses
+
+    from shellfe.geometry import Cylinder
+    from shellfe.walls import WallSystem
+
+    emb, mesh = model.embedded, model.mesh
+    signs = [sublattice_signs(Cylinder(R).evaluate(t).X, model.lengths[0]) for t, R in zip(emb.points, model.radii)]
+    n_u = mesh.n_axial * mesh.n_circ
+    for inner in inner_meshes(mesh.n_axial, mesh.n_circ, mesh.degree):
+        n_s = None if inner is None else inner[0] * inner[1]
+        if not all(mesh_fits(n_u, len(t), n_s) for t in emb.points):
+            continue
+        system = WallSystem(dataclasses.replace(model, embedded=dataclasses.replace(emb, basis_signs=signs,
+                                                                                    inner_mesh=inner)))
+        clouds = [system.embedded[0][2].a] + [term.b for _, _, term in system.embedded]
+        if all(full_rank(c.B) for c in clouds):
+            return inner, system
+    raise ValueError(f"the walls' {mesh.n_axial} x {mesh.n_circ} elements cannot carry an inner field over their "
+                     f"atoms ({[len(t) for t in emb.points]}): the map from the dofs to the atoms is singular (more "
+                     f"elements around than the atoms resolve); take a coarser mesh or a longer cell")
+
+
 def lattice_blocks(walls: Sequence[tuple[int, int]], a_cc: float, length: float, spaces: Sequence,
-                   shell_tangents: Sequence, points: Sequence[np.ndarray], pair_potential: str) -> dict:
+                   shell_tangents: Sequence, points: Sequence[np.ndarray], pair_potential: str,
+                   inner_spaces: Sequence | None = None) -> dict:
     """Per wall of a periodic cell of ``length`` [nm]: the sublattice signs of its atoms (``points``, the
     embedded reference coordinates, in :func:`cntatomistic.structures.nanotube`'s order) and the block ``A``
     [nN/nm] over its (shell, inner field) dofs (module docstring); ``spaces`` the walls' shell spaces,
-    ``shell_tangents`` their tangents at rest. Also ``hessian_time_s`` and the atoms of each wall."""
+    ``shell_tangents`` their tangents at rest, ``inner_spaces`` the inner fields' (None: the walls'). Also
+    ``hessian_time_s`` and the atoms of each wall."""
     import time
 
     from cntatomistic.materials import tube_hessian
@@ -91,19 +146,25 @@ def lattice_blocks(walls: Sequence[tuple[int, int]], a_cc: float, length: float,
         raise ValueError(f"pair_potential must be one of {sorted(INTRALAYER)} (got {pair_potential!r})")
     signs, blocks, atoms = [], [], []
     t0 = time.perf_counter()
-    for (n, m), space, K0, t in zip(walls, spaces, shell_tangents, points):
+    for (n, m), space, K0, t, isp in zip(walls, spaces, shell_tangents, points, inner_spaces or [None] * len(walls)):
         cells = round(length / Nanotube(n, m, a_cc).axial_period)
         x, H = tube_hessian(n, m, cells, a_cc, INTRALAYER[pair_potential])
         if len(x) != len(t):
             raise ValueError(f"CNT{(n, m)}: the lattice has {len(x)} atoms, the wall carries {len(t)}")
-        if not mesh_fits(space.n_nodes, len(x)):
-            raise ValueError(f"CNT{(n, m)}: {space.n_nodes} control points are too many for the inner field over "
-                             f"{len(x)} atoms (at most {int(MESH_SHARE * len(x) / 2)}); take a coarser mesh")
+        n_s = (isp or space).n_nodes
+        if not mesh_fits(space.n_nodes, len(x), n_s):
+            raise ValueError(f"CNT{(n, m)}: {space.n_nodes} + {n_s} control points (wall, inner field) are too many "
+                             f"for {len(x)} atoms (at most {int(MESH_SHARE * len(x))}); take a coarser mesh")
         sign = sublattice_signs(x, length)
-        B = EmbeddedCloud(space, t, basis_signs=sign).B
-        k = space.n_dofs
+        B = EmbeddedCloud(space, t, basis_signs=sign, inner_space=isp).B
+        if not full_rank(B):
+            raise ValueError(f"CNT{(n, m)}: its {len(x)} atoms cannot see every field of a wall of "
+                             f"{space.basis1.n_elements} x {space.basis2.n_elements} elements with its inner field "
+                             f"(the map from the dofs to the atoms is singular: more elements around than the "
+                             f"atoms resolve); take a coarser mesh or a longer cell")
+        k_s = (isp or space).n_dofs
         K0 = sps.csr_matrix(K0)
-        shell = sps.block_diag([K0, sps.csr_matrix((k, k))], format="csr")
+        shell = sps.block_diag([K0, sps.csr_matrix((k_s, k_s))], format="csr")
         A = (B.T @ H @ B - shell).tocsr()
         signs.append(sign)
         blocks.append(0.5 * (A + A.T))

@@ -2,9 +2,12 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import xarray as xr
+
+from contactlaws.interface import GapError
 
 
 from .scene import Scene
@@ -80,3 +83,32 @@ def run_rigid(scene: Scene) -> xr.Dataset:
     return curve_dataset(scene, values, res[scene.loading.output], "rigid", model.law, simp,
                          size=int(res["n_circ"]), size_kind="quadrature points", energy=res["interaction_energy"],
                          n_circ=int(res["n_circ"]))
+
+
+class AliasingWarning(UserWarning):
+    """The load path samples the force only where the rigid model's force has no amplitude."""
+
+
+def check_path_aliasing(scene: Scene) -> str:
+    """Warn (and return the message) when the load samples alias the force period: the rigid-tube force at
+    the path's samples spans under 1 % of its span on a 16x finer sampling of the same range (e.g. 4 steps
+    over one Case 1 axial period all land on zeros of the force). '' when the path resolves it."""
+    if scene.kind != "tubes":
+        return ""
+    vals = scene.path_values()
+    fine = np.linspace(vals[0], vals[-1], 16 * (len(vals) - 1) + 1)
+    try:
+        model = _rigid_model(scene)
+        out = scene.loading.output
+        coarse_y = model.evaluate(*_uphi(scene, vals))[out]
+        fine_y = model.evaluate(*_uphi(scene, fine))[out]
+    except (ValueError, GapError, RuntimeError):
+        return ""
+    span_fine = float(np.max(fine_y) - np.min(fine_y))
+    span = float(np.max(coarse_y) - np.min(coarse_y))
+    if span_fine > 1e-9 and span < 0.01 * span_fine:
+        msg = (f"the {len(vals) - 1} load steps alias the force period: the rigid-tube force spans "
+               f"{span:.3g} at the samples but {span_fine:.3g} between them; use more loading.steps")
+        warnings.warn(msg, AliasingWarning, stacklevel=3)
+        return msg
+    return ""

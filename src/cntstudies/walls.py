@@ -205,15 +205,15 @@ class WallsConfig(_Strict):
         """``model`` with each wall's lattice stiffness and inner field (:mod:`cntstudies.lattice_stiffness`)."""
         import dataclasses
 
-        from shellfe.walls import WallSystem
+        from .lattice_stiffness import choose_inner_mesh, lattice_blocks
 
-        from .lattice_stiffness import lattice_blocks
-
-        system = WallSystem(model)
+        pts = model.embedded.points
+        inner, system = choose_inner_mesh(model)
         tangents = [m.evaluate(np.zeros(m.space.n_dofs), 2)[2] for m in system.models]
         out = lattice_blocks(self.walls, self.a_cc, model.lengths[0], [m.space for m in system.models], tangents,
-                             model.embedded.points, self.pair_potential)
-        emb = dataclasses.replace(model.embedded, basis_signs=out["basis_signs"], wall_stiffness=out["wall_stiffness"])
+                             pts, self.pair_potential, system.inner_spaces)
+        emb = dataclasses.replace(model.embedded, basis_signs=out["basis_signs"], wall_stiffness=out["wall_stiffness"],
+                                  inner_mesh=inner)
         return dataclasses.replace(model, embedded=emb)
 
     def tubes(self):

@@ -82,15 +82,24 @@ def _rot(alpha: float) -> np.ndarray:
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
+def _point_matrix(space: ShellSpace, t: np.ndarray) -> sps.csr_matrix:
+    """(3m, n_dofs): the Cartesian displacement of each point ``t`` in turn from the space's dofs."""
+    dofs, M = space.point_operator(t)
+    m, _, k = M.shape
+    rows = np.repeat(np.arange(3 * m).reshape(m, 3), k, axis=1).reshape(m, 3, k)
+    cols = np.broadcast_to(dofs[:, None, :], (m, 3, k))
+    return sps.csr_matrix((M.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * m, space.n_dofs))
+
+
 class EmbeddedCloud:
     """Points at reference coordinates ``t`` (m, 2) of one wall's ``space``, each with a weight (default 1).
 
-    ``basis_signs`` (m,) of +1 or -1: the points form a two-point basis, and a second field ``s`` on the same space
-    (an inner displacement) moves them apart, ``x = X + B_u q_u +- B_u q_s``; the cloud's dofs are then
-    ``(q_u, q_s)``, twice the space's (:attr:`n_dofs`)."""
+    ``basis_signs`` (m,) of +1 or -1: the points form a two-point basis, and a second field ``s`` (an inner
+    displacement) on ``inner_space`` (default ``space``; the same surface's parameters, e.g. a coarser mesh)
+    moves them apart, ``x = X + B_u q_u +- B_s q_s``; the cloud's dofs are then ``(q_u, q_s)`` (:attr:`n_dofs`)."""
 
     def __init__(self, space: ShellSpace, t: np.ndarray, weights: np.ndarray | None = None,
-                 basis_signs: np.ndarray | None = None) -> None:
+                 basis_signs: np.ndarray | None = None, inner_space: ShellSpace | None = None) -> None:
         t = np.atleast_2d(np.asarray(t, float))
         if t.ndim != 2 or t.shape[1] != 2 or not np.isfinite(t).all():
             raise ValueError(f"t must be finite reference coordinates of shape (m, 2) (got {t.shape})")
@@ -98,17 +107,15 @@ class EmbeddedCloud:
         self.weights = np.ones(len(t)) if weights is None else np.asarray(weights, float)
         if self.weights.shape != (len(t),):
             raise ValueError(f"weights needs one value per point ({len(t)}), got shape {self.weights.shape}")
-        dofs, M = space.point_operator(t)
-        m, _, k = M.shape
-        rows = np.repeat(np.arange(3 * m).reshape(m, 3), k, axis=1).reshape(m, 3, k)
-        cols = np.broadcast_to(dofs[:, None, :], (m, 3, k))
         #: displacement operator: (3m, n_dofs), Cartesian components of each point in turn
-        self.B = sps.csr_matrix((M.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * m, space.n_dofs))
+        self.B = _point_matrix(space, t)
+        m = len(t)
         if basis_signs is not None:
             sign = np.asarray(basis_signs, float)
             if sign.shape != (m,) or not np.all(np.abs(sign) == 1):
                 raise ValueError(f"basis_signs needs +1 or -1 for each of the {m} points (got shape {sign.shape})")
-            self.B = sps.hstack([self.B, sps.diags(np.repeat(sign, 3)) @ self.B], format="csr")
+            Bs = self.B if inner_space is None else _point_matrix(inner_space, t)
+            self.B = sps.hstack([self.B, sps.diags(np.repeat(sign, 3)) @ Bs], format="csr")
         #: the cloud's dofs: the wall's, then (with ``basis_signs``) the inner field's
         self.n_dofs = self.B.shape[1]
         self.X = space.surface.evaluate(t).X

@@ -23,7 +23,7 @@ class EmbeddedInteraction:
 
     ``basis_signs`` (one (m,) array of +-1 per wall): each wall gets an inner field on its own space that moves
     its points of the two signs apart (:class:`~shellfe.embedded.EmbeddedCloud`); its dofs follow all walls'
-    shell dofs. ``wall_stiffness`` (one sparse symmetric matrix per wall, or None, [nN/nm]) adds the energy
+    shell dofs. ``inner_mesh`` (n_axial, n_circ): the inner fields' elements, same degree (default: the walls'). ``wall_stiffness`` (one sparse symmetric matrix per wall, or None, [nN/nm]) adds the energy
     ``1/2 z^T A z`` over that wall's dofs ``z = (q_u, q_s)`` (e.g. a lattice's stiffness in the wall's dofs less the
     shell's own at rest, so that the wall responds as the lattice to second order)."""
 
@@ -34,6 +34,7 @@ class EmbeddedInteraction:
     neighbours: Sequence[np.ndarray] | None = None
     basis_signs: Sequence[np.ndarray] | None = None
     wall_stiffness: Sequence[Any] | None = None
+    inner_mesh: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
         if self.potential is None and self.normal_potential is None:

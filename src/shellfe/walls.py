@@ -86,6 +86,14 @@ class WallsModel:
             raise ValueError(f"embedded.points needs one point set per wall ({n}), got {len(self.embedded.points)}")
 
 
+def _space(spec, R: float, n_axial: int, n_circ: int) -> ShellSpace:
+    """A wall's space of ``n_axial`` x ``n_circ`` elements on its cylinder of radius ``R`` [nm] (spec's degree)."""
+    m, L = spec.mesh, spec.lengths[0]
+    kind = "periodic" if spec.periodic else "open"
+    return ShellSpace(BSplineBasis1D(m.degree, n_axial, -L / 2, L / 2, kind),
+                      BSplineBasis1D(m.degree, n_circ, 0.0, 2 * np.pi, "periodic"), Cylinder(R), n_gauss=m.n_gauss)
+
+
 def _tie_rows(c: Constraints, rows: np.ndarray, dofs: np.ndarray) -> None:
     """Impose ``rows @ q[dofs] = 0`` (k independent rows) by expressing k pivot dofs through the others."""
     _, _, piv = sla.qr(rows, mode="economic", pivoting=True)
@@ -130,9 +138,14 @@ class WallSystem:
         self.embedded: list[tuple[int, int, EmbeddedPairTerm | NormalPairTerm]] = []
         emb = spec.embedded
         self._wall_quadratic = None
+        self.inner_spaces = [None] * len(self.models)
         if emb is not None:
             signs = emb.basis_signs or [None] * len(self.models)
-            clouds = [EmbeddedCloud(m.space, t, basis_signs=sg) for m, t, sg in zip(self.models, emb.points, signs)]
+            #: the inner fields' spaces (None: the walls' own)
+            self.inner_spaces = [None if emb.inner_mesh is None or sg is None else
+                                 _space(self.spec, mm.space.surface.radius, *emb.inner_mesh) for mm, sg in zip(self.models, signs)]
+            clouds = [EmbeddedCloud(mm.space, t, basis_signs=sg, inner_space=isp)
+                      for mm, t, sg, isp in zip(self.models, emb.points, signs, self.inner_spaces)]
             for k, c in enumerate(clouds):
                 extra = c.n_dofs - self.models[k].space.n_dofs
                 self.wall_dofs[k] = np.r_[self.wall_dofs[k], self.n_dofs + np.arange(extra)]

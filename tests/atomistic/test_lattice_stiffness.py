@@ -9,7 +9,7 @@ import pytest
 
 from cntatomistic import adapter
 from cntatomistic.structures import nanotube
-from cntstudies.lattice_stiffness import mesh_fits, sublattice_signs
+from cntstudies.lattice_stiffness import choose_inner_mesh, inner_meshes, mesh_fits, sublattice_signs
 
 OK, WHY = adapter.lammps_available()
 needs_lammps = [pytest.mark.lammps, pytest.mark.skipif(not OK, reason=f"LAMMPS extra missing: {WHY}")]
@@ -30,13 +30,35 @@ def test_the_two_sublattices_alternate_along_every_bond(n, m):
 
 def test_a_mesh_must_leave_the_atoms_more_dofs_than_the_two_fields():
     assert mesh_fits(90, 216) and not mesh_fits(120, 216)
+    assert mesh_fits(120, 216, 60) and not mesh_fits(190, 216, 16)
+    assert list(inner_meshes(6, 18, 3))[:4] == [None, (6, 9), (6, 5), (4, 5)]     # around first, then along
+
+
+def _shell_model(walls, n_axial, n_circ):
+    from cntstudies.walls import WallsConfig
+
+    return WallsConfig(walls=walls, a_cc=0.1397, interaction="atoms",
+                       mesh={"degree": 3, "n_axial": n_axial, "n_circ": n_circ}).engine_model()
+
+
+def test_the_inner_field_takes_the_finest_mesh_its_atoms_can_see():
+    inner, system = choose_inner_mesh(_shell_model([(15, 15), (20, 20)], 6, 20))
+    assert inner is None                                                     # 540 atoms carry both fields
+    assert system.n_dofs == 2 * sum(m.space.n_dofs for m in system.models)
+    assert choose_inner_mesh(_shell_model([(15, 15), (20, 20)], 13, 20))[0] == (13, 10)   # too many for both
+    assert choose_inner_mesh(_shell_model([(10, 0), (19, 0)], 6, 12))[0] == (6, 6)        # 200 atoms
+    for walls, n_axial, n_circ in (([(10, 0), (19, 0)], 6, 18),        # the field around overlaps the sublattices'
+                                   ([(6, 6), (11, 11)], 4, 30)):       # 30 elements around 12 atoms
+        with pytest.raises(ValueError, match="singular"):
+            choose_inner_mesh(_shell_model(walls, n_axial, n_circ))
 
 
 @pytest.mark.parametrize("intralayer", ["airebo", "rebo"])
 @pytest.mark.lammps
 @pytest.mark.skipif(not OK, reason=f"LAMMPS extra missing: {WHY}")
 def test_the_coloured_tube_hessian_is_the_force_derivative(intralayer):
-    """H v against central differences of LAMMPS forces along a random v, to 1 %; a rigid translation costs under 0.5 % of a typical stiffness (the one-sided differences)."""
+    """H v against central differences of LAMMPS forces along a random v, to 0.1 %; the rigid translations and the
+    rotation about the axis cost nothing (to 1e-4 of a typical stiffness): the soft modes need the whole reach."""
     from cntatomistic.materials import EV_PER_A2_TO_N_PER_M, _pair, single_tube, tube_hessian
     from cntatomistic.polish import ForceProbe
     from cntatomistic.runner import LammpsSession
@@ -50,9 +72,11 @@ def test_the_coloured_tube_hessian_is_the_force_derivative(intralayer):
         probe = ForceProbe(S, rotation_free=False)
         h = 1e-3                                             # A
         fd = -(probe.raw(h * v) - probe.raw(-h * v)) / (2 * h) * EV_PER_A2_TO_N_PER_M
-    assert np.linalg.norm(H @ v - fd) < 0.01 * np.linalg.norm(fd)
-    t = np.tile([1.0, 0.0, 0.0], len(x))
-    assert np.linalg.norm(H @ t) < 5e-3 * np.linalg.norm(H @ v) / np.linalg.norm(v) * np.linalg.norm(t)
+    assert np.linalg.norm(H @ v - fd) < 1e-3 * np.linalg.norm(fd)
+    typical = np.linalg.norm(H @ v) / np.linalg.norm(v)
+    rigid = [np.tile(np.eye(3)[a], len(x)) for a in range(3)] + [np.c_[0 * x[:, 0], -x[:, 2], x[:, 1]].ravel()]
+    for t in rigid:
+        assert np.linalg.norm(H @ t) < 1e-4 * typical * np.linalg.norm(t)
 
 
 def _scene(label, inner, outer, **fe):

@@ -10,13 +10,16 @@ from contactlaws.nanotube import ROLLING_KEYS
 ACCURACY = {
     "LJ-AIREBO": "calibrated on flat LJ-in-AIREBO scans, rigid LJ-in-AIREBO tubes and AIREBO shell constants; "
                  "against flexible LAMMPS statics of 8 pairs (docs/validation.md): gaps within 0.0004 nm, zigzag "
-                 "pull-out within 0.5 % (fe-both), armchair 14-35 % high (-0.3 to +19 % with fe.interaction = 'atoms'); "
-                 "where armchair pull-out has to be within 3 %, run the atomistic fidelity itself: its Newton "
-                 "statics in the shortest periodic box take 7-33 s per pair (docs/performance.md)",
+                 "pull-out within 0.5 % (fe-both), armchair 14-35 % high (-0.3 to +19 % with fe.interaction = 'atoms', "
+                 "-9.9 to +5.4 % with fe.walls = 'lattice' too); where armchair pull-out has to be within 3 %, run "
+                 "the atomistic fidelity itself: its Newton statics in the shortest periodic box take 7-33 s per "
+                 "pair (docs/performance.md)",
     "KC-REBO": "calibrated on flat KC scans, rigid KC tubes (walls at REBO's own bond, 0.14203 nm) and REBO shell "
                "constants at that lattice; against flexible LAMMPS statics of 8 pairs (docs/validation.md): gaps "
                "within 0.0011 nm, zigzag pull-out within 2 % (cheap rung) and 1.7-6.9 % high (fe-both), armchair "
-               "40-74 % low (-26 to -3 % with fe.interaction = 'atoms')",
+               "40-74 % low (-26 to -3 % with fe.interaction = 'atoms'); with fe.interaction = 'atoms' and "
+               "fe.walls = 'lattice' (each wall's stiffness its lattice's, LAMMPS) every zigzag and armchair pair "
+               "within 3 % (-1.9 to +2.9 %) and gaps within 0.0001 nm, at 0.2-2 times the CG statics' cost",
 }
 
 
