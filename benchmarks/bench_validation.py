@@ -364,7 +364,7 @@ def figure(rows: list[dict[str, Any]], path: str | Path) -> Path:
 
     plt = plots._plt()
     fig, ax = plt.subplots(figsize=(9.0, 4.8))
-    names = [r[0] for r in rungs()]
+    names = [r[0] for r in rungs() + OPTIONAL_RUNGS if any(x["rung"] == r[0] for x in rows)]
     markers = {"zigzag": "o", "armchair": "s", "chiral": "^"}
     for r in rows:
         if r["rung"] == "md statics" or r["status"] != "ok" or r["kind"] == "chiral":
