@@ -9,14 +9,17 @@ of the lattice's response"). Here each wall keeps its shell and its atoms (``fe.
   :class:`shellfe.embedded.EmbeddedCloud`'s ``basis_signs``), and
 * the quadratic energy ``1/2 z^T A z`` over ``z = (q_u, q_s)`` with ``A = B^T H B - diag(K_shell, 0)``: ``H`` the
   Hessian of the wall's own lattice (CNT(n, m) at the scene's bond, relaxed alone in the periodic cell with the
-  reference's intralayer potential, LAMMPS: :func:`cntatomistic.materials.tube_hessian`), ``B = [B_u, S B_u]`` at
+  reference's intralayer potential, LAMMPS: :func:`cntatomistic.materials.tube_hessian`), ``B = [B_u, S B_s]`` at
   the wall's atoms, ``K_shell`` the shell's tangent at rest. To second order the wall is its lattice on the mesh;
   beyond, the shell's nonlinearity.
 
-Nothing of the pair's statics enters: ``H`` is a property of the potential and the chirality. The mesh must give
-each wall fewer control points than half its atoms (the two fields have six dofs per control point, the atoms
-three each), else ``B^T H B`` is singular (:func:`mesh_fits`); where the walls' own mesh does not fit, the
-inner field takes a coarser one (:func:`choose_inner_mesh`).
+Nothing of the pair's statics enters: ``H`` is a property of the potential and the chirality. The map ``B`` from
+the two fields' dofs to a wall's atoms must be full rank, else ``B^T H B`` is singular: fewer control points of
+both fields than the atoms (:func:`mesh_fits`), and no field the atoms barely see (:func:`full_rank`). Where the
+walls' own mesh fails, the inner field takes a coarser one (:func:`choose_inner_mesh`).
+
+Measured (``docs/validation.md``): with KC every zigzag and armchair pair of the validation suite within 3 % of
+the flexible statics; with LJ inside AIREBO the armchair pairs -9.9 to +5.4 %.
 """
 from __future__ import annotations
 
@@ -28,7 +31,7 @@ import scipy.sparse as sps
 #: the intralayer potential of each interlayer reference (:data:`cntstudies.lattice_walls.INTERACTIONS`): AIREBO
 #: for LJ inside AIREBO (REBO, its LJ and torsion), REBO under KC
 INTRALAYER = {"LJ-AIREBO": "airebo", "KC-REBO": "rebo"}
-#: the largest share of half a wall's atoms that its control points may reach (rank with a margin)
+#: the largest share of a wall's atoms that the control points of both its fields may reach (rank with a margin)
 MESH_SHARE = 0.9
 
 
