@@ -18,6 +18,7 @@ between bonded atoms (``"airebo"``: AIREBO, REBO with its LJ and torsion, the pa
 """
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -186,6 +187,7 @@ def shell_constants(intralayer: str = "airebo", tubes: Sequence[tuple[int, int]]
 HESSIAN_CUTOFF = {"rebo": 5.0, "airebo": 10.5}
 
 
+@functools.lru_cache(maxsize=16)
 def tube_hessian(n: int, m: int, cells: int, a_cc: float = A_CC, intralayer: str = "airebo",
                  ftol: float = 1e-10) -> tuple[np.ndarray, Any]:
     """One periodic CNT(n, m) of ``cells`` axial periods (bond ``a_cc`` [nm]), relaxed alone at that fixed length
@@ -193,7 +195,8 @@ def tube_hessian(n: int, m: int, cells: int, a_cc: float = A_CC, intralayer: str
     :func:`~cntatomistic.structures.nanotube`'s order), by coloured central differences of the LAMMPS forces
     (:func:`cntatomistic.hessian.coloured_hessian`) over the potential's whole reach (:data:`HESSIAN_CUTOFF`).
     The soft modes need that: at a 5 A cutoff with one-sided differences AIREBO's walls had rigid modes of
-    -0.56 nN/nm and their 2-wave ring mode 5-20 % off."""
+    -0.56 nN/nm and their 2-wave ring mode 5-20 % off. Cached per process (the mesh ladder builds the same walls
+    at every level); the arrays are shared: do not modify them."""
     from .hessian import coloured_hessian
     from .polish import ForceProbe
 
@@ -206,4 +209,5 @@ def tube_hessian(n: int, m: int, cells: int, a_cc: float = A_CC, intralayer: str
                                 period=float(s.box[0, 1] - s.box[0, 0]) * 10.0, central=True)
     x = x / 10.0
     x[:, 0] = np.mod(x[:, 0], s.box[0, 1] - s.box[0, 0])
+    x.setflags(write=False)
     return x, (H * EV_PER_A2_TO_N_PER_M).tocsr()

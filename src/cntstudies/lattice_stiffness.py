@@ -131,46 +131,25 @@ def choose_inner_mesh(model) -> tuple:
                      f"elements around than the atoms resolve); take a coarser mesh or a longer cell")
 
 
-def lattice_blocks(walls: Sequence[tuple[int, int]], a_cc: float, length: float, spaces: Sequence,
-                   shell_tangents: Sequence, points: Sequence[np.ndarray], pair_potential: str,
-                   inner_spaces: Sequence | None = None) -> dict:
-    """Per wall of a periodic cell of ``length`` [nm]: the sublattice signs of its atoms (``points``, the
-    embedded reference coordinates, in :func:`cntatomistic.structures.nanotube`'s order) and the block ``A``
-    [nN/nm] over its (shell, inner field) dofs (module docstring); ``spaces`` the walls' shell spaces,
-    ``shell_tangents`` their tangents at rest, ``inner_spaces`` the inner fields' (None: the walls'). Also
-    ``hessian_time_s`` and the atoms of each wall."""
-    import time
-
+def lattice_blocks(walls: Sequence[tuple[int, int]], a_cc: float, length: float, maps: Sequence,
+                   shell_tangents: Sequence, pair_potential: str) -> list:
+    """Per wall of a periodic cell of ``length`` [nm] (chiralities ``walls``, bond ``a_cc`` [nm]): the block ``A``
+    [nN/nm] over its (shell, inner field) dofs (module docstring). ``maps``: each wall's ``B`` from those dofs to
+    its atoms' displacements (the :class:`~shellfe.embedded.EmbeddedCloud` of :func:`choose_inner_mesh`'s system,
+    atoms in :func:`cntatomistic.structures.nanotube`'s order), ``shell_tangents`` the shells' tangents at rest."""
     from cntatomistic.materials import tube_hessian
     from contactlaws.nanotube import Nanotube
-    from shellfe.embedded import EmbeddedCloud
 
     if pair_potential not in INTRALAYER:
         raise ValueError(f"pair_potential must be one of {sorted(INTRALAYER)} (got {pair_potential!r})")
-    signs, blocks, atoms = [], [], []
-    t0 = time.perf_counter()
-    for (n, m), space, K0, t, isp in zip(walls, spaces, shell_tangents, points, inner_spaces or [None] * len(walls)):
+    blocks = []
+    for (n, m), B, K0 in zip(walls, maps, shell_tangents):
         cells = round(length / Nanotube(n, m, a_cc).axial_period)
         x, H = tube_hessian(n, m, cells, a_cc, INTRALAYER[pair_potential])
-        if len(x) != len(t):
-            raise ValueError(f"CNT{(n, m)}: the lattice has {len(x)} atoms, the wall carries {len(t)}")
-        n_s = (isp or space).n_nodes
-        if not mesh_fits(space.n_nodes, len(x), n_s):
-            raise ValueError(f"CNT{(n, m)}: {space.n_nodes} + {n_s} control points (wall, inner field) are too many "
-                             f"for {len(x)} atoms (at most {int(MESH_SHARE * len(x))}); take a coarser mesh")
-        sign = sublattice_signs(x, length)
-        B = EmbeddedCloud(space, t, basis_signs=sign, inner_space=isp).B
-        if not full_rank(B):
-            raise ValueError(f"CNT{(n, m)}: its {len(x)} atoms cannot see every field of a wall of "
-                             f"{space.basis1.n_elements} x {space.basis2.n_elements} elements with its inner field "
-                             f"(the map from the dofs to the atoms is singular: more elements around than the "
-                             f"atoms resolve); take a coarser mesh or a longer cell")
-        k_s = (isp or space).n_dofs
-        K0 = sps.csr_matrix(K0)
-        shell = sps.block_diag([K0, sps.csr_matrix((k_s, k_s))], format="csr")
+        if 3 * len(x) != B.shape[0]:
+            raise ValueError(f"CNT{(n, m)}: the lattice has {len(x)} atoms, the wall carries {B.shape[0] // 3}")
+        k_s = B.shape[1] - K0.shape[0]
+        shell = sps.block_diag([sps.csr_matrix(K0), sps.csr_matrix((k_s, k_s))], format="csr")
         A = (B.T @ H @ B - shell).tocsr()
-        signs.append(sign)
         blocks.append(0.5 * (A + A.T))
-        atoms.append(len(x))
-    return {"basis_signs": signs, "wall_stiffness": blocks, "atoms": atoms,
-            "hessian_time_s": time.perf_counter() - t0}
+    return blocks

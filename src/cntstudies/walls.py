@@ -207,13 +207,12 @@ class WallsConfig(_Strict):
 
         from .lattice_stiffness import choose_inner_mesh, lattice_blocks
 
-        pts = model.embedded.points
-        inner, system = choose_inner_mesh(model)
+        inner, system = choose_inner_mesh(model)           # the walls' fields, their atoms' signs and maps
+        clouds = [system.embedded[0][2].a] + [term.b for _, _, term in system.embedded]
         tangents = [m.evaluate(np.zeros(m.space.n_dofs), 2)[2] for m in system.models]
-        out = lattice_blocks(self.walls, self.a_cc, model.lengths[0], [m.space for m in system.models], tangents,
-                             pts, self.pair_potential, system.inner_spaces)
-        emb = dataclasses.replace(model.embedded, basis_signs=out["basis_signs"], wall_stiffness=out["wall_stiffness"],
-                                  inner_mesh=inner)
+        blocks = lattice_blocks(self.walls, self.a_cc, model.lengths[0], [c.B for c in clouds], tangents,
+                                self.pair_potential)
+        emb = dataclasses.replace(system.spec.embedded, wall_stiffness=blocks)
         return dataclasses.replace(model, embedded=emb)
 
     def tubes(self):

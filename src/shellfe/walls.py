@@ -86,9 +86,10 @@ class WallsModel:
             raise ValueError(f"embedded.points needs one point set per wall ({n}), got {len(self.embedded.points)}")
 
 
-def _space(spec, R: float, n_axial: int, n_circ: int) -> ShellSpace:
-    """A wall's space of ``n_axial`` x ``n_circ`` elements on its cylinder of radius ``R`` [nm] (spec's degree)."""
-    m, L = spec.mesh, spec.lengths[0]
+def _space(spec, R: float, L: float, n_axial: int, n_circ: int) -> ShellSpace:
+    """A wall's space of ``n_axial`` x ``n_circ`` elements on its cylinder of radius ``R`` and length ``L`` [nm]
+    (the spec's degree, quadrature and periodicity)."""
+    m = spec.mesh
     kind = "periodic" if spec.periodic else "open"
     return ShellSpace(BSplineBasis1D(m.degree, n_axial, -L / 2, L / 2, kind),
                       BSplineBasis1D(m.degree, n_circ, 0.0, 2 * np.pi, "periodic"), Cylinder(R), n_gauss=m.n_gauss)
@@ -121,11 +122,8 @@ class WallSystem:
         self.offsets = [0]
         self.materials = list(spec.materials)
         for k, (R, L) in enumerate(zip(spec.radii, spec.lengths)):
-            kind = "periodic" if spec.periodic else "open"
-            b1 = BSplineBasis1D(m.degree, m.n_axial, -L / 2, L / 2, kind)
             nc = math.ceil(m.n_circ * R / spec.radii[0] - 1e-9) if m.same_element_size else m.n_circ
-            b2 = BSplineBasis1D(m.degree, nc, 0.0, 2 * np.pi, "periodic")
-            space = ShellSpace(b1, b2, Cylinder(R), n_gauss=m.n_gauss)
+            space = _space(spec, R, L, m.n_axial, nc)
             self.models.append(ShellModel(space, self.materials[k]))
             self.offsets.append(self.offsets[-1] + space.n_dofs)
         self.n_dofs = self.offsets[-1]
@@ -143,7 +141,8 @@ class WallSystem:
             signs = emb.basis_signs or [None] * len(self.models)
             #: the inner fields' spaces (None: the walls' own)
             self.inner_spaces = [None if emb.inner_mesh is None or sg is None else
-                                 _space(self.spec, mm.space.surface.radius, *emb.inner_mesh) for mm, sg in zip(self.models, signs)]
+                                 _space(spec, R, L, *emb.inner_mesh)
+                                 for R, L, sg in zip(spec.radii, spec.lengths, signs)]
             clouds = [EmbeddedCloud(mm.space, t, basis_signs=sg, inner_space=isp)
                       for mm, t, sg, isp in zip(self.models, emb.points, signs, self.inner_spaces)]
             for k, c in enumerate(clouds):
