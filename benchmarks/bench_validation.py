@@ -221,6 +221,8 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
     sc = scene_for(label, inner, outer, radii, calibration)
     if name in RUNG_FE:
         sc = sc.with_changes(fe=RUNG_FE[name]())
+    if fid == "fe-both":                # the statics' boundary conditions: the walls free to turn
+        sc = sc.with_changes(loading={"relative_rotation": "free"})
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -234,6 +236,7 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
     r_in, r_out = sc.resolved_radii
     rec = {"label": label, "rung": name, "fidelity": fid, "status": "ok", "law": sc.law.name,
            "parameter_set": sc.law.parameters, "material_set": sc.fe.material, "radii": radii,
+           "relative_rotation": sc.loading.relative_rotation,
            "u": ds.u.values.tolist(), "pullout_force": P.tolist(), "amplitude": float(P.max() - P.min()),
            "wall_time_s": time.perf_counter() - t0, "size": int(ds.attrs.get("size", -1)),
            "size_kind": str(ds.attrs.get("size_kind", "")), "r_inner": r_in, "r_outer": r_out,

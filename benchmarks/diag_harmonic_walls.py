@@ -187,7 +187,8 @@ def wall_model(Hr: np.ndarray, clouds: list, model: str) -> np.ndarray:
 
 
 def run(label: str, penalty: float = 1e4, relinearize: bool = False,
-        mesh: tuple[int, int, int] | None = None, sublattice: bool = False, hessian_model: str = "lattice") -> dict:
+        mesh: tuple[int, int, int] | None = None, sublattice: bool = False, hessian_model: str = "lattice",
+        free_rotation: bool = False) -> dict:
     from cntatomistic.structures import nanotube
     from cntstudies.lattice_walls import cutoff, normal_potential, pair_potential, wall_neighbours
     from contactlaws.nanotube import TubePair
@@ -216,6 +217,8 @@ def run(label: str, penalty: float = 1e4, relinearize: bool = False,
         r = np.zeros(N)
         r[off:off + 3 * m:3] = 1.0 / m
         rows.append(r)
+        if free_rotation and k == 0:       # the walls' relative rotation left to the registry, as in the statics
+            continue
         rho2 = x[:, 1] ** 2 + x[:, 2] ** 2
         r = np.zeros(N)
         r[off + 1:off + 3 * m:3], r[off + 2:off + 3 * m:3] = -x[:, 2] / rho2.sum(), x[:, 1] / rho2.sum()
@@ -263,6 +266,13 @@ def run(label: str, penalty: float = 1e4, relinearize: bool = False,
                 P += out["frame_a"][0]
         return E, grad, K, P
 
+    X0 = np.concatenate(X)
+
+    def relative_rotation(d):                   # the inner wall's mean rotation about e1 less the outer's [rad]
+        d = d.reshape(-1, 3)
+        phi = (X0[:, 1] * d[:, 2] - X0[:, 2] * d[:, 1]) / (X0[:, 1] ** 2 + X0[:, 2] ** 2)
+        return float(phi[:m0].mean() - phi[m0:].mean())
+
     q = np.zeros(nq)
     out = []
     path = [0.0] + list(md["u"][1:])
@@ -290,12 +300,14 @@ def run(label: str, penalty: float = 1e4, relinearize: bool = False,
                     break
                 alpha *= 0.5
             q = q + alpha * step
-        out.append({"u": u, "P": P * md["length"] / L, "iterations": it, "residual": float(np.linalg.norm(grad))})
+        out.append({"u": u, "P": P * md["length"] / L, "iterations": it, "residual": float(np.linalg.norm(grad)),
+                    "relative_rotation_rad": relative_rotation(Bmap @ q)})
     delta = Bmap @ q
     x = np.concatenate(X) + delta.reshape(-1, 3)
     R = [float(np.hypot(x[sl, 1], x[sl, 2]).mean()) for sl in (slice(0, m0), slice(m0, None))]
     P = [r["P"] for r in out]
     return {"label": label, "potential": bench.POTENTIAL, "relinearized": relinearize, "mesh": mesh,
+            "free_rotation": free_rotation,
             "sublattice_field": sublattice, "hessian_model": hessian_model, "cell_nm": L, "atoms": m0 + m1, "hessian_time_s": t_h,
             "wall_time_s": time.perf_counter() - t0, "statics_wall_time_s": md["wall_time_s"],
             "points": out, "amplitude": float(max(P) - min(P)), "statics_amplitude": float(np.ptp(md["pullout_force"])),
@@ -318,14 +330,16 @@ def main(argv=None) -> int:
                     help="with --mesh --sublattice: the walls' Hessian as is, with the two fields decoupled (the "
                     "displacement's block relaxed), or decoupled with each atom's own optical stiffness, or relaxed with the "
                     "sublattices held together (what a shell with relaxed constants is)")
+    ap.add_argument("--free-rotation", action="store_true", help="leave the walls' relative rotation to the "
+                    "registry, as the statics do (held by default, as in fe-both)")
     a = ap.parse_args(argv)
     bench.use_potential(a.potential)
     out = bench.RESULTS / "diagnosis"
     out.mkdir(parents=True, exist_ok=True)
     for label in a.pairs:
         rec = run(label, relinearize=a.relinearize, mesh=tuple(a.mesh) if a.mesh else None,
-                  sublattice=a.sublattice, hessian_model=a.hessian_model)
-        tag = ("_relinearized" if a.relinearize else "") + ("_mesh{}x{}x{}".format(*a.mesh) if a.mesh else "") + (
+                  sublattice=a.sublattice, hessian_model=a.hessian_model, free_rotation=a.free_rotation)
+        tag = ("_relinearized" if a.relinearize else "") + ("_free_rotation" if a.free_rotation else "") + ("_mesh{}x{}x{}".format(*a.mesh) if a.mesh else "") + (
             "_sublattice" if a.sublattice else "") + ("" if a.hessian_model == "lattice" else "_" + a.hessian_model)
         bench._write(out / f"harmonic_walls{tag}--{bench.POTENTIALS[bench.POTENTIAL]['tag']}{label}.json", rec)
         print(json.dumps(rec), flush=True)

@@ -152,3 +152,33 @@ def test_kc_pair_sums_with_normals_are_the_rigid_lammps_kc_tubes(inner, outer):
     P = [sum(t.evaluate(*q, (u, 0.0), (0.0, 0.0), 1)["frame_a"][0] for t in terms) for u in rec["u_nm"]]
     want = rec["pullout_force_nN"]
     assert np.allclose(P, want, atol=1e-4 * np.ptp(want))
+
+
+def test_walls_free_to_turn_leave_no_moment_and_follow_the_registry():
+    """CNT(10,10) in CNT(15,15) (five registry waves around): with loading.relative_rotation = "free" the inner
+    wall's frame turns until the interaction's moment on it vanishes, as in the statics, which hold only the walls'
+    axial separation. Measured (6 x 20): it turns by 1.4e-2 rad, the moment drops from 1.2e-3 to below 1.2e-7 nN nm,
+    and the force at a quarter period rises by 10 %."""
+    from cntstudies.loading import Loading
+    from cntstudies.shell_configs import fe_both_config
+    from cntstudies.walls import run_walls
+
+    sc, md = _scene("a10-15", (10, 10), (15, 15), n_axial=6, n_circ=20)
+    out = {}
+    for rotation in ("held", "free"):
+        cfg = fe_both_config(sc.with_changes(loading={"points": md["u"][:2], "relative_rotation": rotation}))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out[rotation] = run_walls(cfg).isel(u=-1)
+    held, free = out["held"], out["free"]
+    assert float(held.wall_rotation.sel(wall=0)) == 0.0
+    assert abs(float(held.twisting_moment)) > 5e-4
+    assert abs(float(free.twisting_moment)) < 1e-4 * abs(float(held.twisting_moment))
+    assert 5e-3 < float(free.wall_rotation.sel(wall=0)) < 3e-2 and float(free.wall_rotation.sel(wall=1)) == 0.0
+    assert float(free.pullout_force / held.pullout_force) > 1.05
+    with pytest.raises(ValueError, match="is for pull-out"):
+        Loading(mode="twist", relative_rotation="free")
+    from cntstudies import fidelity
+
+    with pytest.raises(FidelityUnavailable, match="holds the deformable wall's rotation"):
+        fidelity.run(sc.with_changes(fe={"interaction": "law"}, loading={"relative_rotation": "free"}), "fe")

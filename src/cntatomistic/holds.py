@@ -2,6 +2,8 @@
 measures, every atom free (as the shell engine's frame motion spreads the load, :mod:`shellfe.walls`).
 
 * :class:`AxialHold`: the walls' relative centre-of-mass displacement along the axis ``x`` (``fix spring couple``).
+* :class:`HeldPullout`: pull-out with the walls' rotation held as well (a :class:`TwistHold` at zero rotation and
+  its axial spring at ``u``): the paper's FE boundary condition; without it the walls turn freely.
 * :class:`TwistHold`: each wall's rotation about the axis, linearized about a reference configuration,
   ``theta_w = sum_w (y0 z - z0 y) / sum_w (y0^2 + z0^2)``, held by the energy
   ``1/2 K [(theta_in - target)^2 + theta_out^2]`` (``fix addforce`` with per-atom variables and its energy, so the
@@ -95,9 +97,9 @@ class TwistHold:
         return (float(self.S.lmp.extract_compute("lin_in", 0, 0)) / self.s_in,
                 float(self.S.lmp.extract_compute("lin_out", 0, 0)) / self.s_out)
 
-    def apply(self, phi: float) -> None:
+    def apply(self, phi: float, u: float = 0.0) -> None:
         """Hold the relative rotation at ``phi`` [rad]: the inner wall at ``phi`` minus the reference's, the outer at
-        its reference (and the axial separation at its relaxed value)."""
+        its reference (and the axial separation at its relaxed value plus ``u`` [nm])."""
         K, target = self.K, phi - self.ref_phi
         self.S.cmd(f"variable dthi equal c_lin_in/{self.s_in:.12e}-({target:.15e})",
                    f"variable dtho equal c_lin_out/{self.s_out:.12e}",
@@ -106,7 +108,7 @@ class TwistHold:
                    f"variable tfz atom -{K:.12e}*f_twref[1]*v_twt",
                    f"variable tfe atom 0.5*{K:.12e}*(v_dthi*v_dthi+v_dtho*v_dtho)/{self.n}",
                    "fix twist all addforce 0.0 v_tfy v_tfz energy v_tfe", "fix_modify twist energy yes")
-        self.axial.apply(0.0)
+        self.axial.apply(u)
         self.target = target
 
     def release(self) -> None:
@@ -137,6 +139,46 @@ class TwistHold:
         return -self.K * (th_in - self.target) * EV_TO_NN_NM, self.phi
 
 
+class HeldPullout:
+    """Pull-out with each wall's linearized rotation held at its reference (torsional springs ``stiffness``
+    [eV/rad^2], :class:`TwistHold`) and the walls' axial separation prescribed (``axial_spring`` [eV/A^2])."""
+
+    def __init__(self, S, stiffness: float, axial_spring: float) -> None:
+        self.twist = TwistHold(S, stiffness, axial_spring)
+        self.axial, self.K = self.twist.axial, self.twist.K
+
+    def apply(self, u_nm: float) -> None:
+        """Hold the separation at the relaxed one plus ``u_nm`` [nm] and the walls' rotations at zero."""
+        self.twist.apply(0.0, u_nm)
+
+    def release(self) -> None:
+        self.twist.release()
+
+    def rank_one(self) -> list[tuple[float, np.ndarray]]:
+        """The torsional and axial springs' Hessian as rank-one terms (:meth:`TwistHold.rank_one`)."""
+        return self.twist.rank_one()
+
+    def step(self, dv: float) -> None:
+        """Move the inner tube rigidly by ``dv`` [nm] along the axis (its rotation's reference unchanged)."""
+        self.axial.step(dv)
+
+    def measure(self, v: float) -> tuple[float, float]:
+        """As :meth:`AxialHold.measure`: (the pull on the inner tube [nN], the relative displacement [nm])."""
+        return self.axial.measure(v)
+
+
+def distributed_hold(S, mode: str, rotation: str, spring: float):
+    """The hold that loads a distributed scene: pull-out with the walls' ``rotation`` "free"
+    (:class:`AxialHold`) or "held" (:class:`HeldPullout`), or twisting (:class:`TwistHold`); torsional springs
+    as stiff per atom as the axial ``spring`` [eV/A^2]."""
+    if rotation not in ("free", "held"):
+        raise ValueError(f"rotation must be 'free' or 'held' (got {rotation!r})")
+    if mode == "pullout" and rotation == "free":
+        return AxialHold(S, spring)
+    K = torsional_stiffness(S.positions(), spring)
+    return HeldPullout(S, K, spring) if mode == "pullout" else TwistHold(S, K, spring)
+
+
 def torsional_stiffness(positions: np.ndarray, spring: float) -> float:
     """The torsional spring [eV/rad^2] as stiff, per atom, as the axial one ``spring`` [eV/A^2]: ``spring`` times
     the mean squared radius of the atoms [A^2]."""
@@ -145,7 +187,10 @@ def torsional_stiffness(positions: np.ndarray, spring: float) -> float:
 
 def twist_note(hold) -> str:
     """The boundary-condition text of a :class:`TwistHold` (empty for any other hold)."""
+    if isinstance(hold, HeldPullout):
+        return (f" and each wall's linearized rotation at rest by torsional springs of {hold.K:.4g} eV/rad^2 (fix "
+                "addforce with its energy)")
     if not isinstance(hold, TwistHold):
-        return ""
+        return " (the walls' rotation free)" if isinstance(hold, AxialHold) else ""
     return (f" and each wall's linearized rotation (the inner at the step, the outer at rest) by torsional springs of "
             f"{hold.K:.4g} eV/rad^2 (fix addforce with its energy)")

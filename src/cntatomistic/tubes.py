@@ -28,7 +28,7 @@ import xarray as xr
 
 from contactlaws import archive
 from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM, lammps_version, shipped_potentials_dir
-from .holds import AxialHold, TwistHold, torsional_stiffness, twist_note
+from .holds import distributed_hold, twist_note
 from .potentials import InterlayerPotential, interlayer_potential
 from .minimize import Minimizer
 from .polish import residual_forces
@@ -212,7 +212,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                  max_iter: int = 5000, a_cc: float = A_CC, intralayer: str = "auto", periodic: bool = True,
                  loading: str = "ring", outer_cells: int | None = None, spring: float = 1.0e4,
                  line_search: str = "quadratic", rigid_inner: bool = False, polish: bool | None = None,
-                 minimizer: str | None = None, **potential_options) -> xr.Dataset:
+                 minimizer: str | None = None, rotation: str | None = None, **potential_options) -> xr.Dataset:
     """Molecular statics of pull-out (``mode="pullout"``, steps in ``u`` [nm]) or twisting
     (``"twist"``, ``phi`` [rad]) of a flexible double-walled tube.
 
@@ -240,7 +240,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     measured after each minimization (it differs from the step by ``P / spring``). Twisting: torsional springs as
     stiff per atom (:func:`cntatomistic.holds.torsional_stiffness`) hold each wall's linearized rotation, the inner
     at the step ``phi`` and the outer at rest (:class:`cntatomistic.holds.TwistHold`), and the axial spring their
-    separation at 0. With ``periodic=False`` and
+    separation at 0. Pull-out: ``rotation`` "free" (default) leaves the walls' rotation to the interaction, "held"
+    holds each one's at rest by such springs (:class:`cntatomistic.holds.HeldPullout`). With ``periodic=False`` and
     ``outer_cells`` the outer tube is longer than the inner one (centred on it), so that the inner tube never
     reaches an end of the outer one: the finite scene of ``fe-both``, with the ends of the inner tube inside.
 
@@ -294,6 +295,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                          "zero forces)")
     if rigid_inner and not distributed:
         raise ValueError("rigid_inner needs loading='distributed' (the ring load moves one ring of the inner tube)")
+    if rotation is not None and not distributed:
+        raise ValueError("rotation is for loading='distributed' (the ring load holds the rings' rotation)")
     s = coaxial_tubes([inner, outer], [cells, outer_cells or cells], a_cc=a_cc, periodic=periodic,
                       centered=outer_cells is not None)
     steps_ = _steps("steps", steps if steps is not None else _default_steps(s, mode, 11))
@@ -303,12 +306,8 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     right = s.positions[:, 0] > s.positions[ids_inner, 0].max() - ring_width
     loaded = ids_inner & (ring if periodic else right) & (not distributed)
     held = (s.types == 2) & ring & (not distributed)
-    energy = np.empty(steps_.size)
-    etot = np.empty(steps_.size)
-    Fx, Mx, R = (np.empty(steps_.size) for _ in range(3))
-    iters = np.empty(steps_.size)
+    energy, etot, Fx, Mx, R, iters, t_steps = (np.empty(steps_.size) for _ in range(7))
     residual = np.empty((steps_.size, 2))
-    t_steps = np.empty(steps_.size)
     u_actual = steps_.copy()
     interlayer = pot.style
 
@@ -331,14 +330,14 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
               f"min_modify dmax 0.05 line {line_search}")
         hold = None
         if distributed:
-            hold = (AxialHold(S, spring) if mode == "pullout" else
-                    TwistHold(S, torsional_stiffness(S.positions(), spring), spring))
+            hold = distributed_hold(S, mode, rotation or "free", spring)
         if rigid_inner:                  # before the spring: its pull then moves the rigid tube as a whole
             S.cmd("fix frozen inner setforce 0.0 0.0 0.0")
         if distributed:
             hold.apply(0.0)
         setup = list(S.log)
-        minimize = Minimizer(S, minimizer, ftol, max_iter, polish, hold, rotation_free=mode == "pullout")
+        minimize = Minimizer(S, minimizer, ftol, max_iter, polish, hold,
+                             rotation_free=mode == "pullout" and rotation != "held")
         minimize(0.0)
         relax_residual = residual_forces(S)
         t_relax = time.perf_counter() - t0

@@ -3,7 +3,8 @@
 ``mode``: ``pullout`` (the inner tube's axial displacement ``u`` [nm]), ``twist`` (its rotation ``phi`` [rad])
 or ``slide`` (a bilayer's sliding distance ``s`` [nm]); ``start`` and ``stop`` the first and last value
 (default ``stop``: one period of the scene's pair after ``start``), ``steps`` the load steps after the
-start, or ``points``: explicit values walked in order. The shell engine's scene files may use the older
+start, or ``points``: explicit values walked in order; ``relative_rotation`` (pull-out) whether the walls' relative
+rotation about the axis is held at 0 or left free. The shell engine's scene files may use the older
 names ``kind``, ``max``, ``n_steps`` and ``values`` for ``mode``, ``stop``, ``steps`` and ``points``.
 """
 from __future__ import annotations
@@ -12,7 +13,7 @@ import math
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import AliasChoices, BaseModel, ConfigDict, Field, field_validator
+from pydantic import AliasChoices, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .errors import SceneError
 
@@ -32,6 +33,10 @@ class Loading(BaseModel):
     points: tuple[float, ...] | None = Field(None, validation_alias=AliasChoices("points", "values"),
                                              description="explicit load values (u [nm] or phi [rad]) walked in "
                                              "order from the relaxed state, instead of stop / steps")
+    relative_rotation: Literal["held", "free"] = Field(
+        "held", description="pull-out: the walls' relative rotation about the axis held at 0 (the paper's FE, "
+        "Sec. CNT pull-out) or free, left to the interaction (statics that prescribe only the walls' axial "
+        "separation; armchair walls then turn by up to 1e-2 rad)")
 
     @field_validator("points")
     @classmethod
@@ -39,6 +44,13 @@ class Loading(BaseModel):
         if v is not None and (len(v) == 0 or not all(math.isfinite(x) for x in v)):
             raise ValueError(f"loading.values needs at least one finite load value (got {v})")
         return v
+
+    @model_validator(mode="after")
+    def _rotation(self) -> "Loading":
+        if self.relative_rotation == "free" and self.mode != "pullout":
+            raise ValueError(f"loading.relative_rotation = 'free' is for pull-out (mode = {self.mode!r}: twisting "
+                             "prescribes the rotation, sliding has none)")
+        return self
 
     # -- the names of the shell engine's scene files ----------------------------------------
     @property

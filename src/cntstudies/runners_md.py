@@ -53,6 +53,8 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
         opts.setdefault("loading", "distributed")         # the shell engine's load (every atom free)
         if _airebo(scene, opts) and opts["periodic"]:
             opts.setdefault("ftol", DEFAULT_FTOL_AIREBO)  # Newton (cntatomistic.minimize) makes it cheap
+    if scene.atomistic.relax and opts["loading"] == "distributed" and scene.loading.mode == "pullout":
+        opts.setdefault("rotation", scene.loading.relative_rotation)     # the walls' turn, as the shell engines'
     cells, box_note = _box(scene, scene_cells, period, box, opts)
     fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
     try:

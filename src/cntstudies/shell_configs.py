@@ -65,6 +65,9 @@ def fe_config(scene: Scene, **overrides: Any):
     if scene.fe.interaction != "law":
         raise FidelityUnavailable("fe (rigid master) interacts through the law only; fe.interaction = "
                                   f"{scene.fe.interaction!r} is for fe-both")
+    if scene.loading.relative_rotation == "free":
+        raise FidelityUnavailable("fe (rigid master) holds the deformable wall's rotation; loading.relative_rotation "
+                                  "= 'free' is for fe-both")
     from cntstudies.shell_scene import SceneConfig
 
     fe = scene.fe
@@ -101,6 +104,7 @@ def fe_both_config(scene: Scene, **overrides: Any):
     data = _shared(scene)
     data.update(walls=(scene.tubes.inner, scene.tubes.outer), mesh=fe.fixed_mesh(), integration=fe.integration,
                 interaction=fe.interaction, pair_potential=fe.pair_potential, wall_model=fe.walls)
+    data["loading"]["relative_rotation"] = scene.loading.relative_rotation
     if fe.periodic:
         data.update(periodic=True, length=fe.cell_length)
     else:

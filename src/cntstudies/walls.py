@@ -26,6 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from contactlaws.nanotube import A_CC
 from shellfe.materials import get_material
+from shellfe.free_rotation import FreeRotation
 from shellfe.results import failure_record
 from shellfe.solve import NewtonOptions, solve_path
 from shellfe.walls import WallsModel, WallSystem, pair_fields
@@ -198,7 +199,8 @@ class WallsConfig(_Strict):
             embedded = EmbeddedInteraction(points, pair_potential(self.pair_potential), period, normal, neighbours)
         model = WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
                            materials=materials, law=law, master_surface=master_surface, integration=self.integration,
-                           loading=self.loading.kind, registry_offsets=self.registry_offsets, embedded=embedded)
+                           loading=self.loading.kind, registry_offsets=self.registry_offsets, embedded=embedded,
+                           relative_rotation=self.loading.relative_rotation)
         return model if self.wall_model == "shell" else self._lattice_walls(model)
 
     def _lattice_walls(self, model):
@@ -304,18 +306,28 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
                                                    failure=failure_record(relax.failure), **attrs))
     values = cfg.loading.path(geo["load_max"])
     t_path = time.perf_counter()
-    res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
+    turns = []
+    if cfg.loading.relative_rotation == "free":        # each inner wall's frame turns until its moment vanishes
+        free = FreeRotation(system)
+        res = solve_path(free, values, q0=np.r_[relax.q, np.zeros(free.n_free)], options=opt, s0=0.0)
+        split = [free.split(q) for q in res.states]
+        res.states, turns = [x for x, _ in split], [t for _, t in split]
+    else:
+        res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
     t_path = time.perf_counter() - t_path
     n_ok = len(res.states)
     coord = "u" if kind == "pullout" else "phi"
     main = "pullout_force" if kind == "pullout" else "twisting_moment"
     comp = 0 if kind == "pullout" else 1
-    out, e_c, e_s = [], [], []
+    out, moment, e_c, e_s = [], [], [], []
     radius = np.full((max(n_ok, 1), len(system.models)), np.nan)
     fields = []
     for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
+        if turns:
+            system.turn(turns[k])                          # the walls' frames as that step left them
         E, _, _, d = system.evaluate(q, s, 1, details=True)
         out.append(float(d["frame_forces"][0, comp]))
+        moment.append(float(d["frame_forces"][0, 1]))
         e_c.append(d["interaction_energy"])
         e_s.append(E - d["interaction_energy"])
         for w, model in enumerate(system.models):
@@ -326,11 +338,20 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     ds = res.to_dataset(coord, values, opt.max_iter, force_units="nN")             # the solver's diagnostics
     ds = ds.assign_coords(wall=np.arange(len(system.models)))
     ds[main] = (coord, np.asarray(out))
+    if kind == "pullout":
+        ds["twisting_moment"] = (coord, np.asarray(moment), {
+            "units": "nN nm", "long_name": "the interaction's moment about the axis on wall 0 (dPi/dphi): the "
+            "reaction of its held rotation, zero where loading.relative_rotation = 'free'"})
     ds["interaction_energy"] = (coord, np.asarray(e_c))
     ds["strain_energy"] = (coord, np.asarray(e_s))
     ds["strain_energy"].attrs.update(units="nN nm", long_name="shell strain energy of all walls")
     ds["mean_radius"] = ((coord, "wall"), radius[:n_ok])
     ds["mean_radius"].attrs.update(units="nm", long_name="area-weighted mean radius of each wall")
+    if kind == "pullout":
+        ds["wall_rotation"] = ((coord, "wall"), np.asarray(turns).reshape(-1, len(system.models))[:n_ok]
+                               if turns else np.zeros((n_ok, len(system.models))))
+        ds["wall_rotation"].attrs.update(units="rad", long_name="each wall's rotation about the axis (its frame's): "
+                                         "0 with loading.relative_rotation = 'held', where 'free' turned it")
     ds["wall"].attrs.update(units="1", long_name="wall index from the inside out")
     ds["wall_chirality"] = ("wall", [f"({n},{m})" for n, m in cfg.walls])
     ds["wall_chirality"].attrs.update(units="1", long_name="chirality (n, m) of each wall")

@@ -13,7 +13,9 @@ chiralities, parameter-set names and the paper's defaults live above the engine
 
 Loading moves wall 0 (the innermost) rigidly by ``u`` [nm] (pull-out) or ``phi`` [rad] (twisting) relative to
 all other walls; the rigid motion is applied to the wall's frame, so the elastic displacement of every wall
-has its mean axial component and the sum of its circumferential components tied to zero, and the joint
+has its mean axial component and the sum of its circumferential components tied to zero (in pull-out with
+``relative_rotation = "free"`` each wall's frame but the outermost's turns as well, until the interaction's
+moment on it vanishes: :mod:`shellfe.free_rotation`), and the joint
 lateral translation (and, for finite walls, tilt) is tied on end rings of the outermost wall. The frame
 forces are the analytic derivatives of the interaction energy with respect to the frame motion.
 ``periodic`` walls are a cell with periodic B-splines along the axis (no ends, fixed length). Finite walls
@@ -51,7 +53,11 @@ class WallsModel:
     ``materials`` one :class:`~shellfe.materials.ShellMaterial` per wall; ``law`` a contact law object;
     ``master_surface(j, side, reference_gap)`` the kinematics of wall ``j`` as the master of a pair
     (``side`` "outside" when the integrated wall lies inside it, else "inside"; ``reference_gap`` [nm]);
-    ``loading`` "pullout" or "twist"; ``registry_offsets`` the rigid axial offset of each wall's frame [nm];
+    ``loading`` "pullout" or "twist"; ``relative_rotation`` (pull-out) "held": each wall's net rotation about the
+    axis held at zero, or "free": each wall's but the outermost's (the joint rotation has no energy) turned by
+    its frame until the interaction's moment on it vanishes (:func:`shellfe.free_rotation.solve_free_rotation`;
+    statics that prescribe only the walls' axial separation);
+    ``registry_offsets`` the rigid axial offset of each wall's frame [nm];
     ``embedded`` (:class:`EmbeddedInteraction`): neighbouring walls interact through pair sums between points
     embedded in them instead of the law (``law`` then only names the scene's law in the provenance)."""
 
@@ -66,6 +72,7 @@ class WallsModel:
     loading: Literal["pullout", "twist"] = "pullout"
     registry_offsets: Sequence[float] | None = None
     embedded: "EmbeddedInteraction | None" = None
+    relative_rotation: Literal["held", "free"] = "held"
 
     def __post_init__(self) -> None:
         n = len(self.radii)
@@ -80,6 +87,11 @@ class WallsModel:
             raise ValueError(f"integration must be 'inner', 'outer' or 'both' (got {self.integration!r})")
         if self.loading not in ("pullout", "twist"):
             raise ValueError(f"loading must be 'pullout' or 'twist' (got {self.loading!r})")
+        if self.relative_rotation not in ("held", "free"):
+            raise ValueError(f"relative_rotation must be 'held' or 'free' (got {self.relative_rotation!r})")
+        if self.relative_rotation == "free" and self.loading != "pullout":
+            raise ValueError("relative_rotation = 'free' is for pull-out: twisting prescribes the walls' relative "
+                             "rotation")
         if self.registry_offsets is not None and len(self.registry_offsets) != n:
             raise ValueError(f"registry_offsets needs one offset per wall ({n}), got {len(self.registry_offsets)}")
         if self.embedded is not None and len(self.embedded.points) != n:
@@ -127,6 +139,8 @@ class WallSystem:
             self.models.append(ShellModel(space, self.materials[k]))
             self.offsets.append(self.offsets[-1] + space.n_dofs)
         self.n_dofs = self.offsets[-1]
+        #: each wall's frame rotation about the axis [rad] on top of the load (pull-out with the rotation free)
+        self.frame_rotations = np.zeros(len(self.models))
         #: each wall's dofs in the system: its shell's, then its inner field's (embedded points with basis signs)
         self.wall_dofs = [np.arange(self.offsets[k], self.offsets[k + 1]) for k in range(len(self.models))]
         self.law = spec.law
@@ -228,10 +242,18 @@ class WallSystem:
     def reference_force(self, s: float) -> float:
         return self.scale
 
+    def turn(self, rotations) -> None:
+        """Set the walls' frame rotations about the axis [rad] (on top of the load); forgets the last evaluation."""
+        rotations = np.asarray(rotations, float)
+        if rotations.shape != (len(self.models),) or not np.all(np.isfinite(rotations)):
+            raise ValueError(f"rotations needs one finite angle [rad] per wall ({len(self.models)}), got {rotations}")
+        self.frame_rotations = rotations.copy()
+        self._last = None
+
     def frames(self, s: float) -> list[tuple[float, float]]:
         off = self.spec.registry_offsets or (0.0,) * len(self.models)
-        f = [(float(o), 0.0) for o in off]
-        f[0] = (f[0][0] + s, 0.0) if self.spec.loading == "pullout" else (f[0][0], s)
+        f = [(float(o), float(a)) for o, a in zip(off, self.frame_rotations)]
+        f[0] = (f[0][0] + s, f[0][1]) if self.spec.loading == "pullout" else (f[0][0], f[0][1] + s)
         return f
 
     def evaluate(self, q: np.ndarray, s: float, order: int, *, shell: bool = True, details: bool = False):

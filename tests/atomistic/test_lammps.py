@@ -271,9 +271,31 @@ def test_an_atomistic_wall_is_as_compliant_as_the_kirchhoff_love_ring_at_long_wa
     assert abs(rows[2]["w"]) == pytest.approx(1e-3, rel=0.1)          # the load gives the intended amplitude
 
 
+def test_pullout_statics_hold_the_walls_rotation_or_leave_it_free():
+    """(5,5) in (10,10) (rotationally commensurate): pulled with the walls' rotation free, nothing balances the
+    interlayer moment on the inner tube, so it vanishes; held at rest by torsional springs (the paper's FE boundary
+    condition), it does not, and the force differs (measured: -0.0077 against 2e-6 nN nm, 3 % in the force)."""
+    from cntatomistic.tubes import tube_statics
+
+    u = [0.0, 0.031, 0.062]
+    kw = dict(inner=(5, 5), outer=(10, 10), cells=4, intralayer="airebo", steps=u, ftol=1e-6, loading="distributed")
+    free, held = (tube_statics(rotation=r, **kw) for r in ("free", "held"))
+    M_free, M_held = free.twisting_moment.values, held.twisting_moment.values
+    assert np.abs(M_held).min() > 1e-3 and np.abs(M_free).max() < 1e-3 * np.abs(M_held).min()     # nN nm
+    for ds in (free, held):
+        np.testing.assert_allclose(ds.reaction.values, ds.pullout_force.values, atol=1e-5)       # the spring's pull
+    assert abs(held.pullout_force.values[1] / free.pullout_force.values[1] - 1) > 0.01
+    assert "rotation free" in free.attrs["boundary_conditions"]
+    assert "rotation at rest by torsional springs" in held.attrs["boundary_conditions"]
+    with pytest.raises(ValueError, match="rotation is for loading='distributed'"):
+        tube_statics(inner=(10, 0), outer=(19, 0), cells=3, steps=[0.0], rotation="held")
+    with pytest.raises(ValueError, match="'free' or 'held'"):
+        tube_statics(rotation="loose", **kw)
+
+
 def test_the_holds_rank_one_terms_are_the_hessian_of_their_springs():
     """The force change a hold adds along a random displacement is minus its rank-one Hessian times it."""
-    from cntatomistic.holds import AxialHold, TwistHold, torsional_stiffness
+    from cntatomistic.holds import AxialHold, HeldPullout, TwistHold, torsional_stiffness
     from cntatomistic.polish import ForceProbe
     from cntatomistic.potentials import interlayer_potential
     from cntatomistic.runner import LammpsSession
@@ -282,7 +304,8 @@ def test_the_holds_rank_one_terms_are_the_hessian_of_their_springs():
     s = coaxial_tubes([(5, 5), (10, 10)], 2, periodic=True)
     pot = interlayer_potential("LJ-AIREBO")
     rng = np.random.default_rng(1)
-    for make in (lambda S: AxialHold(S, 1e4), lambda S: TwistHold(S, torsional_stiffness(S.positions(), 1e4), 1e4)):
+    for make in (lambda S: AxialHold(S, 1e4), lambda S: TwistHold(S, torsional_stiffness(S.positions(), 1e4), 1e4),
+                 lambda S: HeldPullout(S, torsional_stiffness(S.positions(), 1e4), 1e4)):
         with LammpsSession(s, lambda d: pot.commands(d, [(1, 2)])) as S:
             S.cmd("group inner type 1", "group outer type 2")
             hold = make(S)
