@@ -26,7 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from contactlaws.nanotube import A_CC
 from shellfe.materials import get_material
-from shellfe.free_rotation import FreeRotation
+from shellfe.free_rotation import solve_free_path
 from shellfe.results import failure_record
 from shellfe.solve import NewtonOptions, solve_path
 from shellfe.walls import WallsModel, WallSystem, pair_fields
@@ -308,10 +308,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     t_path = time.perf_counter()
     turns = []
     if cfg.loading.relative_rotation == "free":        # each inner wall's frame turns until its moment vanishes
-        free = FreeRotation(system)
-        res = solve_path(free, values, q0=np.r_[relax.q, np.zeros(free.n_free)], options=opt, s0=0.0)
-        split = [free.split(q) for q in res.states]
-        res.states, turns = [x for x, _ in split], [t for _, t in split]
+        res, turns = solve_free_path(system, values, relax.q, opt, s0=0.0)
     else:
         res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
     t_path = time.perf_counter() - t_path

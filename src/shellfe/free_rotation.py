@@ -12,16 +12,25 @@ moment asks, and the pull-out force stayed 5 % low).
 :class:`FreeRotation` is the walls with the turns appended to their dofs, a problem for
 :func:`~shellfe.solve.solve_path` like any other: the gradient gains the moments, the tangent the columns
 ``d(grad, M)/dalpha`` by forward differences of the gradient (one more evaluation per free wall and tangent; the
-block is symmetrized, since ``dM/dq = d grad/dalpha``). The residual is exact, so the differences only set how
-fast Newton converges.
+block is symmetrized, since ``dM/dq = d grad/dalpha``, and its diagonal stiffened by :data:`TANGENT_MARGIN`). The
+residual is exact, so the differences and the margin only set how fast Newton converges.
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import scipy.sparse as sps
 
+from .linalg import KeptTangent
+from .solve import NewtonOptions, PathResult, _extrapolate, newton_step, solve_path
+
 #: the turn [rad] of the forward differences (the moments' curvature in the turn changes over 1e-2 rad)
 PROBE = 1e-6
+#: added to the turns' own stiffness in the tangent only, relative to it (the residual, so the solution, is
+#: unchanged): where the registry has no torque the relaxed torsional stiffness is zero to rounding, and its sign
+#: would decide between a cheap Newton step and the stabilized solver's shifts (KC z10-19: 50 times slower)
+TANGENT_MARGIN = 1e-3
 
 
 class FreeRotation:
@@ -72,5 +81,78 @@ class FreeRotation:
         self.system.turn(turns)
         C = sps.csr_matrix(np.array(cols).T)
         D = 0.5 * (diag + diag.T)
+        D = D + TANGENT_MARGIN * np.diag(np.abs(np.diag(D)))
         K = K if sps.issparse(K) else sps.csr_matrix(K)
         return E, grad, sps.bmat([[K, C], [C.T, sps.csr_matrix(D)]], format="csr")
+
+
+def solve_free_path(system, loads, q0: np.ndarray, options: NewtonOptions | None = None,
+                    s0: float = 0.0) -> tuple[PathResult, list[np.ndarray]]:
+    """Walk ``loads`` from ``s0`` (``q0``: the walls' elastic state there) with the walls free to turn; (the path of
+    elastic states, each step's frame rotations of every wall [rad]).
+
+    Each step first solves the walls held at the turns extrapolated from the last two steps (the held solver's
+    kept tangent: residual evaluations only), then Newton on :class:`FreeRotation` from there, where only the
+    moments are left to balance. Straight from the last step, the turns' coupling to the walls made the full
+    Newton stall on KC's lattice walls (25 iterations, 193 evaluations, before a cut)."""
+    opt = options or NewtonOptions()
+    quiet = dataclasses.replace(opt, progress=False)
+    free = FreeRotation(system)
+    res, turns = PathResult(), []
+    q, s_prev = np.asarray(q0, float), float(s0)
+    held_kept, free_kept = KeptTangent(), KeptTangent()
+    history: list[tuple[float, np.ndarray]] = []
+    bar = _bar(len(loads)) if opt.progress else None
+    for s in (float(x) for x in loads):
+        alpha = system.frame_rotations[:free.n_free].copy()
+        if len(history) >= 2 and history[-1][0] != history[-2][0]:
+            (s1, a1), (s2, a2) = history[-2], history[-1]
+            alpha = a2 + (a2 - a1) * (s - s2) / (s2 - s1)
+        system.turn(np.r_[alpha, system.frame_rotations[free.n_free:]])
+        guess = _extrapolate(res.loads, res.states, s, q) if opt.predictor else q
+        q_held, info = newton_step(system, guess, s, quiet, None, held_kept)
+        spent = [info]
+        if not info.converged:                          # an increment that needs cutting
+            path = solve_path(system, [s], q0=q, options=quiet, s0=s_prev)
+            spent += path.steps + ([path.failure] if path.failure is not None else [])
+            if not path.converged:
+                res.failure = path.failure
+                break
+            q_held = path.q
+        z = np.r_[q_held, alpha]
+        P_ext = free.constraints(s)[0]
+        r = P_ext.T @ free.evaluate(z, s, 1)[1]        # the held state's residual: the moments are new in it
+        if float(np.linalg.norm(r)) <= opt.rtol * free.reference_force(s):
+            info = dataclasses.replace(info, evaluations=1)          # balanced already (no torque to speak of)
+        else:
+            z, info = newton_step(free, z, s, quiet, None, free_kept)
+        spent.append(info)
+        if not info.converged:
+            path = solve_path(free, [s], q0=np.r_[q_held, alpha], options=quiet, s0=s)
+            spent += path.steps + ([path.failure] if path.failure is not None else [])
+            if not path.converged:
+                res.failure = path.failure
+                break
+            z, info = path.q, path.steps[-1]
+        q, full = free.split(z)
+        system.turn(full)
+        res.steps.append(dataclasses.replace(info, iterations=sum(x.iterations for x in spent),
+                                             evaluations=sum(x.evaluations for x in spent)))
+        res.states.append(q.copy())
+        res.loads.append(s)
+        turns.append(full)
+        history.append((s, full[:free.n_free].copy()))
+        s_prev = s
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    return res, turns
+
+
+def _bar(n: int):
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # progress is optional
+        return None
+    return tqdm(total=n, desc="load steps (walls free to turn)", leave=False)

@@ -5,7 +5,8 @@
   installed (:func:`_pardiso_factor`), else SuperLU with diagonal pivoting on a banded (reverse
   Cuthill-McKee, :func:`_band_ordering`) or minimum-degree ordering; negative pivots = negative eigenvalues;
 * :class:`ReducedTangent`: ``P^T K P`` for the ties ``q = P z + g``, with dense tie rows split off and solved
-  by the Woodbury identity (the inertia by Haynsworth's formula), factorized once and kept;
+  by the Woodbury identity (the inertia by Haynsworth's formula), factorized once and kept; a few full border
+  columns (:func:`_factor_bordered`) by their Schur complement;
 * :class:`KeptTangent`: a factorized tangent kept for the next load steps (modified Newton).
 """
 from __future__ import annotations
@@ -200,6 +201,43 @@ def _factor_sparse(A) -> tuple:
         return spla.splu(A, permc_spec="COLAMD").solve, -1
 
 
+#: a column of a sparse tangent with entries in more than this share of its rows is a border (a rigid motion
+#: coupled to every dof, e.g. a free wall's turn, :mod:`shellfe.free_rotation`), eliminated by its Schur
+#: complement instead of filling the sparse factor
+BORDER_SHARE = 0.9
+#: at most this many border columns (more: the matrix is dense, factorized as it is)
+MAX_BORDER = 8
+
+
+def _factor_bordered(A) -> tuple:
+    """(solve, negative eigenvalues or -1) of a symmetric sparse ``A = [[S, C], [C^T, D]]`` whose few border
+    columns (:data:`BORDER_SHARE`) are full: :func:`_factor_sparse` of ``S`` and the small Schur complement
+    ``D - C^T S^-1 C``, whose negative eigenvalues add to ``S``'s (Haynsworth)."""
+    A = sp.csc_matrix(A)
+    n = A.shape[0]
+    border = np.flatnonzero(np.diff(A.indptr) > BORDER_SHARE * n)
+    if border.size == 0 or border.size > MAX_BORDER or n < 4 * MAX_BORDER:
+        return _factor_sparse(A)
+    rest = np.setdiff1d(np.arange(n), border)
+    Ar = sp.csr_matrix(A)[rest]
+    solve_S, n_neg = _factor_sparse(sp.csc_matrix(Ar[:, rest]))
+    C = Ar[:, border].toarray()
+    SiC = solve_S(C)
+    schur = A[border][:, border].toarray() - C.T @ SiC
+    if n_neg >= 0:
+        n_neg += int((np.linalg.eigvalsh(0.5 * (schur + schur.T)) < 0).sum())
+    lu = sla.lu_factor(schur, check_finite=False)
+
+    def solve(b):
+        b = np.asarray(b, float)
+        y = sla.lu_solve(lu, b[border] - C.T @ solve_S(b[rest]), check_finite=False)
+        x = np.empty_like(b)
+        x[border] = y
+        x[rest] = solve_S(b[rest] - C @ y)
+        return x
+    return solve, n_neg
+
+
 def _permuted(solve, perm: np.ndarray):
     """The solve of ``A`` from the solve of ``A[perm][:, perm]``."""
     def solve_A(b: np.ndarray) -> np.ndarray:
@@ -328,7 +366,7 @@ class ReducedTangent:
             d = np.abs(self.diagonal())
             d[d == 0] = d.max() if d.max() > 0 else 1.0
             M = M + mu * (np.diag(d) if isinstance(M, np.ndarray) else sp.diags(d, format="csc"))
-        solve_A, n_neg = _factor_dense(M) if isinstance(M, np.ndarray) else _factor_sparse(M)
+        solve_A, n_neg = _factor_dense(M) if isinstance(M, np.ndarray) else _factor_bordered(M)
         if not self.split:
             return solve_A, n_neg
         AiU = solve_A(self.U)
