@@ -84,3 +84,25 @@ def test_a_free_rotation_is_refused_where_it_means_nothing():
         _model(relative_rotation="loose")
     with pytest.raises(ValueError, match="one finite angle"):
         WallSystem(_model()).turn([0.0, math.nan])
+
+
+def test_a_full_border_column_is_eliminated_by_its_schur_complement():
+    """shellfe.linalg._factor_bordered: a sparse symmetric indefinite matrix with two full border columns (as the
+    free turns add) is solved exactly and its negative eigenvalues counted, as a dense factorization does."""
+    import scipy.sparse as sps
+
+    from shellfe.linalg import _factor_bordered
+
+    rng = np.random.default_rng(7)
+    n = 300
+    S = sps.random(n, n, density=0.01, random_state=rng)
+    S = S + S.T + sps.diags(np.r_[-np.ones(3), np.ones(n - 3)] * 8.0)               # three negative modes
+    C = rng.standard_normal((n, 2))
+    A = sps.bmat([[S, C], [C.T, np.diag([-1.0, 50.0])]], format="csc")
+    solve, n_neg = _factor_bordered(A)
+    b = rng.standard_normal(n + 2)
+    Ad = A.toarray()
+    assert np.allclose(Ad @ solve(b), b, atol=1e-8 * np.abs(b).max())
+    assert n_neg == int((np.linalg.eigvalsh(Ad) < 0).sum())
+    B = rng.standard_normal((n + 2, 3))
+    assert np.allclose(Ad @ solve(B), B, atol=1e-8 * np.abs(B).max())                # several right-hand sides
