@@ -237,6 +237,7 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
     rec = {"label": label, "rung": name, "fidelity": fid, "status": "ok", "law": sc.law.name,
            "parameter_set": sc.law.parameters, "material_set": sc.fe.material, "radii": radii,
            "relative_rotation": sc.loading.relative_rotation,
+           "max_turn_rad": (float(np.abs(ds.inner_wall_rotation.values).max()) if "inner_wall_rotation" in ds else None),
            "u": ds.u.values.tolist(), "pullout_force": P.tolist(), "amplitude": float(P.max() - P.min()),
            "wall_time_s": time.perf_counter() - t0, "size": int(ds.attrs.get("size", -1)),
            "size_kind": str(ds.attrs.get("size_kind", "")), "r_inner": r_in, "r_outer": r_out,

@@ -184,6 +184,11 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
         simp.append(cell_note)
     else:
         simp.append(f"finite inner tube inside an outer wall {geo['lengths'][1] - geo['lengths'][0]:.3f} nm longer")
+    turn = ds["wall_rotation"].sel(wall=0).values if "wall_rotation" in ds else np.zeros(0)
+    if scene.loading.mode == "pullout":
+        simp.append("the walls free to turn (loading.relative_rotation = 'free'): the inner wall turned by up to "
+                    f"{np.abs(turn).max(initial=0.0):.2g} rad" if scene.loading.relative_rotation == "free" else
+                    "the walls' relative rotation held at zero (loading.relative_rotation = 'held')")
     radii = archive.list_of(ds, "relaxed_radii") or [np.nan, np.nan]
     res = curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe-both", scene.law_instance(), simp,
                          size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
@@ -192,6 +197,9 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
                          r_outer_relaxed=float(radii[1]), force_resolution=_force_resolution(ds, scale),
                          **{k: ds.attrs[k] for k in ("wall_time_relax_s", "wall_time_path_s", "evaluations")
                             if k in ds.attrs})
+    if turn.size == res.sizes.get(var, -1):
+        res["inner_wall_rotation"] = (var, turn, {"units": "rad", "long_name": "the inner wall's turn about the "
+                                                  "axis (loading.relative_rotation = 'free'; 0 where held)"})
     return _with_fields(_with_newton(res, ds, var), ds)
 
 
