@@ -27,6 +27,10 @@ from .solve import NewtonOptions, PathResult, _extrapolate, newton_step, solve_p
 
 #: the turn [rad] of the forward differences (the moments' curvature in the turn changes over 1e-2 rad)
 PROBE = 1e-6
+#: each free wall's moment is balanced to this share of the largest the walls felt held, at the held solution of
+#: a step (beyond the solver's norm test, which leaves one moment at rtol times the force scale: 5 % of the moment
+#: on CNT(10,10) in CNT(15,15))
+MOMENT_RTOL = 1e-3
 #: added to the turns' own stiffness in the tangent only, relative to it (the residual, so the solution, is
 #: unchanged): where the registry has no torque the relaxed torsional stiffness is zero to rounding, and its sign
 #: would decide between a cheap Newton step and the stabilized solver's shifts (KC z10-19: 50 times slower)
@@ -102,6 +106,7 @@ def solve_free_path(system, loads, q0: np.ndarray, options: NewtonOptions | None
     q, s_prev = np.asarray(q0, float), float(s0)
     held_kept, free_kept = KeptTangent(), KeptTangent()
     history: list[tuple[float, np.ndarray]] = []
+    scale = 0.0                                       # the largest moment the held walls felt so far
     bar = _bar(len(loads)) if opt.progress else None
     for s in (float(x) for x in loads):
         alpha = system.frame_rotations[:free.n_free].copy()
@@ -122,13 +127,18 @@ def solve_free_path(system, loads, q0: np.ndarray, options: NewtonOptions | None
         z = np.r_[q_held, alpha]
         P_ext = free.constraints(s)[0]
         r = P_ext.T @ free.evaluate(z, s, 1)[1]        # the held state's residual: the moments are new in it
-        if float(np.linalg.norm(r)) <= opt.rtol * free.reference_force(s):
-            info = dataclasses.replace(info, evaluations=1)          # balanced already (no torque to speak of)
-        else:
-            z, info = newton_step(free, z, s, quiet, None, free_kept)
+        scale = max(scale, float(np.abs(r[-free.n_free:]).max()))
+        m_tol = max(MOMENT_RTOL * scale, 1e-2 * opt.rtol * free.reference_force(s))
+        info = dataclasses.replace(info, iterations=0, evaluations=1)
         spent.append(info)
+        # the norm test alone would leave one moment at rtol times the force scale: it is tightened to the moment's
+        step_opt = dataclasses.replace(quiet, rtol=min(quiet.rtol, m_tol / free.reference_force(s)))
+        if not (float(np.linalg.norm(r)) <= quiet.rtol * free.reference_force(s)
+                and np.abs(r[-free.n_free:]).max() <= m_tol):          # else balanced (no torque: zigzag walls)
+            z, info = newton_step(free, z, s, step_opt, None, free_kept)
+            spent.append(info)
         if not info.converged:
-            path = solve_path(free, [s], q0=np.r_[q_held, alpha], options=quiet, s0=s)
+            path = solve_path(free, [s], q0=np.r_[q_held, alpha], options=step_opt, s0=s)
             spent += path.steps + ([path.failure] if path.failure is not None else [])
             if not path.converged:
                 res.failure = path.failure
