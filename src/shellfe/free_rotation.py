@@ -128,15 +128,19 @@ def solve_free_path(system, loads, q0: np.ndarray, options: NewtonOptions | None
         P_ext = free.constraints(s)[0]
         r = P_ext.T @ free.evaluate(z, s, 1)[1]        # the held state's residual: the moments are new in it
         scale = max(scale, float(np.abs(r[-free.n_free:]).max()))
-        m_tol = max(MOMENT_RTOL * scale, 1e-2 * opt.rtol * free.reference_force(s))
+        m_tol = max(MOMENT_RTOL * scale, 0.1 * opt.rtol * free.reference_force(s))
         info = dataclasses.replace(info, iterations=0, evaluations=1)
         spent.append(info)
         # the norm test alone would leave one moment at rtol times the force scale: it is tightened to the moment's
         step_opt = dataclasses.replace(quiet, rtol=min(quiet.rtol, m_tol / free.reference_force(s)))
         if not (float(np.linalg.norm(r)) <= quiet.rtol * free.reference_force(s)
                 and np.abs(r[-free.n_free:]).max() <= m_tol):          # else balanced (no torque: zigzag walls)
-            z, info = newton_step(free, z, s, step_opt, None, free_kept)
+            z0 = z
+            z, info = newton_step(free, z0, s, step_opt, None, free_kept)
             spent.append(info)
+            if not info.converged and step_opt.rtol < quiet.rtol:   # the tighter balance is below the noise
+                z, info = newton_step(free, z0, s, quiet, None, free_kept)
+                spent.append(info)
         if not info.converged:
             path = solve_path(free, [s], q0=np.r_[q_held, alpha], options=step_opt, s0=s)
             spent += path.steps + ([path.failure] if path.failure is not None else [])
