@@ -19,7 +19,8 @@ both fields than the atoms (:func:`mesh_fits`), and no field the atoms barely se
 walls' own mesh fails, the inner field takes a coarser one (:func:`choose_inner_mesh`).
 
 Measured (``docs/validation.md``): with KC every zigzag and armchair pair of the validation suite within 3 % of
-the flexible statics; with LJ inside AIREBO the armchair pairs -9.9 to +5.4 %.
+the flexible statics; with LJ inside AIREBO, the walls free to turn as in the statics, the armchair pairs +0.0 to
++4.3 % (``a15-20``).
 """
 from __future__ import annotations
 

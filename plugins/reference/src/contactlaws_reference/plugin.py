@@ -10,8 +10,9 @@ from contactlaws.nanotube import ROLLING_KEYS
 ACCURACY = {
     "LJ-AIREBO": "calibrated on flat LJ-in-AIREBO scans, rigid LJ-in-AIREBO tubes and AIREBO shell constants; "
                  "against flexible LAMMPS statics of 8 pairs (docs/validation.md): gaps within 0.0004 nm, zigzag "
-                 "pull-out within 0.5 % (fe-both), armchair 14-35 % high (-0.3 to +19 % with fe.interaction = 'atoms', "
-                 "-9.9 to +5.4 % with fe.walls = 'lattice' too); where armchair pull-out has to be within 3 %, run "
+                 "pull-out within 0.5 % (fe-both), armchair 14-35 % high (+10 to +18 % with fe.interaction = 'atoms', "
+                 "+0.0 to +4.3 % with fe.walls = 'lattice' too, the walls free to turn as in the statics: "
+                 "loading.relative_rotation = 'free'); where armchair pull-out has to be within 3 %, run "
                  "the atomistic fidelity itself: its Newton statics in the shortest periodic box take 7-33 s per "
                  "pair (docs/performance.md)",
     "KC-REBO": "calibrated on flat KC scans, rigid KC tubes (walls at REBO's own bond, 0.14203 nm) and REBO shell "
