@@ -307,7 +307,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     values = cfg.loading.path(geo["load_max"])
     t_path = time.perf_counter()
     turns = []
-    if cfg.loading.relative_rotation == "free":        # each inner wall's frame turns until its moment vanishes
+    if system.spec.relative_rotation == "free":        # each inner wall's frame turns until its moment vanishes
         res, turns = solve_free_path(system, values, relax.q, opt, s0=0.0)
     else:
         res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)

@@ -247,8 +247,9 @@ class WallSystem:
         rotations = np.asarray(rotations, float)
         if rotations.shape != (len(self.models),) or not np.all(np.isfinite(rotations)):
             raise ValueError(f"rotations needs one finite angle [rad] per wall ({len(self.models)}), got {rotations}")
-        self.frame_rotations = rotations.copy()
-        self._last = None
+        if not np.array_equal(rotations, self.frame_rotations):     # the last evaluation stays valid otherwise
+            self.frame_rotations = rotations.copy()
+            self._last = None
 
     def frames(self, s: float) -> list[tuple[float, float]]:
         off = self.spec.registry_offsets or (0.0,) * len(self.models)
