@@ -185,6 +185,16 @@ def torsional_stiffness(positions: np.ndarray, spring: float) -> float:
     return float(spring * np.mean(positions[:, 1] ** 2 + positions[:, 2] ** 2))
 
 
+def relative_turn(x: np.ndarray, x0: np.ndarray, inner: np.ndarray) -> float:
+    """The inner wall's rotation about the axis ``x`` relative to the outer's [rad], from the positions ``x``
+    against ``x0`` ((N, 3), the same length unit; ``inner`` marks the inner wall's atoms): each wall's
+    ``atan2(sum (y0 z - z0 y), sum (y0 y + z0 z))``, exact for a rigid turn with any radial scaling."""
+    x, x0, inner = np.asarray(x, float), np.asarray(x0, float), np.asarray(inner, bool)
+    cross = x0[:, 1] * x[:, 2] - x0[:, 2] * x[:, 1]
+    dot = x0[:, 1] * x[:, 1] + x0[:, 2] * x[:, 2]
+    return float(math.atan2(cross[inner].sum(), dot[inner].sum()) - math.atan2(cross[~inner].sum(), dot[~inner].sum()))
+
+
 def twist_note(hold) -> str:
     """The boundary-condition text of a :class:`TwistHold` (empty for any other hold)."""
     if isinstance(hold, HeldPullout):

@@ -20,10 +20,14 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from contactlaws.nanotube import Nanotube
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 #: C-C bond length of the paper (Table potential_param) [nm]
 A_CC = 0.1397
@@ -242,3 +246,24 @@ def __getattr__(name: str):
                       "axial_period)", DeprecationWarning, stacklevel=2)
         return Nanotube
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def structure_variables(ds: xr.Dataset, s, commands: list[str]) -> xr.Dataset:
+    """``ds`` with the coaxial structure ``s`` per wall (chirality, axial cells, built radius [nm], atoms), its
+    box [nm] and the LAMMPS commands of the run as variables."""
+    from contactlaws import archive
+
+    walls = np.arange(len(s.info["chiralities"]))
+    ds = ds.assign_coords(wall=("wall", walls, {"units": "1", "long_name": "wall index from the inside out"}))
+    ds["wall_chirality"] = ("wall", [f"({n},{m})" for n, m in s.info["chiralities"]],
+                            {"units": "1", "long_name": "chirality (n, m) of each wall"})
+    ds["cells"] = ("wall", np.asarray(s.info["cells"], int), {"units": "1", "long_name": "axial unit cells of each wall"})
+    ds["built_radius"] = ("wall", np.asarray(s.info["radii"], float),
+                          {"units": "nm", "long_name": "radius of each wall as built (before relaxation)"})
+    ds["atoms_per_wall"] = ("wall", np.asarray(s.info["atoms_per_wall"], int),
+                            {"units": "1", "long_name": "atoms of each wall"})
+    ds["box"] = (("axis", "bound"), np.asarray(s.box, float), {"units": "nm", "long_name": "simulation box bounds"})
+    ds = ds.assign_coords(axis=("axis", ["x", "y", "z"], {"units": "1", "long_name": "Cartesian axis"}),
+                          bound=("bound", ["lo", "hi"], {"units": "1", "long_name": "lower or upper bound"}))
+    return archive.with_list(ds, "lammps_commands", list(commands), dim="lammps_command",
+                             long_name="LAMMPS commands that set up the run")

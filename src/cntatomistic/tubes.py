@@ -28,12 +28,12 @@ import xarray as xr
 
 from contactlaws import archive
 from .adapter import EV_PER_A_TO_NN, EV_TO_NN_NM, lammps_version, shipped_potentials_dir
-from .holds import distributed_hold, twist_note
+from .holds import distributed_hold, relative_turn, twist_note
 from .potentials import InterlayerPotential, interlayer_potential
 from .minimize import Minimizer
 from .polish import residual_forces
 from .runner import LammpsSession
-from .structures import A_CC, coaxial_tubes
+from .structures import A_CC, coaxial_tubes, structure_variables
 
 log = logging.getLogger("cntatomistic")   #: INFO per LAMMPS relaxation and load step (quiet by default)
 
@@ -187,25 +187,6 @@ def _finish(mode, steps_, energy, Fx, Mx, react, s, pot, wall, setup, method, ca
     return structure_variables(ds, s, setup)
 
 
-def structure_variables(ds: xr.Dataset, s, commands: Sequence[str]) -> xr.Dataset:
-    """``ds`` with the coaxial structure ``s`` per wall (chirality, axial cells, built radius [nm], atoms), its
-    box [nm] and the LAMMPS commands of the run as variables."""
-    walls = np.arange(len(s.info["chiralities"]))
-    ds = ds.assign_coords(wall=("wall", walls, {"units": "1", "long_name": "wall index from the inside out"}))
-    ds["wall_chirality"] = ("wall", [f"({n},{m})" for n, m in s.info["chiralities"]],
-                            {"units": "1", "long_name": "chirality (n, m) of each wall"})
-    ds["cells"] = ("wall", np.asarray(s.info["cells"], int), {"units": "1", "long_name": "axial unit cells of each wall"})
-    ds["built_radius"] = ("wall", np.asarray(s.info["radii"], float),
-                          {"units": "nm", "long_name": "radius of each wall as built (before relaxation)"})
-    ds["atoms_per_wall"] = ("wall", np.asarray(s.info["atoms_per_wall"], int),
-                            {"units": "1", "long_name": "atoms of each wall"})
-    ds["box"] = (("axis", "bound"), np.asarray(s.box, float), {"units": "nm", "long_name": "simulation box bounds"})
-    ds = ds.assign_coords(axis=("axis", ["x", "y", "z"], {"units": "1", "long_name": "Cartesian axis"}),
-                          bound=("bound", ["lo", "hi"], {"units": "1", "long_name": "lower or upper bound"}))
-    return archive.with_list(ds, "lammps_commands", list(commands), dim="lammps_command",
-                             long_name="LAMMPS commands that set up the run")
-
-
 def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, outer: tuple[int, int] | None = None,
                  cells: int | None = None, potential: str | InterlayerPotential = "LJ", mode: str = "pullout",
                  steps: Sequence[float] | None = None, ring_width: float = 0.2, ftol: float = 1e-4,
@@ -306,7 +287,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     right = s.positions[:, 0] > s.positions[ids_inner, 0].max() - ring_width
     loaded = ids_inner & (ring if periodic else right) & (not distributed)
     held = (s.types == 2) & ring & (not distributed)
-    energy, etot, Fx, Mx, R, iters, t_steps = (np.empty(steps_.size) for _ in range(7))
+    energy, etot, Fx, Mx, R, iters, t_steps, turn = (np.empty(steps_.size) for _ in range(8))
     residual = np.empty((steps_.size, 2))
     u_actual = steps_.copy()
     interlayer = pot.style
@@ -336,10 +317,12 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
         if distributed:
             hold.apply(0.0)
         setup = list(S.log)
+        built = S.positions()
         minimize = Minimizer(S, minimizer, ftol, max_iter, polish, hold,
                              rotation_free=mode == "pullout" and rotation != "held")
         minimize(0.0)
         relax_residual = residual_forces(S)
+        turn_relax = relative_turn(S.positions(), built, ids_inner)
         t_relax = time.perf_counter() - t0
         log.info("LAMMPS relaxation of %d atoms: %.1f s", S.lmp.get_natoms(), t_relax)
         r0 = S.positions()
@@ -379,6 +362,7 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
             Fx[i], Mx[i] = _inner_loads(S, ids_inner)
             if distributed:              # the spring's pull on the inner tube, and where the walls really are
                 R[i], u_actual[i] = hold.measure(v)
+                turn[i] = relative_turn(S.positions(), built, ids_inner)
                 if rigid_inner:          # before the spring: its pull then moves the rigid tube as a whole
                     S.cmd("fix frozen inner setforce 0.0 0.0 0.0")
                 hold.apply(v)
@@ -418,6 +402,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
     if mode == "pullout":
         ds["u_measured"] = (dim, u_actual, {"units": "nm", "long_name": "relative axial displacement of the walls' "
                                             "centres of mass after the step (loading='distributed'; the step otherwise)"})
+        if distributed:
+            ds["wall_turn"] = (dim, turn, {"units": "rad", "long_name": "the inner wall's rotation about the axis "
+                                           "relative to the outer's since they were built (holds.relative_turn)"})
+            ds.attrs["wall_turn_relaxed_rad"] = turn_relax
     else:
         ds["phi_measured"] = (dim, u_actual, {"units": "rad", "long_name": "relative rotation of the walls after the "
                                               "step (loading='distributed': linearized, summed over the steps; the "

@@ -186,9 +186,7 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
         simp.append(f"finite inner tube inside an outer wall {geo['lengths'][1] - geo['lengths'][0]:.3f} nm longer")
     turn = ds["wall_rotation"].sel(wall=0).values if "wall_rotation" in ds else np.zeros(0)
     if scene.loading.mode == "pullout":
-        simp.append("the walls free to turn (loading.relative_rotation = 'free'): the inner wall turned by up to "
-                    f"{np.abs(turn).max(initial=0.0):.2g} rad" if scene.loading.relative_rotation == "free" else
-                    "the walls' relative rotation held at zero (loading.relative_rotation = 'held')")
+        simp.append(_rotation_note(scene.loading.relative_rotation, turn, ds.attrs))
     radii = archive.list_of(ds, "relaxed_radii") or [np.nan, np.nan]
     res = curve_dataset(scene, ds[var].values, scale * ds[out].values, "fe-both", scene.law_instance(), simp,
                          size=int(ds.attrs["n_dofs"]), size_kind="degrees of freedom",
@@ -199,8 +197,24 @@ def _run_fe_both_fixed(scene: Scene) -> xr.Dataset:
                             if k in ds.attrs})
     if turn.size == res.sizes.get(var, -1):
         res["inner_wall_rotation"] = (var, turn, {"units": "rad", "long_name": "the inner wall's turn about the "
-                                                  "axis (loading.relative_rotation = 'free'; 0 where held)"})
+                                                  "axis (loading.relative_rotation 'free': where it turned; "
+                                                  "'symmetric': the orientation chosen; 'held': 0)"})
     return _with_fields(_with_newton(res, ds, var), ds)
+
+
+def _rotation_note(rotation: str, turn: np.ndarray, attrs) -> str:
+    """The simplification line of the walls' rotation condition (``turn``: the inner wall's per step [rad])."""
+    if rotation == "free":
+        return ("the walls free to turn (loading.relative_rotation = 'free'): the inner wall turned by up to "
+                f"{np.abs(turn).max(initial=0.0):.2g} rad")
+    if rotation == "symmetric":
+        classes = attrs.get("orientation_classes_rad")
+        classes = json.loads(classes) if isinstance(classes, str) else classes
+        which = (f"of least energy at each load among the classes {[f'{c:.4g}' for c in np.atleast_1d(classes)]} rad"
+                 if classes is not None else "nearest the built one (one class: no torque, or the law's walls)")
+        return ("the walls held at a mirror-symmetric orientation (loading.relative_rotation = 'symmetric', "
+                f"cntstudies.orientation), {which}: the inner wall at {np.unique(np.round(turn, 6)).tolist()} rad")
+    return "the walls' relative rotation held at zero (loading.relative_rotation = 'held')"
 
 
 #: coarsest element size of the automatic mesh ladder [nm] and its B-spline degree; level k halves the

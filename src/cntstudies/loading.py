@@ -4,8 +4,8 @@
 or ``slide`` (a bilayer's sliding distance ``s`` [nm]); ``start`` and ``stop`` the first and last value
 (default ``stop``: one period of the scene's pair after ``start``), ``steps`` the load steps after the
 start, or ``points``: explicit values walked in order; ``relative_rotation`` (pull-out) whether the walls' relative
-rotation about the axis is held at 0 or left free. The shell engine's scene files may use the older
-names ``kind``, ``max``, ``n_steps`` and ``values`` for ``mode``, ``stop``, ``steps`` and ``points``.
+rotation about the axis is held at 0, left free, or held at the walls' symmetric orientation. The shell engine's
+scene files may use the older names ``kind``, ``max``, ``n_steps`` and ``values`` for ``mode``, ``stop``, ``steps`` and ``points``.
 """
 from __future__ import annotations
 
@@ -33,10 +33,12 @@ class Loading(BaseModel):
     points: tuple[float, ...] | None = Field(None, validation_alias=AliasChoices("points", "values"),
                                              description="explicit load values (u [nm] or phi [rad]) walked in "
                                              "order from the relaxed state, instead of stop / steps")
-    relative_rotation: Literal["held", "free"] = Field(
+    relative_rotation: Literal["held", "free", "symmetric"] = Field(
         "held", description="pull-out: the walls' relative rotation about the axis held at 0 (the paper's FE, "
-        "Sec. CNT pull-out) or free, left to the interaction (statics that prescribe only the walls' axial "
-        "separation; armchair walls then turn by up to 1e-2 rad)")
+        "Sec. CNT pull-out), free, left to the interaction (statics that prescribe only the walls' axial "
+        "separation; armchair walls then turn by up to 1e-2 rad), or symmetric: held at the orientation of least "
+        "energy among those where a mirror plane of both walls makes the registry's moment vanish "
+        "(cntstudies.orientation; where free statics settle)")
 
     @field_validator("points")
     @classmethod
@@ -47,9 +49,9 @@ class Loading(BaseModel):
 
     @model_validator(mode="after")
     def _rotation(self) -> "Loading":
-        if self.relative_rotation == "free" and self.mode != "pullout":
-            raise ValueError(f"loading.relative_rotation = 'free' is for pull-out (mode = {self.mode!r}: twisting "
-                             "prescribes the rotation, sliding has none)")
+        if self.relative_rotation != "held" and self.mode != "pullout":
+            raise ValueError(f"loading.relative_rotation = {self.relative_rotation!r} is for pull-out (mode = "
+                             f"{self.mode!r}: twisting prescribes the rotation, sliding has none)")
         return self
 
     # -- the names of the shell engine's scene files ----------------------------------------

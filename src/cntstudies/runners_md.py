@@ -54,7 +54,9 @@ def run_atomistic(scene: Scene) -> xr.Dataset:
         if _airebo(scene, opts) and opts["periodic"]:
             opts.setdefault("ftol", DEFAULT_FTOL_AIREBO)  # Newton (cntatomistic.minimize) makes it cheap
     if scene.atomistic.relax and opts["loading"] == "distributed" and scene.loading.mode == "pullout":
-        opts.setdefault("rotation", scene.loading.relative_rotation)     # the walls' turn, as the shell engines'
+        # the walls' turn, as the shell engines'; free statics settle at the symmetric orientation themselves
+        opts.setdefault("rotation", {"symmetric": "free"}.get(scene.loading.relative_rotation,
+                                                               scene.loading.relative_rotation))
     cells, box_note = _box(scene, scene_cells, period, box, opts)
     fn = tube_statics if scene.atomistic.relax else rigid_tube_scan
     try:

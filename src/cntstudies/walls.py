@@ -28,9 +28,10 @@ from contactlaws.nanotube import A_CC
 from shellfe.materials import get_material
 from shellfe.free_rotation import solve_free_path
 from shellfe.results import failure_record
-from shellfe.solve import NewtonOptions, solve_path
+from shellfe.solve import NewtonOptions, PathResult, solve_path
 from shellfe.walls import WallsModel, WallSystem, pair_fields
 
+from . import orientation
 from .loading import check_tube_path
 from .shell_scene import PERIODIC_MIN_LENGTH, LawParameterSet, LoadingConfig, NewtonConfig, add_fields, relaxation_residuals
 
@@ -200,7 +201,7 @@ class WallsConfig(_Strict):
         model = WallsModel(radii=geo["radii"], lengths=geo["lengths"], periodic=self.periodic, mesh=self.mesh,
                            materials=materials, law=law, master_surface=master_surface, integration=self.integration,
                            loading=self.loading.kind, registry_offsets=self.registry_offsets, embedded=embedded,
-                           relative_rotation=self.loading.relative_rotation)
+                           relative_rotation="free" if self.loading.relative_rotation == "free" else "held")
         return model if self.wall_model == "shell" else self._lattice_walls(model)
 
     def _lattice_walls(self, model):
@@ -274,6 +275,31 @@ def load_walls(path: str | Path) -> WallsConfig:
         return WallsConfig.model_validate(tomllib.load(fh))
 
 
+def _walk(system: WallSystem, values, opt: NewtonOptions, turn: np.ndarray) -> dict:
+    """Relax the walls with their frames turned by ``turn`` [rad], then walk ``values`` (the frames held there, or
+    free to turn: ``system.spec.relative_rotation``); the relaxation, the path, each step's turns and total
+    energy [nN nm] and the times [s] (``res`` None where the relaxation failed)."""
+    system.turn(turn)
+    t0 = time.perf_counter()
+    relax = solve_path(system, [0.0], q0=np.zeros(system.n_dofs),
+                       options=NewtonOptions(**{**opt.__dict__, "progress": False}))
+    t_relax = time.perf_counter() - t0
+    if not relax.converged:
+        return {"relax": relax, "res": None, "t_relax": t_relax, "t_path": 0.0}
+    t0 = time.perf_counter()
+    if system.spec.relative_rotation == "free":        # each inner wall's frame turns until its moment vanishes
+        res, turns = solve_free_path(system, values, relax.q, opt, s0=0.0)
+    else:
+        res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
+        turns = [np.asarray(turn, float).copy() for _ in res.states]
+    energy = []
+    for s, q, t in zip(res.loads, res.states, turns):
+        system.turn(t)
+        energy.append(float(system.evaluate(q, s, 0)[0]))
+    return {"relax": relax, "res": res, "turns": turns, "energy": energy, "t_relax": t_relax,
+            "t_path": time.perf_counter() - t0}
+
+
 def run_walls(cfg: WallsConfig, progress: bool | None = None):
     """Relax all walls, then walk the load path; an archive-schema :class:`xarray.Dataset`.
 
@@ -293,25 +319,24 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
                         max_cuts=cfg.newton.max_cuts, stabilize=cfg.newton.stabilize,
                         reuse_tangent=cfg.newton.reuse_tangent,
                         progress=cfg.progress if progress is None else progress)
-    t_relax = time.perf_counter()
-    relax = solve_path(system, [0.0], q0=q0, options=NewtonOptions(**{**opt.__dict__, "progress": False}))
-    t_relax = time.perf_counter() - t_relax
     geo = cfg.resolved()
     attrs = {"scene": cfg.model_dump(mode="json"), "resolved_geometry": geo, "n_dofs": system.n_dofs,
              "n_walls": len(system.models), "integration": cfg.integration, "periodic": int(cfg.periodic),
              "mesh": cfg.mesh.model_dump(),
              "material": {"name": cfg.material, "set": cfg.material_parameters, **system.materials[0].model_dump()}}
-    if not relax.converged:
-        return xr.Dataset(attrs=archive.provenance(fidelity="fe-both", law=system.law, converged=0,
-                                                   failure=failure_record(relax.failure), **attrs))
     values = cfg.loading.path(geo["load_max"])
-    t_path = time.perf_counter()
-    turns = []
-    if system.spec.relative_rotation == "free":        # each inner wall's frame turns until its moment vanishes
-        res, turns = solve_free_path(system, values, relax.q, opt, s0=0.0)
-    else:
-        res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
-    t_path = time.perf_counter() - t_path
+    candidates = orientation.candidate_turns(cfg)
+    walks = [_walk(system, values, opt, turn) for turn in candidates]
+    t_relax, t_path = sum(w["t_relax"] for w in walks), sum(w["t_path"] for w in walks)
+    done = [w for w in walks if w["res"] is not None]
+    if not done:
+        return xr.Dataset(attrs=archive.provenance(fidelity="fe-both", law=system.law, converged=0,
+                                                   failure=failure_record(walks[0]["relax"].failure), **attrs))
+    walk = orientation.least_energy(done, PathResult)
+    relax, res, turns = walk["relax"], walk["res"], walk["turns"]
+    if len(candidates) > 1:
+        attrs["orientation_classes_rad"] = [float(t[0]) for t, w in zip(candidates, walks) if w["res"] is not None]
+        attrs["orientation_chosen"] = walk["chosen"]         # per step: the class of least energy (its index)
     n_ok = len(res.states)
     coord = "u" if kind == "pullout" else "phi"
     main = "pullout_force" if kind == "pullout" else "twisting_moment"
@@ -320,8 +345,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     radius = np.full((max(n_ok, 1), len(system.models)), np.nan)
     fields = []
     for k, (s, q, info) in enumerate(zip(res.loads, res.states, res.steps)):
-        if turns:
-            system.turn(turns[k])                          # the walls' frames as that step left them
+        system.turn(turns[k])                              # the walls' frames as that step left them
         E, _, _, d = system.evaluate(q, s, 1, details=True)
         out.append(float(d["frame_forces"][0, comp]))
         moment.append(float(d["frame_forces"][0, 1]))
@@ -345,10 +369,10 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     ds["mean_radius"] = ((coord, "wall"), radius[:n_ok])
     ds["mean_radius"].attrs.update(units="nm", long_name="area-weighted mean radius of each wall")
     if kind == "pullout":
-        ds["wall_rotation"] = ((coord, "wall"), np.asarray(turns).reshape(-1, len(system.models))[:n_ok]
-                               if turns else np.zeros((n_ok, len(system.models))))
+        ds["wall_rotation"] = ((coord, "wall"), np.asarray(turns).reshape(-1, len(system.models))[:n_ok])
         ds["wall_rotation"].attrs.update(units="rad", long_name="each wall's rotation about the axis (its frame's): "
-                                         "0 with loading.relative_rotation = 'held', where 'free' turned it")
+                                         "0 with loading.relative_rotation = 'held', where 'free' turned it, or "
+                                         "the symmetric orientation chosen ('symmetric')")
     ds["wall"].attrs.update(units="1", long_name="wall index from the inside out")
     ds["wall_chirality"] = ("wall", [f"({n},{m})" for n, m in cfg.walls])
     ds["wall_chirality"].attrs.update(units="1", long_name="chirality (n, m) of each wall")

@@ -274,7 +274,8 @@ def test_an_atomistic_wall_is_as_compliant_as_the_kirchhoff_love_ring_at_long_wa
 def test_pullout_statics_hold_the_walls_rotation_or_leave_it_free():
     """(5,5) in (10,10) (rotationally commensurate): pulled with the walls' rotation free, nothing balances the
     interlayer moment on the inner tube, so it vanishes; held at rest by torsional springs (the paper's FE boundary
-    condition), it does not, and the force differs (measured: -0.0077 against 2e-6 nN nm, 3 % in the force)."""
+    condition), it does not, and the force differs (measured: -0.0077 against 2e-6 nN nm, 3 % in the force). Free,
+    the inner wall turns to a symmetric orientation (:mod:`cntatomistic.symmetry`)."""
     from cntatomistic.tubes import tube_statics
 
     u = [0.0, 0.031, 0.062]
@@ -285,6 +286,13 @@ def test_pullout_statics_hold_the_walls_rotation_or_leave_it_free():
     for ds in (free, held):
         np.testing.assert_allclose(ds.reaction.values, ds.pullout_force.values, atol=1e-5)       # the spring's pull
     assert abs(held.pullout_force.values[1] / free.pullout_force.values[1] - 1) > 0.01
+    # free, the inner wall settles where a plane of both walls coincides (measured: 2.9995 degrees, class 3 degrees)
+    from cntatomistic.symmetry import symmetric_orientations
+
+    period = 2 * math.pi / 10
+    gap = [min(abs((t - p + period / 2) % period - period / 2) for p in symmetric_orientations((5, 5), (10, 10), classes=False))
+           for t in free.wall_turn.values]
+    assert max(gap) < 1e-3 and np.abs(held.wall_turn.values).max() < 1e-4                   # rad
     assert "rotation free" in free.attrs["boundary_conditions"]
     assert "rotation at rest by torsional springs" in held.attrs["boundary_conditions"]
     with pytest.raises(ValueError, match="rotation is for loading='distributed'"):
