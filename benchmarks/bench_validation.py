@@ -185,6 +185,10 @@ OPTIONAL_RUNGS = [("fe-both, lattice walls", "fe-both", "unrelaxed", None)]
 #: with the reference's own interlayer potential, AIREBO's LJ or KC; :mod:`cntstudies.lattice_walls`)
 RUNG_FE = {"fe-both, atoms": lambda: {"interaction": "atoms", "pair_potential": POTENTIAL},
            "fe-both, lattice walls": lambda: {"interaction": "atoms", "pair_potential": POTENTIAL, "walls": "lattice"}}
+#: the fe-both rungs' rotation condition (cntstudies.orientation): the walls held at the mirror-symmetric orientation
+#: of least energy, where the free statics' walls settle (LJ (15,15)@(20,20): 0.5 degrees at every loaded point);
+#: "free" left the lattice walls' 6 x 20 mesh drifting off it (+4.3 % against +0.4 %)
+ROTATION = "symmetric"
 #: the rungs of LJ inside AIREBO only (the paper's LJ set)
 LJ_ONLY = ("fe-both, paper LJ + REBO+LJ",)
 
@@ -221,8 +225,8 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
     sc = scene_for(label, inner, outer, radii, calibration)
     if name in RUNG_FE:
         sc = sc.with_changes(fe=RUNG_FE[name]())
-    if fid == "fe-both":                # the statics' boundary conditions: the walls free to turn
-        sc = sc.with_changes(loading={"relative_rotation": "free"})
+    if fid == "fe-both":                # where the statics' walls, free to turn, settle: a symmetric orientation
+        sc = sc.with_changes(loading={"relative_rotation": ROTATION})
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -238,6 +242,7 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
            "parameter_set": sc.law.parameters, "material_set": sc.fe.material, "radii": radii,
            "relative_rotation": sc.loading.relative_rotation,
            "max_turn_rad": (float(np.abs(ds.inner_wall_rotation.values).max()) if "inner_wall_rotation" in ds else None),
+           "inner_wall_rotation": (ds.inner_wall_rotation.values.tolist() if "inner_wall_rotation" in ds else None),
            "u": ds.u.values.tolist(), "pullout_force": P.tolist(), "amplitude": float(P.max() - P.min()),
            "wall_time_s": time.perf_counter() - t0, "size": int(ds.attrs.get("size", -1)),
            "size_kind": str(ds.attrs.get("size_kind", "")), "r_inner": r_in, "r_outer": r_out,

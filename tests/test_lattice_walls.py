@@ -158,24 +158,35 @@ def test_walls_free_to_turn_leave_no_moment_and_follow_the_registry():
     """CNT(10,10) in CNT(15,15) (five registry waves around): with loading.relative_rotation = "free" the inner
     wall's frame turns until the interaction's moment on it vanishes, as in the statics, which hold only the walls'
     axial separation. Measured (6 x 20): it turns by 1.4e-2 rad, the moment drops from 1.2e-3 to below 1.2e-7 nN nm,
-    and the force at a quarter period rises by 10 %."""
+    and the force at a quarter period rises by 10 %. Held at the symmetric orientation ("symmetric", at 1 degree
+    there) the force is the free walls' to 0.3 %."""
     from cntstudies.loading import Loading
     from cntstudies.shell_configs import fe_both_config
     from cntstudies.walls import run_walls
 
     sc, md = _scene("a10-15", (10, 10), (15, 15), n_axial=6, n_circ=20)
     out = {}
-    for rotation in ("held", "free"):
+    for rotation in ("held", "free", "symmetric"):
         cfg = fe_both_config(sc.with_changes(loading={"points": md["u"][:2], "relative_rotation": rotation}))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            out[rotation] = run_walls(cfg).isel(u=-1)
-    held, free = out["held"], out["free"]
+            out[rotation] = run_walls(cfg)
+    whole = out["symmetric"]
+    held, free, sym = (out[r].isel(u=-1) for r in ("held", "free", "symmetric"))
     assert float(held.wall_rotation.sel(wall=0)) == 0.0
     assert abs(float(held.twisting_moment)) > 5e-4
     assert abs(float(free.twisting_moment)) < 1e-4 * abs(float(held.twisting_moment))
     assert 5e-3 < float(free.wall_rotation.sel(wall=0)) < 3e-2 and float(free.wall_rotation.sel(wall=1)) == 0.0
     assert float(free.pullout_force / held.pullout_force) > 1.05
+    # held at the symmetric orientation of least energy (classes 1 and -2 degrees): the free walls' force within
+    # 1 % (measured 0.3 %), an energy between the free walls' (the least) and the held ones'
+    classes = json.loads(whole.attrs["orientation_classes_rad"])
+    assert sorted(round(math.degrees(c), 9) for c in classes) == [-2.0, 1.0]
+    chosen = json.loads(whole.attrs["orientation_chosen"])
+    np.testing.assert_allclose(whole.wall_rotation.sel(wall=0).values, np.asarray(classes)[chosen], atol=1e-12)
+    assert abs(float(sym.pullout_force / free.pullout_force) - 1) < 0.01
+    energy = {r: float(x.interaction_energy + x.strain_energy) for r, x in (("held", held), ("free", free), ("sym", sym))}
+    assert energy["free"] <= energy["sym"] + 1e-9 < energy["held"]
     with pytest.raises(ValueError, match="is for pull-out"):
         Loading(mode="twist", relative_rotation="free")
     from cntstudies import fidelity

@@ -46,3 +46,14 @@ def test_candidates_follow_the_rotation_condition_and_the_interaction():
     assert len(orientation.candidate_turns(coprime)) == 1                                 # no torque to speak of
     with pytest.raises(ValueError, match="is for two walls"):
         orientation.candidate_turns(atoms.model_copy(update={"walls": ((5, 5), (10, 10), (15, 15))}))
+
+
+def test_symmetric_is_refused_where_no_orientation_is_symmetric():
+    from cntstudies.loading import Loading
+
+    with pytest.raises(ValueError, match="'symmetric' is for pull-out"):
+        Loading(mode="twist", relative_rotation="symmetric")
+    chiral = WallsConfig(walls=((6, 3), (10, 5)), interaction="atoms")
+    chiral = chiral.model_copy(update={"loading": chiral.loading.model_copy(update={"relative_rotation": "symmetric"})})
+    with pytest.raises(ValueError, match="no common mirror or glide plane"):
+        orientation.candidate_turns(chiral)
