@@ -187,7 +187,8 @@ RUNG_FE = {"fe-both, atoms": lambda: {"interaction": "atoms", "pair_potential": 
            "fe-both, lattice walls": lambda: {"interaction": "atoms", "pair_potential": POTENTIAL, "walls": "lattice"}}
 #: the fe-both rungs' rotation condition (cntstudies.orientation): the walls held at the mirror-symmetric orientation
 #: of least energy, where the free statics' walls settle (LJ (15,15)@(20,20): 0.5 degrees at every loaded point);
-#: "free" left the lattice walls' 6 x 20 mesh drifting off it (+4.3 % against +0.4 %)
+#: "free" left the lattice walls' 6 x 20 mesh drifting off it (+4.3 % against +0.4 %); chiral pairs have none
+#: and run free
 ROTATION = "symmetric"
 #: the rungs of LJ inside AIREBO only (the paper's LJ set)
 LJ_ONLY = ("fe-both, paper LJ + REBO+LJ",)
@@ -226,7 +227,8 @@ def run_rung(label: str, inner, outer, rung: tuple) -> dict[str, Any]:
     if name in RUNG_FE:
         sc = sc.with_changes(fe=RUNG_FE[name]())
     if fid == "fe-both":                # where the statics' walls, free to turn, settle: a symmetric orientation
-        sc = sc.with_changes(loading={"relative_rotation": ROTATION})
+        chiral = next(k for lab, *_, k in PAIRS if lab == label) == "chiral"      # none: free, as the statics
+        sc = sc.with_changes(loading={"relative_rotation": "free" if chiral else ROTATION})
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -8,8 +8,8 @@ energy is even in ``d``, so its moment about the axis vanishes at ``phi_s`` for 
 such plane.
 
 Measured (``docs/validation.md``): in flexible LJ statics of CNT(15,15) in CNT(20,20), with the walls free to turn,
-the inner wall sits 0.5 degrees (8.7205e-3 rad) from the built orientation at every loaded point, a glide-symmetric
-orientation of this module's (8.7266e-3 rad).
+the inner wall sits 0.5 degrees (8.72687e-3 rad) from the built orientation at every loaded point, a glide-symmetric
+orientation of this module's (8.72665e-3 rad).
 
 Atoms as :func:`cntatomistic.structures.nanotube` builds them (the lattice walls' and the statics' own).
 """

@@ -18,9 +18,9 @@ the two fields' dofs to a wall's atoms must be full rank, else ``B^T H B`` is si
 both fields than the atoms (:func:`mesh_fits`), and no field the atoms barely see (:func:`full_rank`). Where the
 walls' own mesh fails, the inner field takes a coarser one (:func:`choose_inner_mesh`).
 
-Measured (``docs/validation.md``): with KC every zigzag and armchair pair of the validation suite within 3 % of
-the flexible statics; with LJ inside AIREBO, the walls free to turn as in the statics, the armchair pairs +0.0 to
-+4.3 % (``a15-20``).
+Measured (``docs/validation.md``), the walls held at their symmetric orientation (``loading.relative_rotation =
+"symmetric"``, where the statics' walls settle): with LJ inside AIREBO and with KC every zigzag and armchair pair of
+the validation suite within 3 % of the flexible statics.
 """
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ Statics that prescribe only the walls' axial separation leave their relative rot
 lattice answers by symmetry: a plane that maps both walls onto themselves makes the registry's moment vanish at
 every ``u`` (:mod:`cntatomistic.symmetry`). Measured in flexible LJ statics of CNT(15,15) in CNT(20,20)
 (``docs/validation.md``): the inner wall sits at the predicted 0.5 degrees from the built orientation at every
-loaded point (8.7205e-3 rad against 8.7266e-3). A mesh breaks that symmetry a little, so walls left free on it
+loaded point (8.72687e-3 rad against 8.72665e-3). A mesh breaks that symmetry a little, so walls left free on it
 drift along a nearly flat moment (from 2e-3 to 1.5e-2 rad on 6 x 20 to 9 x 30 meshes), and the force with them
 (+4.3 % on 6 x 20, against +0.4 % held at the predicted orientation).
 

@@ -10,11 +10,11 @@ from contactlaws.nanotube import ROLLING_KEYS
 ACCURACY = {
     "LJ-AIREBO": "calibrated on flat LJ-in-AIREBO scans, rigid LJ-in-AIREBO tubes and AIREBO shell constants; "
                  "against flexible LAMMPS statics of 8 pairs (docs/validation.md): gaps within 0.0004 nm, zigzag "
-                 "pull-out within 0.5 % (fe-both), armchair 14-35 % high (+10 to +18 % with fe.interaction = 'atoms', "
-                 "+0.0 to +4.3 % with fe.walls = 'lattice' too, the walls free to turn as in the statics: "
-                 "loading.relative_rotation = 'free'); where armchair pull-out has to be within 3 %, run "
-                 "the atomistic fidelity itself: its Newton statics in the shortest periodic box take 7-33 s per "
-                 "pair (docs/performance.md)",
+                 "pull-out within 0.5 % (fe-both), armchair 14-35 % high (+10 to +16 % with fe.interaction = 'atoms'); "
+                 "with fe.walls = 'lattice' too and the walls held at their symmetric orientation, where the "
+                 "statics' walls settle (loading.relative_rotation = 'symmetric'), every zigzag and armchair pair "
+                 "within 3 % (-2.0 to +2.4 %) in 22-99 s; the atomistic fidelity's Newton statics in the shortest "
+                 "periodic box take 7-33 s per armchair pair (docs/performance.md)",
     "KC-REBO": "calibrated on flat KC scans, rigid KC tubes (walls at REBO's own bond, 0.14203 nm) and REBO shell "
                "constants at that lattice; against flexible LAMMPS statics of 8 pairs (docs/validation.md): gaps "
                "within 0.0011 nm, zigzag pull-out within 2 % (cheap rung) and 1.7-6.9 % high (fe-both), armchair "
