@@ -14,9 +14,9 @@ from .runners_base import FidelityUnavailable, curve_dataset
 #: attributes of the LAMMPS runs that the atomistic result keeps (atoms, box, relaxation, tolerance, method, minimizer)
 DIAGNOSTIC_ATTRS = ("atoms", "relaxed_mean_gap_nm", "wall_time_relax_s", "ftol_eV_per_A", "method", "minimizer")
 #: variables of the LAMMPS runs that the atomistic result keeps: per step (cost, reaction at the held atoms, load
-#: from the energy's derivative) and per wall (chirality, cells, built radius, atoms)
-DIAGNOSTIC_VARIABLES = ("wall_time", "min_iterations", "reaction", "load_from_energy", "wall_chirality", "cells",
-                        "built_radius", "atoms_per_wall", "relaxed_radius")
+#: from the energy's derivative, the walls' relative turn) and per wall (chirality, cells, built radius, atoms)
+DIAGNOSTIC_VARIABLES = ("wall_time", "min_iterations", "reaction", "load_from_energy", "wall_turn", "wall_chirality",
+                        "cells", "built_radius", "atoms_per_wall", "relaxed_radius")
 
 
 #: the variables that scale with the tubes' length: loads and energies (the box's, scaled to the scene's length)

@@ -301,6 +301,25 @@ def test_pullout_statics_hold_the_walls_rotation_or_leave_it_free():
         tube_statics(rotation="loose", **kw)
 
 
+def test_the_atomistic_fidelity_leaves_symmetric_walls_free_and_they_settle_on_a_symmetric_orientation():
+    """``loading.relative_rotation = "symmetric"`` asks for the walls at their symmetric orientation: the statics
+    find it themselves with the rotation free (measured: 2.9995 degrees for (5,5)@(10,10), class 3 degrees)."""
+    from cntatomistic.symmetry import symmetric_orientations
+    from cntstudies import fidelity
+    from cntstudies.scene import Scene
+
+    sc = Scene.from_dict({"name": "sym", "tubes": {"inner": [5, 5], "outer": [10, 10], "unit_cells": 4, "a_cc": 0.1397},
+                          "loading": {"points": [0.0, 0.031], "relative_rotation": "symmetric"},
+                          "atomistic": {"options": {"box": "scene"}}})
+    ds = fidelity.run(sc, "atomistic")
+    held = fidelity.run(sc.with_changes(loading={"relative_rotation": "held"}), "atomistic")
+    assert np.abs(held.wall_turn.values).max() < 1e-4                                        # rad
+    period = 2 * math.pi / 10
+    turns = symmetric_orientations((5, 5), (10, 10), 0.1397, classes=False)
+    gap = [min(abs((t - p + period / 2) % period - period / 2) for p in turns) for t in ds.wall_turn.values]
+    assert max(gap) < 1e-3                                                                   # rad
+
+
 def test_the_holds_rank_one_terms_are_the_hessian_of_their_springs():
     """The force change a hold adds along a random displacement is minus its rank-one Hessian times it."""
     from cntatomistic.holds import AxialHold, HeldPullout, TwistHold, torsional_stiffness

@@ -18,9 +18,10 @@ ACCURACY = {
     "KC-REBO": "calibrated on flat KC scans, rigid KC tubes (walls at REBO's own bond, 0.14203 nm) and REBO shell "
                "constants at that lattice; against flexible LAMMPS statics of 8 pairs (docs/validation.md): gaps "
                "within 0.0011 nm, zigzag pull-out within 2 % (cheap rung) and 1.7-6.9 % high (fe-both), armchair "
-               "40-74 % low (-26 to -3 % with fe.interaction = 'atoms'); with fe.interaction = 'atoms' and "
-               "fe.walls = 'lattice' (each wall's stiffness its lattice's, LAMMPS) every zigzag and armchair pair "
-               "within 3 % (-1.9 to +2.9 %) and gaps within 0.0001 nm, at 0.2-2 times the CG statics' cost",
+               "40-74 % low (-26 to -3 % with fe.interaction = 'atoms'); with fe.interaction = 'atoms', "
+               "fe.walls = 'lattice' (each wall's stiffness its lattice's, LAMMPS) and the walls at their symmetric "
+               "orientation (loading.relative_rotation = 'symmetric') every zigzag and armchair pair within 3 % "
+               "(-1.9 to +1.6 %) and gaps within 0.0001 nm, at 0.2-3.4 times the CG statics' cost",
 }
 
 
