@@ -322,10 +322,10 @@ def tube_statics(case: int | None = None, inner: tuple[int, int] | None = None, 
                              rotation_free=mode == "pullout" and rotation != "held")
         minimize(0.0)
         relax_residual = residual_forces(S)
-        turn_relax = relative_turn(S.positions(), built, ids_inner)
         t_relax = time.perf_counter() - t0
         log.info("LAMMPS relaxation of %d atoms: %.1f s", S.lmp.get_natoms(), t_relax)
         r0 = S.positions()
+        turn_relax = relative_turn(r0, built, ids_inner)
         rho = np.hypot(r0[:, 1], r0[:, 2]) / 10.0
         relaxed_radii = [float(rho[s.molecules == k + 1].mean()) for k in range(len(s.info["chiralities"]))]
         gn_relaxed = float(np.hypot(r0[~ids_inner, 1], r0[~ids_inner, 2]).mean()

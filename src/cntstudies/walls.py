@@ -275,10 +275,11 @@ def load_walls(path: str | Path) -> WallsConfig:
         return WallsConfig.model_validate(tomllib.load(fh))
 
 
-def _walk(system: WallSystem, values, opt: NewtonOptions, turn: np.ndarray) -> dict:
+def _walk(system: WallSystem, values, opt: NewtonOptions, turn: np.ndarray, energies: bool) -> dict:
     """Relax the walls with their frames turned by ``turn`` [rad], then walk ``values`` (the frames held there, or
-    free to turn: ``system.spec.relative_rotation``); the relaxation, the path, each step's turns and total
-    energy [nN nm] and the times [s] (``res`` None where the relaxation failed)."""
+    free to turn: ``system.spec.relative_rotation``); the relaxation, the path, each step's turns, its total
+    energy [nN nm] where ``energies`` (to compare walks) and the times [s] (``res`` None where the relaxation
+    failed)."""
     system.turn(turn)
     t0 = time.perf_counter()
     relax = solve_path(system, [0.0], q0=np.zeros(system.n_dofs),
@@ -293,7 +294,7 @@ def _walk(system: WallSystem, values, opt: NewtonOptions, turn: np.ndarray) -> d
         res = solve_path(system, values, q0=relax.q, options=opt, s0=0.0)
         turns = [np.asarray(turn, float).copy() for _ in res.states]
     energy = []
-    for s, q, t in zip(res.loads, res.states, turns):
+    for s, q, t in zip(res.loads, res.states, turns) if energies else ():
         system.turn(t)
         energy.append(float(system.evaluate(q, s, 0)[0]))
     return {"relax": relax, "res": res, "turns": turns, "energy": energy, "t_relax": t_relax,
@@ -326,7 +327,7 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
              "material": {"name": cfg.material, "set": cfg.material_parameters, **system.materials[0].model_dump()}}
     values = cfg.loading.path(geo["load_max"])
     candidates = orientation.candidate_turns(cfg)
-    walks = [_walk(system, values, opt, turn) for turn in candidates]
+    walks = [_walk(system, values, opt, turn, len(candidates) > 1) for turn in candidates]
     t_relax, t_path = sum(w["t_relax"] for w in walks), sum(w["t_path"] for w in walks)
     done = [w for w in walks if w["res"] is not None]
     if not done:
@@ -337,6 +338,9 @@ def run_walls(cfg: WallsConfig, progress: bool | None = None):
     if len(candidates) > 1:
         attrs["orientation_classes_rad"] = [float(t[0]) for t, w in zip(candidates, walks) if w["res"] is not None]
         attrs["orientation_chosen"] = walk["chosen"]         # per step: the class of least energy (its index)
+        failed = [float(t[0]) for t, w in zip(candidates, walks) if w["res"] is None]
+        if failed:                                            # kept, not dropped silently
+            attrs["orientation_failed_rad"] = failed
     n_ok = len(res.states)
     coord = "u" if kind == "pullout" else "phi"
     main = "pullout_force" if kind == "pullout" else "twisting_moment"
